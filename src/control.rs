@@ -1,0 +1,199 @@
+//! Inputs shared by both models, so that a comparison sees identical inputs:
+//! the desired motor angle α_d(t), the motor torque law, and the carriage
+//! command d(t) rate-limited to d_dot (thesis 5.2.1).
+
+use serde::{Deserialize, Serialize};
+
+/// Desired motor angle α_d(t) with its first two derivatives.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum AlphaProfile {
+    /// α_d = rate · (t − start) for t ≥ start, 0 before (thesis: α_d = 0.1 t).
+    Ramp {
+        /// Slope \[rad/s\].
+        rate: f64,
+        /// Start time \[s\].
+        start: f64,
+    },
+    /// α_d = value.
+    Constant {
+        /// \[rad\].
+        value: f64,
+    },
+    /// Linear interpolation through (t, α) points, constant outside.
+    Piecewise {
+        /// (t \[s\], α \[rad\]) with increasing t.
+        points: Vec<(f64, f64)>,
+    },
+}
+
+impl AlphaProfile {
+    /// (α_d, α̇_d, α̈_d) at time t. Piecewise-linear profiles have α̈_d = 0
+    /// except at their corners, where it is an impulse the controllers omit.
+    pub fn eval(&self, t: f64) -> (f64, f64, f64) {
+        match self {
+            AlphaProfile::Ramp { rate, start } => {
+                if t < *start {
+                    (0.0, 0.0, 0.0)
+                } else {
+                    (rate * (t - start), *rate, 0.0)
+                }
+            }
+            AlphaProfile::Constant { value } => (*value, 0.0, 0.0),
+            AlphaProfile::Piecewise { points } => piecewise(points, t),
+        }
+    }
+}
+
+fn piecewise(points: &[(f64, f64)], t: f64) -> (f64, f64, f64) {
+    match points {
+        [] => (0.0, 0.0, 0.0),
+        [(t0, a0), ..] if t <= *t0 => (*a0, 0.0, 0.0),
+        [.., (tn, an)] if t >= *tn => (*an, 0.0, 0.0),
+        _ => {
+            let i = points.iter().position(|p| p.0 > t).expect("t is inside") - 1;
+            let ((ta, a), (tb, b)) = (points[i], points[i + 1]);
+            let rate = (b - a) / (tb - ta);
+            (a + rate * (t - ta), rate, 0.0)
+        }
+    }
+}
+
+/// The motor torque law acting on α.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum MotorLaw {
+    /// Thesis 4.1 step 7, literally: τ = α̈_d + 2w(α̇_d − α̇) + w²(α_d − α).
+    /// Called "inverse dynamics" there, it has no mass matrix: the gains are
+    /// per unit inertia, so τ is in N·m only if J = 1 kg·m².
+    Thesis {
+        /// w \[rad/s\].
+        w: f64,
+    },
+    /// Computed torque on the pendulum joint: τ = J(α̈_d + 2w(α̇_d − α̇) + w²(α_d − α)) + M2·g·lp·sin γ,
+    /// with J the pendulum's inertia about the shaft and the last term the gravity
+    /// torque it must hold (the coupling to the rolling base is not cancelled).
+    ComputedTorque {
+        /// w \[rad/s\].
+        w: f64,
+    },
+}
+
+/// What a torque law needs to know of the pendulum.
+#[derive(Debug, Clone, Copy)]
+pub struct Pendulum {
+    /// J: inertia about the shaft axis \[kg·m²\].
+    pub inertia: f64,
+    /// M2·g·lp: the largest gravity torque \[N·m\].
+    pub gravity_torque: f64,
+}
+
+/// A torque law as a spring-damper: τ = K(α_target − α) + D(α̇_target − α̇).
+/// This is exactly what Rapier's ForceBased joint motor applies, implicitly.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ServoGains {
+    /// K \[N·m/rad\].
+    pub stiffness: f64,
+    /// D \[N·m·s/rad\].
+    pub damping: f64,
+    /// α_target = α_d + feed-forward / K.
+    pub target: f64,
+    /// α̇_target = α̇_d.
+    pub target_rate: f64,
+}
+
+impl ServoGains {
+    /// The torque these gains apply at (α, α̇).
+    pub fn torque(&self, alpha: f64, alpha_rate: f64) -> f64 {
+        self.stiffness * (self.target - alpha) + self.damping * (self.target_rate - alpha_rate)
+    }
+}
+
+impl MotorLaw {
+    /// The law at desired (α_d, α̇_d, α̈_d) and pendulum angle γ, written as
+    /// servo gains; the feed-forward term is folded into the target.
+    pub fn gains(&self, desired: (f64, f64, f64), gamma: f64, pendulum: &Pendulum) -> ServoGains {
+        let (a, ad, add) = desired;
+        let (j, w, feedforward) = match *self {
+            MotorLaw::Thesis { w } => (1.0, w, add),
+            MotorLaw::ComputedTorque { w } => {
+                let j = pendulum.inertia;
+                (j, w, j * add + pendulum.gravity_torque * gamma.sin())
+            }
+        };
+        let stiffness = j * w * w;
+        ServoGains {
+            stiffness,
+            damping: 2.0 * j * w,
+            target: a + feedforward / stiffness,
+            target_rate: ad,
+        }
+    }
+
+    /// τ at (α, α̇): the same law evaluated explicitly (for the reduced models).
+    pub fn torque(
+        &self,
+        desired: (f64, f64, f64),
+        gamma: f64,
+        alpha: f64,
+        alpha_rate: f64,
+        pendulum: &Pendulum,
+    ) -> f64 {
+        self.gains(desired, gamma, pendulum).torque(alpha, alpha_rate)
+    }
+}
+
+/// The carriage command: a sequence of (time, target d) set points, each
+/// approached at the carriage's speed limit d_dot (thesis 5.2.1, "real" d(t)).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CarriagePlan {
+    /// (t \[s\], d \[m\]): from time t on, the carriage heads for d.
+    pub targets: Vec<(f64, f64)>,
+    /// Speed limit \[m/s\].
+    pub d_dot: f64,
+}
+
+impl CarriagePlan {
+    /// Hold d = value from t = 0, reached at d_dot from d = 0.
+    pub fn hold(value: f64, d_dot: f64) -> Self {
+        Self {
+            targets: vec![(0.0, value)],
+            d_dot,
+        }
+    }
+
+    /// (d, ḋ) at time t: starting from d = 0, the carriage moves towards the
+    /// current target at d_dot and stops on it.
+    pub fn eval(&self, t: f64) -> (f64, f64) {
+        let mut d = 0.0;
+        let mut rate = 0.0;
+        for (i, &(start, target)) in self.targets.iter().enumerate() {
+            if t < start {
+                break;
+            }
+            let end = self.targets.get(i + 1).map_or(t, |n| n.0.min(t));
+            let span = end - start;
+            let gap = target - d;
+            let needed = gap.abs() / self.d_dot;
+            if needed > span {
+                d += gap.signum() * self.d_dot * span;
+                rate = gap.signum() * self.d_dot;
+            } else {
+                d = target;
+                rate = 0.0;
+            }
+        }
+        (d, rate)
+    }
+
+    /// The time at which the last target is reached.
+    pub fn settled_at(&self) -> f64 {
+        let mut d = 0.0;
+        let mut t = 0.0;
+        for &(start, target) in &self.targets {
+            t = start.max(t) + (target - d).abs() / self.d_dot;
+            d = target;
+        }
+        t
+    }
+}

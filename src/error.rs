@@ -1,0 +1,80 @@
+//! Errors, each naming the file, the element or field, and what was expected.
+
+use std::path::Path;
+
+/// Everything that can go wrong with the harness' inputs or a run.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A file could not be read or written.
+    #[error("{file}: {message}")]
+    Io {
+        /// The file.
+        file: String,
+        /// What the operating system said.
+        message: String,
+    },
+    /// A TOML file did not parse (the message carries line, column and field).
+    #[error("{file}: {message}")]
+    Toml {
+        /// The file.
+        file: String,
+        /// The parser's message.
+        message: String,
+    },
+    /// A parameter is out of its range.
+    #[error("parameter {name} = {value}: expected {expected}")]
+    Param {
+        /// The parameter's name.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The valid range.
+        expected: String,
+    },
+    /// A `--set NAME=VALUE` override is malformed.
+    #[error("--set {assignment:?}: {message}")]
+    Override {
+        /// The assignment as given.
+        assignment: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A URDF is malformed or describes something the loader cannot simulate.
+    #[error("{file}{}: {element}: {message}", line.map(|l| format!(":{l}")).unwrap_or_default())]
+    Urdf {
+        /// The file (or `<string>`).
+        file: String,
+        /// Line of the offending element, when it can be located.
+        line: Option<u32>,
+        /// The element, e.g. `joint "motor"`.
+        element: String,
+        /// What was wrong and what was expected.
+        message: String,
+    },
+    /// A URDF lacks a part the monodrive models need (e.g. no joint named `motor`).
+    #[error("{file}: not a monodrive robot: {message}")]
+    NotMonodrive {
+        /// The file.
+        file: String,
+        /// What is missing.
+        message: String,
+    },
+    /// A simulation produced non-finite numbers.
+    #[error("simulation diverged at t = {time:.4} s: {message}")]
+    Diverged {
+        /// Simulated time of the divergence.
+        time: f64,
+        /// What went non-finite.
+        message: String,
+    },
+}
+
+impl Error {
+    /// An I/O error on `path`.
+    pub fn io(path: &Path, e: std::io::Error) -> Self {
+        Error::Io {
+            file: path.display().to_string(),
+            message: e.to_string(),
+        }
+    }
+}

@@ -1,0 +1,251 @@
+//! Kinetostatics of thesis 3.1: eq. 3.1–3.5 solved exactly for
+//! (r1, r2, β, R1, R2) given the carriage position d and pendulum angle γ.
+//!
+//! Geometry (checked against the thesis' own moment arms): with wheel 1's
+//! contact at the origin and the shaft tilted by β, hub 1 sits at
+//! r1·(sin β, cos β) in the (lateral, vertical) plane, the shaft runs along
+//! (cos β, −sin β), and each wheel's radius r is the in-plane distance from its
+//! hub to the ground.
+//!
+//! [`Stance::TwoFeet`] is the stance-aware variant for a wheel of N feet
+//! resting on two feet at ±π/N: each foot's axis leans by π/N, so the spring
+//! (of length q) sees R·cos β·cos(π/N), and the hub stands at
+//! r = (q − rf)·cos(π/N) + rf. [`Stance::OneFoot`] (a foot straight below the
+//! hub, q = r) is the thesis' case.
+
+use crate::robot::Description;
+use serde::Serialize;
+
+/// Which feet carry a wheel.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub enum Stance {
+    /// One foot straight below the hub: the thesis' eq. 3.2–3.3.
+    OneFoot,
+    /// Two feet at ±π/N around straight down.
+    TwoFeet {
+        /// N, feet per wheel.
+        feet: u32,
+        /// Ball-foot radius rf \[m\].
+        foot_radius: f64,
+    },
+}
+
+impl Stance {
+    /// cos(π/N), or 1 for one foot.
+    fn lean(self) -> f64 {
+        match self {
+            Stance::OneFoot => 1.0,
+            Stance::TwoFeet { feet, .. } => (std::f64::consts::PI / f64::from(feet)).cos(),
+        }
+    }
+    fn foot_radius(self) -> f64 {
+        match self {
+            Stance::OneFoot => 0.0,
+            Stance::TwoFeet { foot_radius, .. } => foot_radius,
+        }
+    }
+}
+
+/// The kinetostatic model's constants, from the robot description.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Kinetostatic {
+    /// M1 \[kg\].
+    pub m1: f64,
+    /// M2 \[kg\].
+    pub m2: f64,
+    /// ls \[m\].
+    pub ls: f64,
+    /// lp \[m\].
+    pub lp: f64,
+    /// k \[N/m\].
+    pub k: f64,
+    /// r0 \[m\].
+    pub r0: f64,
+    /// g \[m/s²\].
+    pub g: f64,
+    /// Lateral shift of M2's COM per metre of carriage travel (1 in the thesis).
+    pub lateral_gain: f64,
+}
+
+/// A solution of eq. 3.1–3.5.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Equilibrium {
+    /// Wheel 1's radius \[m\].
+    pub r1: f64,
+    /// Wheel 2's radius \[m\].
+    pub r2: f64,
+    /// Shaft tilt \[rad\].
+    pub beta: f64,
+    /// Ground reaction on wheel 1 \[N\].
+    pub load1: f64,
+    /// Ground reaction on wheel 2 \[N\].
+    pub load2: f64,
+    /// Spring length of wheel 1 (= r1 for one foot) \[m\].
+    pub q1: f64,
+    /// Spring length of wheel 2 \[m\].
+    pub q2: f64,
+}
+
+/// Why no equilibrium exists.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NoEquilibrium {
+    /// A wheel would shrink to zero radius (or below).
+    #[error("at d = {d} m, γ = {gamma} rad wheel {wheel} would reach radius {radius:.4} m ≤ 0: no equilibrium")]
+    WheelCollapses {
+        /// d.
+        d: f64,
+        /// γ.
+        gamma: f64,
+        /// 1 or 2.
+        wheel: u32,
+        /// The radius Newton reached.
+        radius: f64,
+    },
+    /// Newton did not converge.
+    #[error("at d = {d} m, γ = {gamma} rad Newton's method did not converge (residual {residual:e})")]
+    NoConvergence {
+        /// d.
+        d: f64,
+        /// γ.
+        gamma: f64,
+        /// Last residual norm.
+        residual: f64,
+    },
+}
+
+impl Kinetostatic {
+    /// The model of the robot a URDF describes.
+    pub fn from_description(d: &Description, g: f64) -> Self {
+        Self {
+            m1: d.m1,
+            m2: d.m2,
+            ls: d.ls,
+            lp: d.lp,
+            k: d.k,
+            r0: d.r0,
+            g,
+            lateral_gain: d.carriage_fraction,
+        }
+    }
+
+    /// c2 = r0 − (M1 + M2)g/(2k): both radii at d = 0 (thesis 3.2, Hooke's law).
+    pub fn c2(&self) -> f64 {
+        self.r0 - (self.m1 + self.m2) * self.g / (2.0 * self.k)
+    }
+
+    /// Residuals of eq. 3.1–3.5 at u = (r1, r2, β, R1, R2).
+    pub fn residuals(&self, d: f64, gamma: f64, stance: Stance, u: [f64; 5]) -> [f64; 5] {
+        let [r1, r2, b, l1, l2] = u;
+        let (c, rf) = (stance.lean(), stance.foot_radius());
+        let q = |r: f64| (r - rf) / c + rf;
+        let e = self.lateral_gain * d;
+        let (sb, cb) = b.sin_cos();
+        let (w1, w2) = (self.m1 * self.g, self.m2 * self.g);
+        [
+            b.tan() - (r1 - r2) / self.ls,
+            self.r0 - q(r1) - c * l1 * cb / self.k,
+            self.r0 - q(r2) - c * l2 * cb / self.k,
+            l1 + l2 - w1 - w2,
+            -w1 * (r1 * sb + self.ls / 2.0 * cb) - w2 * (r1 * sb + (self.ls / 2.0 + e) * cb - self.lp * gamma.cos() * sb)
+                + l2 * (r1 * sb + self.ls * cb - r2 * sb),
+        ]
+    }
+
+    /// ∂residuals/∂u, analytically.
+    fn jacobian(&self, d: f64, gamma: f64, stance: Stance, u: [f64; 5]) -> [[f64; 5]; 5] {
+        let [r1, r2, b, l1, l2] = u;
+        let c = stance.lean();
+        let e = self.lateral_gain * d;
+        let (sb, cb) = b.sin_cos();
+        let (w1, w2) = (self.m1 * self.g, self.m2 * self.g);
+        let k = self.k;
+        let ls = self.ls;
+        let lpc = self.lp * gamma.cos();
+        [
+            [-1.0 / ls, 1.0 / ls, 1.0 / (cb * cb), 0.0, 0.0],
+            [-1.0 / c, 0.0, c * l1 * sb / k, -c * cb / k, 0.0],
+            [0.0, -1.0 / c, c * l2 * sb / k, 0.0, -c * cb / k],
+            [0.0, 0.0, 0.0, 1.0, 1.0],
+            [
+                (-w1 - w2 + l2) * sb,
+                -l2 * sb,
+                -w1 * (r1 * cb - ls / 2.0 * sb) - w2 * (r1 * cb - (ls / 2.0 + e) * sb - lpc * cb)
+                    + l2 * (r1 * cb - ls * sb - r2 * cb),
+                0.0,
+                r1 * sb + ls * cb - r2 * sb,
+            ],
+        ]
+    }
+
+    /// Solves eq. 3.1–3.5 by Newton's method from the linearised guess.
+    pub fn solve(&self, d: f64, gamma: f64, stance: Stance) -> Result<Equilibrium, NoEquilibrium> {
+        let (c, rf) = (stance.lean(), stance.foot_radius());
+        let w = (self.m1 + self.m2) * self.g;
+        let e = self.lateral_gain * d;
+        let l2 = w / 2.0 + self.m2 * self.g * e / self.ls;
+        let l1 = w - l2;
+        let r_of = |load: f64| (self.r0 - c * load / self.k - rf) * c + rf;
+        let (r1, r2) = (r_of(l1), r_of(l2));
+        let mut u = [r1, r2, ((r1 - r2) / self.ls).atan(), l1, l2];
+        let mut residual = f64::INFINITY;
+        for _ in 0..50 {
+            let f = self.residuals(d, gamma, stance, u);
+            residual = f.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if !residual.is_finite() {
+                break;
+            }
+            if residual < 1e-14 {
+                break;
+            }
+            let j = self.jacobian(d, gamma, stance, u);
+            let Some(step) = solve5(j, f) else { break };
+            for i in 0..5 {
+                u[i] -= step[i];
+            }
+        }
+        let [r1, r2, beta, load1, load2] = u;
+        for (wheel, radius) in [(1, r1), (2, r2)] {
+            if !(radius > 0.0) {
+                return Err(NoEquilibrium::WheelCollapses { d, gamma, wheel, radius });
+            }
+        }
+        if !(residual < 1e-10) {
+            return Err(NoEquilibrium::NoConvergence { d, gamma, residual });
+        }
+        let q = |r: f64| (r - rf) / c + rf;
+        Ok(Equilibrium {
+            r1,
+            r2,
+            beta,
+            load1,
+            load2,
+            q1: q(r1),
+            q2: q(r2),
+        })
+    }
+}
+
+/// Gaussian elimination with partial pivoting for the 5×5 Newton step.
+fn solve5(mut a: [[f64; 5]; 5], mut b: [f64; 5]) -> Option<[f64; 5]> {
+    for col in 0..5 {
+        let pivot = (col..5).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+        if a[pivot][col].abs() < 1e-300 {
+            return None;
+        }
+        a.swap(col, pivot);
+        b.swap(col, pivot);
+        for row in col + 1..5 {
+            let f = a[row][col] / a[col][col];
+            for k in col..5 {
+                a[row][k] -= f * a[col][k];
+            }
+            b[row] -= f * b[col];
+        }
+    }
+    let mut x = [0.0; 5];
+    for row in (0..5).rev() {
+        let s: f64 = (row + 1..5).map(|k| a[row][k] * x[k]).sum();
+        x[row] = (b[row] - s) / a[row][row];
+    }
+    Some(x)
+}

@@ -1,0 +1,19 @@
+//! monodrive: a validation harness for a single-actuator robot whose two
+//! spring-loaded scissor wheels change diameter as a pendulum carriage shifts
+//! its weight — so one motor both drives and steers it.
+//!
+//! The robot is described once ([`params`] → URDF via [`robot`]), simulated as
+//! a full Rapier multibody with compliant, coupled joints ([`multibody`]), and
+//! measured into one [`state::State`] record per sample. Conventions: [`frames`].
+
+pub mod control;
+pub mod error;
+pub mod frames;
+pub mod kinetostatic;
+pub mod metrics;
+pub mod multibody;
+pub mod params;
+pub mod robot;
+pub mod state;
+
+pub use error::Error;

@@ -1,0 +1,103 @@
+//! Metrics over sampled trajectories: whole-foot-cycle windows and circle fits.
+
+use crate::state::State;
+
+/// Indices `[start, end]` of the longest window after `t_from` that spans a
+/// whole number of foot cycles (φ advancing by 2π/N each), and that number.
+/// With less than one whole cycle, the window is everything after `t_from`
+/// and the count is 0.
+pub fn whole_cycles(samples: &[State], t_from: f64, feet: u32) -> (usize, usize, u32) {
+    let start = samples.iter().position(|s| s.t >= t_from).unwrap_or(samples.len().saturating_sub(1));
+    let end = samples.len().saturating_sub(1);
+    if samples.is_empty() {
+        return (0, 0, 0);
+    }
+    let cycle = 2.0 * std::f64::consts::PI / f64::from(feet);
+    let phi0 = samples[start].phi;
+    let travelled = samples[end].phi - phi0;
+    let cycles = (travelled.abs() / cycle).floor() as u32;
+    if cycles == 0 {
+        return (start, end, 0);
+    }
+    let goal = phi0 + travelled.signum() * f64::from(cycles) * cycle;
+    let stop = samples[start..]
+        .iter()
+        .position(|s| (s.phi - goal) * travelled.signum() >= 0.0)
+        .map_or(end, |i| start + i);
+    (start, stop, cycles)
+}
+
+/// Time-average of `f` over samples `[a, b]` (trapezoidal).
+pub fn time_average(samples: &[State], a: usize, b: usize, f: impl Fn(&State) -> f64) -> f64 {
+    if b <= a {
+        return f(&samples[a]);
+    }
+    let mut sum = 0.0;
+    for k in a..b {
+        sum += 0.5 * (f(&samples[k]) + f(&samples[k + 1])) * (samples[k + 1].t - samples[k].t);
+    }
+    sum / (samples[b].t - samples[a].t)
+}
+
+/// Least-squares circle through points (Kåsa's algebraic fit:
+/// minimises Σ (x² + y² + D x + E y + F)²). Returns (centre x, centre y, radius),
+/// or None for fewer than 3 points or collinear points.
+pub fn fit_circle(points: &[(f64, f64)]) -> Option<(f64, f64, f64)> {
+    if points.len() < 3 {
+        return None;
+    }
+    // Centre the data for conditioning.
+    let n = points.len() as f64;
+    let (mx, my) = points.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0 / n, a.1 + p.1 / n));
+    let (mut sxx, mut sxy, mut syy, mut sxz, mut syz, mut sz) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let (mut sx, mut sy) = (0.0, 0.0);
+    for &(px, py) in points {
+        let (x, y) = (px - mx, py - my);
+        let z = x * x + y * y;
+        sxx += x * x;
+        sxy += x * y;
+        syy += y * y;
+        sxz += x * z;
+        syz += y * z;
+        sz += z;
+        sx += x;
+        sy += y;
+    }
+    // Normal equations for (D, E, F): [sxx sxy sx; sxy syy sy; sx sy n] · (D, E, F) = −(sxz, syz, sz).
+    let m = [[sxx, sxy, sx], [sxy, syy, sy], [sx, sy, n]];
+    let rhs = [-sxz, -syz, -sz];
+    let det = |m: &[[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d0 = det(&m);
+    let scale = sxx.max(syy).powi(2) * n;
+    if d0.abs() <= 1e-12 * scale {
+        return None;
+    }
+    let solve = |col: usize| {
+        let mut mm = m;
+        for r in 0..3 {
+            mm[r][col] = rhs[r];
+        }
+        det(&mm) / d0
+    };
+    let (dd, ee, ff) = (solve(0), solve(1), solve(2));
+    let (cx, cy) = (-dd / 2.0, -ee / 2.0);
+    let r2 = cx * cx + cy * cy - ff;
+    (r2 > 0.0).then(|| (cx + mx, cy + my, r2.sqrt()))
+}
+
+/// Root mean square of a series.
+pub fn rms(values: impl IntoIterator<Item = f64>) -> f64 {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for v in values {
+        sum += v * v;
+        n += 1;
+    }
+    if n == 0 {
+        0.0
+    } else {
+        (sum / n as f64).sqrt()
+    }
+}

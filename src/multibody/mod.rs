@@ -1,0 +1,412 @@
+//! The multibody model: the robot's URDF loaded into a Rapier world with a
+//! ground, driven by the shared controllers, sensed into [`State`] records.
+
+mod simulate;
+mod summary;
+
+pub use simulate::{simulate, SimRequest, SimRun, SETTLE};
+pub use summary::{summarise, Summary};
+
+use crate::control::{AlphaProfile, CarriagePlan, MotorLaw, Pendulum};
+use crate::error::Error;
+use crate::frames;
+use crate::robot::{foot_joint, foot_link, leader_joint, load_urdf_str, Description, LoadOptions, LoadedRobot};
+use crate::state::State;
+use rapier3d_f64::math::{Pose, Vector};
+use rapier3d_f64::prelude::*;
+use std::collections::HashMap;
+
+/// Solver and world settings of the multibody model.
+#[derive(Debug, Clone)]
+pub struct Settings {
+    /// Time step \[s\].
+    pub dt: f64,
+    /// Gravity \[m/s²\] (along −z).
+    pub g: f64,
+    /// Rapier solver iterations per step (substeps of its TGS-soft solver).
+    pub solver_iterations: usize,
+    /// PGS iterations inside each substep; the star coupling of N feet needs ≥ 4.
+    pub internal_pgs_iterations: usize,
+    /// Natural frequency of contacts with the ground \[Hz\]: the default (60 Hz)
+    /// scales with the light foot's mass and lets feet sink under the robot's weight.
+    pub contact_frequency: f64,
+    /// Penetration the contact solver leaves uncorrected \[m\].
+    pub allowed_penetration: f64,
+    /// Natural frequency of the carriage servo \[rad/s\].
+    pub carriage_w: f64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            dt: 1e-3,
+            g: 9.81,
+            solver_iterations: 4,
+            internal_pgs_iterations: 4,
+            contact_frequency: 1000.0,
+            allowed_penetration: 1e-5,
+            carriage_w: 60.0,
+        }
+    }
+}
+
+/// What drives the robot.
+#[derive(Debug, Clone)]
+pub struct Inputs {
+    /// α_d(t).
+    pub alpha: AlphaProfile,
+    /// The motor torque law.
+    pub law: MotorLaw,
+    /// d(t).
+    pub carriage: CarriagePlan,
+}
+
+struct Wheel {
+    hub: RigidBodyHandle,
+    /// (joint index into robot.joints, foot body) per foot; the leader first.
+    feet: Vec<(usize, RigidBodyHandle)>,
+}
+
+/// The robot simulated as a Rapier multibody on flat ground.
+pub struct MultibodySim {
+    robot: LoadedRobot,
+    /// What the URDF says the robot is.
+    pub description: Description,
+    settings: Settings,
+    inputs: Inputs,
+    wheels: [Wheel; 2],
+    collider_wheel: HashMap<ColliderHandle, usize>,
+    ground: ColliderHandle,
+    motor: usize,
+    carriage: usize,
+    shaft: RigidBodyHandle,
+    pendulum: Vec<usize>,
+    pendulum_model: Pendulum,
+    t: f64,
+    phi: f64,
+    phi_raw: f64,
+    theta: f64,
+    theta_raw: f64,
+    motor_work: f64,
+    motor_torque: f64,
+}
+
+impl MultibodySim {
+    /// Loads the URDF text (`file` names it in errors), puts the robot on the
+    /// ground in its static stance, and sets up the controllers.
+    pub fn new(urdf: &str, file: &str, settings: Settings, inputs: Inputs) -> Result<Self, Error> {
+        let probe = load_urdf_str(urdf, file, &LoadOptions::default())?;
+        let description = Description::from_loaded(&probe, file)?;
+        drop(probe);
+        let d = &description;
+        // Static stance (DESIGN.md): two feet at ±π/N carry each wheel; the spring
+        // sees R·cos(π/N) with R = (M1 + M2)·g/2, the hub stands (q − rf)·cos(π/N) + rf high.
+        let half = std::f64::consts::PI / f64::from(d.feet);
+        let q0 = d.r0 - (d.m1 + d.m2) * settings.g / 2.0 * half.cos() / d.k;
+        let h0 = (q0 - d.foot_radius) * half.cos() + d.foot_radius;
+        let options = LoadOptions {
+            root_pose: Pose::from_translation(Vector::new(0.0, 0.0, h0 + 1e-5)),
+            ..LoadOptions::default()
+        };
+        let mut robot = load_urdf_str(urdf, file, &options)?;
+
+        let joint_index = |robot: &LoadedRobot, name: &str| robot.joints.iter().position(|j| j.name == name).expect("described joint");
+        let mut disp = vec![0.0; robot.ndofs()];
+        let mut wheels = Vec::new();
+        let mut collider_wheel = HashMap::new();
+        for w in 1..=2u32 {
+            let hub = robot.links[robot.link(&format!("hub_{w}")).expect("hub")].body;
+            let mut feet = Vec::new();
+            for i in 0..d.feet {
+                let j = joint_index(&robot, &foot_joint(w, i));
+                disp[robot.joints[j].dof] = q0;
+                let body = robot.links[robot.link(&foot_link(w, i)).expect("foot")].body;
+                for &c in robot.world.bodies[body].colliders() {
+                    collider_wheel.insert(c, w as usize - 1);
+                }
+                feet.push((j, body));
+            }
+            debug_assert_eq!(robot.joints[feet[0].0].name, leader_joint(w));
+            wheels.push(Wheel { hub, feet });
+        }
+        robot.displace(&disp);
+
+        let ground_body = robot.world.insert_body(RigidBodyBuilder::fixed());
+        let ground = robot.world.insert_collider(
+            ColliderBuilder::cuboid(1000.0, 1000.0, 0.5)
+                .translation(Vector::new(0.0, 0.0, -0.5))
+                // The ground adopts each foot's friction (URDF `<mu1>`) through the Min rule.
+                .friction(f64::MAX)
+                .friction_combine_rule(CoefficientCombineRule::Min)
+                .restitution(0.0),
+            Some(ground_body),
+        );
+
+        let w = &mut robot.world;
+        w.gravity = Vector::new(0.0, 0.0, -settings.g);
+        let p = &mut w.integration_parameters;
+        p.dt = settings.dt;
+        p.num_solver_iterations = settings.solver_iterations;
+        p.num_internal_pgs_iterations = settings.internal_pgs_iterations;
+        p.static_contact_softness.natural_frequency = settings.contact_frequency;
+        p.contact_softness.natural_frequency = settings.contact_frequency;
+        p.normalized_allowed_linear_error = settings.allowed_penetration;
+        p.contact_recycling = false;
+
+        let motor = joint_index(&robot, "motor");
+        let carriage = joint_index(&robot, "carriage_slide");
+        let shaft = robot.links[robot.root].body;
+        let motor_link = robot.joints[motor].child;
+        let pendulum = (0..robot.links.len())
+            .filter(|&l| {
+                let mut k = l;
+                loop {
+                    if k == motor_link {
+                        break true;
+                    }
+                    match robot.links[k].parent {
+                        Some(p) => k = p,
+                        None => break false,
+                    }
+                }
+            })
+            .collect();
+        let pendulum_model = Pendulum {
+            inertia: description.pendulum_inertia,
+            gravity_torque: description.m2 * settings.g * description.lp,
+        };
+        let mut wheels = wheels.into_iter();
+        let (w1, w2) = (wheels.next().expect("wheel 1"), wheels.next().expect("wheel 2"));
+        let mut sim = Self {
+            robot,
+            description,
+            settings,
+            inputs,
+            wheels: [w1, w2],
+            collider_wheel,
+            ground,
+            motor,
+            carriage,
+            shaft,
+            pendulum,
+            pendulum_model,
+            t: 0.0,
+            phi: 0.0,
+            phi_raw: 0.0,
+            theta: 0.0,
+            theta_raw: 0.0,
+            motor_work: 0.0,
+            motor_torque: 0.0,
+        };
+        sim.phi_raw = sim.raw_phi();
+        sim.theta_raw = frames::heading(sim.shaft_axis());
+        sim.theta = sim.theta_raw;
+        sim.apply_controls();
+        Ok(sim)
+    }
+
+    /// Simulated time \[s\].
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// The settings in use.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// The loaded robot (bodies, joints, multibody).
+    pub fn robot(&self) -> &LoadedRobot {
+        &self.robot
+    }
+
+    /// Advances one time step; non-finite state is an error carrying the time.
+    pub fn step(&mut self) -> Result<(), Error> {
+        self.apply_controls();
+        self.robot.world.step();
+        self.t += self.settings.dt;
+        let a = self.shaft_axis();
+        let raw = self.raw_phi();
+        self.phi = frames::unwrap(self.phi, self.phi_raw, raw);
+        self.phi_raw = raw;
+        let heading = frames::heading(a);
+        self.theta = frames::unwrap(self.theta, self.theta_raw, heading);
+        self.theta_raw = heading;
+        // Motor torque of the implicit servo, evaluated at the end of the step.
+        let motor = &self.robot.joints[self.motor];
+        let (alpha, rate) = (self.robot.joint_position(motor), self.robot.joint_velocity(motor));
+        let gains = self.inputs.law.gains(self.inputs.alpha.eval(self.t), self.gamma(), &self.pendulum_model);
+        let effort = motor.effort;
+        self.motor_torque = gains.torque(alpha, rate).clamp(-effort, effort);
+        self.motor_work += self.motor_torque * rate * self.settings.dt;
+        let shaft = &self.robot.world.bodies[self.shaft];
+        if !(shaft.translation().is_finite() && alpha.is_finite() && rate.is_finite()) {
+            return Err(Error::Diverged {
+                time: self.t,
+                message: "the shaft's pose or the motor angle became non-finite".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Runs until time `t_end`, calling `sample` every `every` steps (and at t = 0).
+    pub fn run(&mut self, t_end: f64, every: usize, mut sample: impl FnMut(&State)) -> Result<(), Error> {
+        sample(&self.state());
+        let steps = ((t_end - self.t) / self.settings.dt).round() as usize;
+        for k in 1..=steps {
+            self.step()?;
+            if k % every.max(1) == 0 {
+                sample(&self.state());
+            }
+        }
+        Ok(())
+    }
+
+    fn apply_controls(&mut self) {
+        let t = self.t;
+        let gamma = self.gamma();
+        let gains = self.inputs.law.gains(self.inputs.alpha.eval(t), gamma, &self.pendulum_model);
+        let (d, d_rate) = self.inputs.carriage.eval(t);
+        let mass = self.description.carriage_mass;
+        let cw = self.settings.carriage_w;
+        let motor = self.robot.joints[self.motor].clone();
+        let carriage = self.robot.joints[self.carriage].clone();
+        if let Some((mb, link)) = self.robot.world.multibody_joints.get_mut(motor.handle) {
+            let data = &mut mb.link_mut(link).expect("motor link").joint.data;
+            data.set_motor_model(JointAxis::AngX, MotorModel::ForceBased);
+            data.set_motor(JointAxis::AngX, gains.target, gains.target_rate, gains.stiffness, gains.damping);
+            data.set_motor_max_force(JointAxis::AngX, motor.effort);
+        }
+        if let Some((mb, link)) = self.robot.world.multibody_joints.get_mut(carriage.handle) {
+            let data = &mut mb.link_mut(link).expect("carriage link").joint.data;
+            data.set_motor_model(JointAxis::LinX, MotorModel::ForceBased);
+            data.set_motor(JointAxis::LinX, d, d_rate, mass * cw * cw, 2.0 * mass * cw);
+            data.set_motor_max_force(JointAxis::LinX, carriage.effort);
+        }
+    }
+
+    fn shaft_axis(&self) -> Vector {
+        let rot = self.robot.world.bodies[self.shaft].rotation();
+        *rot * Vector::Y
+    }
+
+    fn raw_phi(&self) -> f64 {
+        let rot = self.robot.world.bodies[self.shaft].rotation();
+        frames::angle_about_shaft(self.shaft_axis(), *rot * Vector::Z)
+    }
+
+    /// γ: the angle of the pendulum's COM from straight down, positive ahead.
+    fn gamma(&self) -> f64 {
+        let bodies = &self.robot.world.bodies;
+        let (mut m, mut c) = (0.0, Vector::ZERO);
+        for &l in &self.pendulum {
+            let b = &bodies[self.robot.links[l].body];
+            m += b.mass();
+            c += b.mass() * b.center_of_mass();
+        }
+        let v = c / m - bodies[self.shaft].translation();
+        let angle = frames::angle_about_shaft(self.shaft_axis(), v);
+        // angle is measured from up; γ from down, same sense (forward positive).
+        let g = angle - std::f64::consts::PI;
+        if g < -std::f64::consts::PI {
+            g + 2.0 * std::f64::consts::PI
+        } else {
+            g
+        }
+    }
+
+    /// Senses the current state.
+    pub fn state(&self) -> State {
+        let world = &self.robot.world;
+        let bodies = &world.bodies;
+        let shaft = &bodies[self.shaft];
+        let a = self.shaft_axis();
+        let p = shaft.translation();
+        let motor = &self.robot.joints[self.motor];
+        let carriage = &self.robot.joints[self.carriage];
+        let dt = self.settings.dt;
+
+        // Ground reactions, contact counts and slip per wheel.
+        let mut load = [0.0; 2];
+        let mut contacts = [0u32; 2];
+        let mut slip = [0.0f64; 2];
+        for pair in world.narrow_phase.contact_pairs_with(self.ground) {
+            let other = if pair.collider1 == self.ground { pair.collider2 } else { pair.collider1 };
+            let Some(&w) = self.collider_wheel.get(&other) else { continue };
+            if !pair.has_any_active_contact() {
+                continue;
+            }
+            let impulse = pair.total_impulse();
+            let force = impulse.z.abs() / dt;
+            load[w] += force;
+            if force > 0.0 {
+                contacts[w] += 1;
+            }
+            let collider = &world.colliders[other];
+            if let Some(body) = collider.parent() {
+                let b = &bodies[body];
+                let ball = collider.position().translation;
+                let radius = collider.shape().as_ball().map_or(0.0, |b| b.radius);
+                let v = b.velocity_at_point(ball - Vector::Z * radius);
+                slip[w] = slip[w].max((v.x * v.x + v.y * v.y).sqrt());
+            }
+        }
+
+        // Energies.
+        let g = self.settings.g;
+        let (mut kinetic, mut potential) = (0.0, 0.0);
+        for link in &self.robot.links {
+            let b = &bodies[link.body];
+            let v = b.linvel();
+            let w = b.angvel();
+            let r = rapier3d_f64::math::Matrix::from_quat(*b.rotation());
+            let i = rapier3d_f64::math::Matrix::from_cols_array_2d(&link.inertia).transpose();
+            let w_local = r.transpose() * w;
+            kinetic += 0.5 * link.mass * v.dot(v) + 0.5 * w_local.dot(i * w_local);
+            potential += link.mass * g * b.center_of_mass().z;
+        }
+        let q = |w: usize| self.robot.joint_position(&self.robot.joints[self.wheels[w].feet[0].0]);
+        let (q1, q2) = (q(0), q(1));
+        for s in &self.robot.springs {
+            let j = self.robot.joint(&s.joint).expect("spring joint");
+            let x = self.robot.joint_position(j) - s.reference;
+            potential += 0.5 * s.stiffness * x * x;
+        }
+        let mut coupling_error = 0.0f64;
+        for (w, wheel) in self.wheels.iter().enumerate() {
+            let lead = if w == 0 { q1 } else { q2 };
+            for &(j, _) in &wheel.feet[1..] {
+                coupling_error = coupling_error.max((self.robot.joint_position(&self.robot.joints[j]) - lead).abs());
+            }
+        }
+        let alpha = self.robot.joint_position(motor);
+        State {
+            t: self.t,
+            x: p.x,
+            y: p.y,
+            theta: self.theta,
+            beta: frames::tilt(a),
+            height: p.z,
+            phi: self.phi,
+            alpha,
+            gamma: self.gamma(),
+            d: self.robot.joint_position(carriage),
+            // In-plane distance from hub to ground, the thesis' wheel radius (see kinetostatic).
+            r1: bodies[self.wheels[0].hub].translation().z / frames::tilt(a).cos(),
+            r2: bodies[self.wheels[1].hub].translation().z / frames::tilt(a).cos(),
+            q1,
+            q2,
+            load1: load[0],
+            load2: load[1],
+            contacts1: contacts[0],
+            contacts2: contacts[1],
+            slip1: slip[0],
+            slip2: slip[1],
+            kinetic,
+            potential,
+            motor_torque: self.motor_torque,
+            motor_work: self.motor_work,
+            coupling_error,
+        }
+    }
+}

@@ -1,0 +1,263 @@
+//! Robot parameters: thesis Table 3.1 plus the geometry the thesis leaves open.
+//!
+//! This is the single source of truth for the robot. Parameters become a URDF
+//! ([`crate::robot::generate_urdf`]); both models read the robot back from that
+//! URDF. Every parameter has one name, used alike in TOML files and in
+//! `--set NAME=VALUE` on the command line.
+
+use crate::error::Error;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The robot's parameters (SI units). See [`Params::SPECS`] for each one's
+/// meaning, unit and valid range.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Params {
+    /// M1: shaft + both wheels, feet included \[kg\] (Table 3.1: 2).
+    pub m1: f64,
+    /// M2: pendulum = frame + carriage \[kg\] (Table 3.1: 2).
+    pub m2: f64,
+    /// ls: track, distance between the two wheel planes \[m\] (Table 3.1: 0.6).
+    pub ls: f64,
+    /// k: stiffness of one wheel's spring, acting on the wheel radius \[N/m\] (Table 3.1: 250).
+    pub k: f64,
+    /// r0: unloaded wheel radius \[m\] (Table 3.1: 0.15).
+    pub r0: f64,
+    /// lp: distance of the pendulum's centre of mass from the shaft axis \[m\] (Table 3.1: 0.07).
+    pub lp: f64,
+    /// g: gravitational acceleration \[m/s²\].
+    pub g: f64,
+    /// N: feet per wheel.
+    pub feet: u32,
+    /// Radius of each ball foot \[m\].
+    pub foot_radius: f64,
+    /// Mass of each foot \[kg\] (part of M1).
+    pub foot_mass: f64,
+    /// Mass of each hub (fixed ring) \[kg\] (part of M1).
+    pub hub_mass: f64,
+    /// Mass of the frame \[kg\] (part of M2; the carriage carries the rest).
+    pub frame_mass: f64,
+    /// Viscous damping on each wheel's leader foot \[N·s/m\].
+    pub foot_damping: f64,
+    /// Coulomb friction coefficient between the feet and the ground \[-\].
+    pub friction: f64,
+    /// Carriage travel: |d| ≤ this \[m\].
+    pub carriage_travel: f64,
+    /// d_dot: the carriage's speed limit (thesis 5.2.1) \[m/s\].
+    pub d_dot: f64,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            m1: 2.0,
+            m2: 2.0,
+            ls: 0.6,
+            k: 250.0,
+            r0: 0.15,
+            lp: 0.07,
+            g: 9.81,
+            feet: 16,
+            foot_radius: 0.003,
+            foot_mass: 0.01,
+            hub_mass: 0.1,
+            frame_mass: 0.1,
+            foot_damping: 10.0,
+            friction: 1.0,
+            carriage_travel: 0.3,
+            d_dot: 0.15,
+        }
+    }
+}
+
+/// How a parameter's valid range is bounded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Bound {
+    /// Strictly greater than the value.
+    Above(f64),
+    /// Greater than or equal to the value.
+    AtLeast(f64),
+}
+
+/// Name, unit, meaning and lower bound of one parameter.
+#[derive(Debug, Clone, Copy)]
+pub struct Spec {
+    /// The name used in TOML and `--set`.
+    pub name: &'static str,
+    /// SI unit.
+    pub unit: &'static str,
+    /// What it is.
+    pub doc: &'static str,
+    /// Lower bound; upper bounds that depend on other parameters are checked in [`Params::validate`].
+    pub lower: Bound,
+}
+
+impl Params {
+    /// Every parameter, in the order of the struct.
+    pub const SPECS: &'static [Spec] = &[
+        spec("m1", "kg", "shaft + both wheels, feet included (M1)", Bound::Above(0.0)),
+        spec("m2", "kg", "pendulum: frame + carriage (M2)", Bound::Above(0.0)),
+        spec("ls", "m", "track between the wheel planes (ls)", Bound::Above(0.0)),
+        spec("k", "N/m", "wheel spring stiffness (k)", Bound::Above(0.0)),
+        spec("r0", "m", "unloaded wheel radius (r0)", Bound::Above(0.0)),
+        spec("lp", "m", "pendulum COM distance from the axis (lp)", Bound::Above(0.0)),
+        spec("g", "m/s^2", "gravity", Bound::Above(0.0)),
+        spec("feet", "-", "feet per wheel (N)", Bound::AtLeast(3.0)),
+        spec("foot_radius", "m", "ball-foot radius", Bound::Above(0.0)),
+        spec("foot_mass", "kg", "mass of one foot", Bound::Above(0.0)),
+        spec("hub_mass", "kg", "mass of one hub", Bound::Above(0.0)),
+        spec("frame_mass", "kg", "mass of the frame", Bound::Above(0.0)),
+        spec("foot_damping", "N*s/m", "damping on the leader foot", Bound::AtLeast(0.0)),
+        spec("friction", "-", "foot-ground friction coefficient", Bound::AtLeast(0.0)),
+        spec("carriage_travel", "m", "carriage travel |d| max", Bound::Above(0.0)),
+        spec("d_dot", "m/s", "carriage speed limit", Bound::Above(0.0)),
+    ];
+
+    /// Reads parameters from a TOML file; absent fields keep their defaults.
+    pub fn from_toml_file(path: &Path) -> Result<Self, Error> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let params: Params = toml::from_str(&text).map_err(|e| Error::Toml {
+            file: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        params.validate()?;
+        Ok(params)
+    }
+
+    /// Applies one `NAME=VALUE` override (the same names as the TOML file).
+    pub fn set(&mut self, assignment: &str) -> Result<(), Error> {
+        let bad = |message: String| Error::Override {
+            assignment: assignment.to_string(),
+            message,
+        };
+        let (name, value) = assignment
+            .split_once('=')
+            .ok_or_else(|| bad("expected NAME=VALUE".into()))?;
+        let (name, value) = (name.trim(), value.trim());
+        if name == "feet" {
+            self.feet = value
+                .parse()
+                .map_err(|_| bad(format!("feet must be a whole number ≥ 3, got {value:?}")))?;
+            return Ok(());
+        }
+        let x: f64 = value
+            .parse()
+            .map_err(|_| bad(format!("{name} must be a number, got {value:?}")))?;
+        let slot = self.real_mut(name).ok_or_else(|| {
+            let names: Vec<_> = Self::SPECS.iter().map(|s| s.name).collect();
+            bad(format!("unknown parameter {name:?}; known: {}", names.join(", ")))
+        })?;
+        *slot = x;
+        Ok(())
+    }
+
+    /// The value of a parameter by name.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        if name == "feet" {
+            return Some(self.feet as f64);
+        }
+        let mut copy = self.clone();
+        copy.real_mut(name).map(|v| *v)
+    }
+
+    fn real_mut(&mut self, name: &str) -> Option<&mut f64> {
+        Some(match name {
+            "m1" => &mut self.m1,
+            "m2" => &mut self.m2,
+            "ls" => &mut self.ls,
+            "k" => &mut self.k,
+            "r0" => &mut self.r0,
+            "lp" => &mut self.lp,
+            "g" => &mut self.g,
+            "foot_radius" => &mut self.foot_radius,
+            "foot_mass" => &mut self.foot_mass,
+            "hub_mass" => &mut self.hub_mass,
+            "frame_mass" => &mut self.frame_mass,
+            "foot_damping" => &mut self.foot_damping,
+            "friction" => &mut self.friction,
+            "carriage_travel" => &mut self.carriage_travel,
+            "d_dot" => &mut self.d_dot,
+            _ => return None,
+        })
+    }
+
+    /// Checks every parameter against its range, and the ranges that depend on
+    /// other parameters (the shaft must keep a positive mass, the carriage must
+    /// stay between the wheels, the feet must fit in the wheel).
+    pub fn validate(&self) -> Result<(), Error> {
+        for spec in Self::SPECS {
+            let value = self.get(spec.name).expect("every spec names a field");
+            let ok = value.is_finite()
+                && match spec.lower {
+                    Bound::Above(b) => value > b,
+                    Bound::AtLeast(b) => value >= b,
+                };
+            if !ok {
+                let range = match spec.lower {
+                    Bound::Above(b) => format!("a finite number > {b}"),
+                    Bound::AtLeast(b) => format!("a finite number ≥ {b}"),
+                };
+                return Err(Error::Param {
+                    name: spec.name,
+                    value,
+                    expected: format!("{range} [{}] ({})", spec.unit, spec.doc),
+                });
+            }
+        }
+        let wheel_parts = 2.0 * self.hub_mass + 2.0 * f64::from(self.feet) * self.foot_mass;
+        if wheel_parts >= self.m1 {
+            return Err(Error::Param {
+                name: "m1",
+                value: self.m1,
+                expected: format!(
+                    "more than the hubs and feet it contains (2·hub_mass + 2·feet·foot_mass = {wheel_parts} kg)"
+                ),
+            });
+        }
+        if self.frame_mass >= self.m2 {
+            return Err(Error::Param {
+                name: "frame_mass",
+                value: self.frame_mass,
+                expected: format!("less than m2 = {} kg (the carriage carries the rest)", self.m2),
+            });
+        }
+        if self.carriage_travel > self.ls / 2.0 {
+            return Err(Error::Param {
+                name: "carriage_travel",
+                value: self.carriage_travel,
+                expected: format!("at most ls/2 = {} m (the carriage stays between the wheels)", self.ls / 2.0),
+            });
+        }
+        if 2.0 * self.foot_radius >= self.r0 {
+            return Err(Error::Param {
+                name: "foot_radius",
+                value: self.foot_radius,
+                expected: format!("less than r0/2 = {} m", self.r0 / 2.0),
+            });
+        }
+        Ok(())
+    }
+
+    /// Checks a commanded carriage position against the carriage travel.
+    pub fn check_d(&self, d: f64) -> Result<(), Error> {
+        if d.is_finite() && d.abs() <= self.carriage_travel {
+            Ok(())
+        } else {
+            Err(Error::Param {
+                name: "d",
+                value: d,
+                expected: format!("|d| ≤ carriage_travel = {} m", self.carriage_travel),
+            })
+        }
+    }
+}
+
+const fn spec(name: &'static str, unit: &'static str, doc: &'static str, lower: Bound) -> Spec {
+    Spec {
+        name,
+        unit,
+        doc,
+        lower,
+    }
+}

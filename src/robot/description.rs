@@ -1,0 +1,146 @@
+//! What both models know of the robot, read back from its URDF (never retyped):
+//! the reduced model's M1, M2, lp, ls, r0, k (thesis Table 3.1) and the
+//! multibody's feet, foot radius and carriage limits.
+
+use super::generate::{foot_joint, foot_link, leader_joint};
+use super::loader::LoadedRobot;
+use crate::error::Error;
+use rapier3d_f64::math::Vector;
+use serde::Serialize;
+
+/// The monodrive robot as described by a URDF.
+#[derive(Debug, Clone, Serialize)]
+pub struct Description {
+    /// M1: every link that does not swing with the pendulum \[kg\].
+    pub m1: f64,
+    /// M2: the `motor` joint's subtree (frame + carriage) \[kg\].
+    pub m2: f64,
+    /// lp: distance of the pendulum COM from the shaft axis at d = 0 \[m\].
+    pub lp: f64,
+    /// ls: distance between the two hubs \[m\].
+    pub ls: f64,
+    /// r0: the wheel spring's rest radius \[m\].
+    pub r0: f64,
+    /// k: the wheel spring's stiffness \[N/m\].
+    pub k: f64,
+    /// N: feet per wheel.
+    pub feet: u32,
+    /// Radius of the ball feet \[m\].
+    pub foot_radius: f64,
+    /// Sideways shift of the pendulum COM per metre of carriage travel
+    /// (m_carriage / M2: the frame does not move with the carriage).
+    pub carriage_fraction: f64,
+    /// Carriage travel, from the `carriage_slide` limits \[m\].
+    pub carriage_travel: f64,
+    /// d_dot: the carriage's speed limit, from `carriage_slide`'s `<limit velocity>` \[m/s\].
+    pub d_dot: f64,
+    /// The motor's torque limit, from `motor`'s `<limit effort>` \[N·m\].
+    pub motor_effort: f64,
+    /// Mass of the carriage alone \[kg\].
+    pub carriage_mass: f64,
+    /// Moment of inertia of the pendulum about the shaft axis at d = 0 \[kg·m²\] (J3 of thesis 4.1).
+    pub pendulum_inertia: f64,
+}
+
+impl Description {
+    /// Reads the description from a freshly loaded robot (bodies at the zero
+    /// configuration). `file` names the URDF in errors.
+    pub fn from_loaded(robot: &LoadedRobot, file: &str) -> Result<Self, Error> {
+        let missing = |what: &str| Error::NotMonodrive {
+            file: file.to_string(),
+            message: what.to_string(),
+        };
+        let joint = |name: &str| robot.joint(name).ok_or_else(|| missing(&format!("no joint named {name:?}")));
+        let link = |name: &str| robot.link(name).ok_or_else(|| missing(&format!("no link named {name:?}")));
+        let motor = joint("motor")?;
+        let carriage = joint("carriage_slide")?;
+        let shaft = link("shaft")?;
+        if robot.root != shaft {
+            return Err(missing("the root link is not \"shaft\""));
+        }
+        let root_pose = *robot.world.bodies[robot.links[shaft].body].position();
+        let local_com = |l: usize| -> Vector {
+            let b = &robot.world.bodies[robot.links[l].body];
+            root_pose.inverse_transform_point(b.position().transform_point(robot.links[l].com))
+        };
+        let in_subtree = |mut l: usize, top: usize| loop {
+            if l == top {
+                break true;
+            }
+            match robot.links[l].parent {
+                Some(p) => l = p,
+                None => break false,
+            }
+        };
+        let (mut m1, mut m2, mut m2_com, mut carriage_mass) = (0.0, 0.0, Vector::ZERO, 0.0);
+        for (l, info) in robot.links.iter().enumerate() {
+            if in_subtree(l, motor.child) {
+                m2 += info.mass;
+                m2_com += info.mass * local_com(l);
+                if in_subtree(l, carriage.child) {
+                    carriage_mass += info.mass;
+                }
+            } else {
+                m1 += info.mass;
+            }
+        }
+        if m2 <= 0.0 {
+            return Err(missing("the pendulum (the motor joint's subtree) has no mass"));
+        }
+        m2_com /= m2;
+        let hub = |w: u32| -> Result<Vector, Error> {
+            let l = link(&format!("hub_{w}"))?;
+            Ok(root_pose.inverse_transform_point(robot.world.bodies[robot.links[l].body].translation()))
+        };
+        let ls = (hub(2)? - hub(1)?).length();
+        let spring = |w: u32| {
+            robot
+                .springs
+                .iter()
+                .find(|s| s.joint == leader_joint(w))
+                .ok_or_else(|| missing(&format!("no spring on {:?}", leader_joint(w))))
+        };
+        let (s1, s2) = (spring(1)?, spring(2)?);
+        if s1.stiffness != s2.stiffness || s1.reference != s2.reference {
+            return Err(missing("the two wheel springs differ; the reduced models assume equal wheels"));
+        }
+        let feet = (0..).take_while(|&i| robot.joint(&foot_joint(1, i)).is_some()).count() as u32;
+        if feet < 3 {
+            return Err(missing("fewer than 3 feet on wheel 1"));
+        }
+        let foot = link(&foot_link(1, 0))?;
+        let foot_radius = robot.world.bodies[robot.links[foot].body]
+            .colliders()
+            .first()
+            .and_then(|&c| robot.world.colliders[c].shape().as_ball().map(|b| b.radius))
+            .ok_or_else(|| missing("foot_1_0 has no ball collider"))?;
+        let limits = robot.world.multibody_joints.get(carriage.handle).and_then(|(mb, id)| {
+            mb.link(id)
+                .and_then(|l| l.joint().data.limits(rapier3d_f64::prelude::JointAxis::LinX).map(|l| l.max))
+        });
+        // Pendulum inertia about the shaft axis: Σ (I_yy + m·(x² + z²)) in the shaft frame.
+        let mut pendulum_inertia = 0.0;
+        for (l, info) in robot.links.iter().enumerate() {
+            if in_subtree(l, motor.child) {
+                let c = local_com(l);
+                pendulum_inertia += info.inertia[1][1] + info.mass * (c.x * c.x + c.z * c.z);
+            }
+        }
+        Ok(Self {
+            m1,
+            m2,
+            lp: (m2_com.x * m2_com.x + m2_com.z * m2_com.z).sqrt(),
+            ls,
+            r0: s1.reference,
+            k: s1.stiffness,
+            feet,
+            foot_radius,
+            carriage_fraction: carriage_mass / m2,
+            carriage_travel: limits.unwrap_or(f64::INFINITY),
+            d_dot: carriage.velocity,
+            motor_effort: motor.effort,
+            carriage_mass,
+            pendulum_inertia,
+        })
+    }
+}

@@ -1,0 +1,794 @@
+//! URDF → Rapier multibody loader, on urdf-rs plus our own read of the
+//! Gazebo-classic extensions urdf-rs drops.
+//!
+//! What maps to what:
+//! - link → dynamic rigid body whose mass properties are exactly its
+//!   `<inertial>` (COM, mass, full tensor rotated by `<origin rpy>`); colliders
+//!   have zero density so they add no mass;
+//! - `<collision>` box / cylinder / sphere / capsule → parry shapes (meshes are
+//!   reported as ignored);
+//! - joint fixed / revolute / continuous / prismatic / planar / floating →
+//!   multibody joint with the joint frame's x axis along `<axis>`, and limits;
+//! - `<mimic joint multiplier offset>` → [`Multibody::add_dof_coupling`];
+//! - `<gazebo reference="J"><springStiffness>K</springStiffness><springReference>Q0</springReference>`
+//!   → [`MultibodyJoint::set_spring`] (implicit joint spring);
+//! - `<dynamics damping friction>` → the multibody's per-DoF damping and dry friction;
+//! - `<gazebo reference="LINK"><mu1>` → that link's colliders' friction.
+//!
+//! Rapier's default 0.1 angular damping on multibody DoFs is zeroed, sleeping is
+//! off, and links of one multibody never collide with each other.
+
+use super::xml::UrdfXml;
+use crate::error::Error;
+use rapier3d_f64::math::{Pose, Rotation, Vector};
+use rapier3d_f64::prelude::*;
+use serde::Serialize;
+use std::collections::HashMap;
+use std::path::Path;
+
+/// How a URDF is loaded.
+#[derive(Debug, Clone)]
+pub struct LoadOptions {
+    /// Pose of the root link in the world.
+    pub root_pose: Pose,
+    /// Attach the root to the world (a fixed base) instead of letting it float.
+    pub fixed_base: bool,
+    /// Friction of colliders whose link has no `<gazebo><mu1>`.
+    pub default_friction: f64,
+}
+
+impl Default for LoadOptions {
+    fn default() -> Self {
+        Self {
+            root_pose: Pose::IDENTITY,
+            fixed_base: false,
+            default_friction: 1.0,
+        }
+    }
+}
+
+/// The kind of a URDF joint as simulated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum JointKind {
+    /// No relative motion.
+    Fixed,
+    /// Rotation about the axis, limited.
+    Revolute,
+    /// Rotation about the axis, unlimited.
+    Continuous,
+    /// Translation along the axis.
+    Prismatic,
+    /// Translation in the plane normal to the axis and rotation about it.
+    Planar,
+    /// Six degrees of freedom.
+    Floating,
+}
+
+impl JointKind {
+    /// Number of degrees of freedom.
+    pub fn ndofs(self) -> usize {
+        match self {
+            JointKind::Fixed => 0,
+            JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic => 1,
+            JointKind::Planar => 3,
+            JointKind::Floating => 6,
+        }
+    }
+
+    /// Rapier spatial axis (0..6) of the first free DoF: x of the joint frame.
+    fn first_axis(self) -> usize {
+        match self {
+            JointKind::Revolute | JointKind::Continuous => JointAxis::AngX as usize,
+            JointKind::Planar => JointAxis::LinY as usize,
+            _ => JointAxis::LinX as usize,
+        }
+    }
+}
+
+/// One loaded link.
+#[derive(Debug, Clone)]
+pub struct LoadedLink {
+    /// URDF link name.
+    pub name: String,
+    /// Its rigid body.
+    pub body: RigidBodyHandle,
+    /// Index of the parent link (None for the root).
+    pub parent: Option<usize>,
+    /// Mass from `<inertial>` \[kg\].
+    pub mass: f64,
+    /// COM in the link frame.
+    pub com: Vector,
+    /// Inertia tensor about the COM, in the link frame.
+    pub inertia: [[f64; 3]; 3],
+}
+
+/// One loaded non-fixed or fixed joint.
+#[derive(Debug, Clone)]
+pub struct LoadedJoint {
+    /// URDF joint name.
+    pub name: String,
+    /// Its kind.
+    pub kind: JointKind,
+    /// Index of the child link (the multibody link the joint belongs to).
+    pub child: usize,
+    /// Index of the first DoF in the multibody's generalized coordinates.
+    pub dof: usize,
+    /// Rapier spatial axis of the first DoF.
+    pub axis: usize,
+    /// Its multibody joint handle.
+    pub handle: MultibodyJointHandle,
+    /// Effort limit from `<limit effort>` (N or N·m; infinite when absent).
+    pub effort: f64,
+    /// Velocity limit from `<limit velocity>` (m/s or rad/s; infinite when absent).
+    pub velocity: f64,
+}
+
+/// A `<mimic>` coupling as loaded.
+#[derive(Debug, Clone, Serialize)]
+pub struct Coupling {
+    /// The joint that follows.
+    pub follower: String,
+    /// The joint it follows.
+    pub leader: String,
+    /// q_follower = multiplier · q_leader + offset.
+    pub multiplier: f64,
+    /// Offset.
+    pub offset: f64,
+}
+
+/// A Gazebo joint spring as loaded.
+#[derive(Debug, Clone, Serialize)]
+pub struct Spring {
+    /// The joint.
+    pub joint: String,
+    /// Stiffness (N/m or N·m/rad).
+    pub stiffness: f64,
+    /// Rest coordinate.
+    pub reference: f64,
+}
+
+/// A URDF loaded into a Rapier world.
+pub struct LoadedRobot {
+    /// The physics world holding the robot (no ground; see [`crate::multibody`]).
+    pub world: PhysicsWorld,
+    /// Links, in URDF order.
+    pub links: Vec<LoadedLink>,
+    /// Joints, in URDF order.
+    pub joints: Vec<LoadedJoint>,
+    /// `<mimic>` couplings.
+    pub couplings: Vec<Coupling>,
+    /// Gazebo springs.
+    pub springs: Vec<Spring>,
+    /// What the loader read but does not simulate.
+    pub ignored: Vec<String>,
+    /// Index of the root link.
+    pub root: usize,
+    /// The robot's URDF name.
+    pub name: String,
+}
+
+impl LoadedRobot {
+    /// Index of the link named `name`.
+    pub fn link(&self, name: &str) -> Option<usize> {
+        self.links.iter().position(|l| l.name == name)
+    }
+
+    /// The joint named `name`.
+    pub fn joint(&self, name: &str) -> Option<&LoadedJoint> {
+        self.joints.iter().find(|j| j.name == name)
+    }
+
+    /// The multibody holding the robot.
+    pub fn multibody(&self) -> &Multibody {
+        let root = self.links[self.root].body;
+        let id = self.world.multibody_joints.rigid_body_link(root);
+        match id {
+            Some(id) => self
+                .world
+                .multibody_joints
+                .get_multibody(id.multibody)
+                .expect("the root's multibody exists"),
+            None => panic!("robot has no multibody joint"),
+        }
+    }
+
+    /// Whether the robot has any multibody joint (a single-link URDF has none).
+    pub fn has_multibody(&self) -> bool {
+        let root = self.links[self.root].body;
+        self.world.multibody_joints.rigid_body_link(root).is_some()
+    }
+
+    /// The multibody, mutably.
+    pub fn multibody_mut(&mut self) -> &mut Multibody {
+        let root = self.links[self.root].body;
+        let id = self
+            .world
+            .multibody_joints
+            .rigid_body_link(root)
+            .expect("robot has a multibody");
+        self.world
+            .multibody_joints
+            .get_multibody_mut(id.multibody)
+            .expect("the root's multibody exists")
+    }
+
+    /// Total number of multibody DoFs (6 for a floating root, plus every joint's).
+    pub fn ndofs(&self) -> usize {
+        if self.has_multibody() {
+            self.multibody().ndofs()
+        } else {
+            6
+        }
+    }
+
+    /// Generalized coordinate of a 1-DoF joint.
+    pub fn joint_position(&self, joint: &LoadedJoint) -> f64 {
+        let mb = self.multibody();
+        let link = self.multibody_link_id(joint.child);
+        mb.link(link).expect("joint link exists").joint().coords()[joint.axis]
+    }
+
+    /// Generalized velocity of a 1-DoF joint.
+    pub fn joint_velocity(&self, joint: &LoadedJoint) -> f64 {
+        self.multibody().generalized_velocity()[joint.dof]
+    }
+
+    /// Multibody-internal id of a link.
+    pub fn multibody_link_id(&self, link: usize) -> usize {
+        self.world
+            .multibody_joints
+            .rigid_body_link(self.links[link].body)
+            .expect("link belongs to the multibody")
+            .id
+    }
+
+    /// Displaces the generalized coordinates by `disp` (one entry per DoF) and
+    /// moves the bodies accordingly: how initial joint positions are set.
+    pub fn displace(&mut self, disp: &[f64]) {
+        let mb = self.multibody_mut();
+        mb.apply_displacements(disp);
+        let root = self.links[self.root].body;
+        let id = self.world.multibody_joints.rigid_body_link(root).expect("multibody").multibody;
+        let (mbs, bodies) = (&mut self.world.multibody_joints, &mut self.world.bodies);
+        let mb = mbs.get_multibody_mut(id).expect("multibody");
+        mb.forward_kinematics(bodies, true);
+        mb.update_rigid_bodies(bodies, true);
+    }
+}
+
+/// Loads a URDF file.
+pub fn load_urdf_file(path: &Path, options: &LoadOptions) -> Result<LoadedRobot, Error> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    load_urdf_str(&text, &path.display().to_string(), options)
+}
+
+/// Loads URDF text; `file` names it in errors.
+pub fn load_urdf_str(text: &str, file: &str, options: &LoadOptions) -> Result<LoadedRobot, Error> {
+    let xml = UrdfXml::parse(text, file)?;
+    let robot = urdf_rs::read_from_string(text).map_err(|e| Error::Urdf {
+        file: file.to_string(),
+        line: None,
+        element: "robot".into(),
+        message: format!("not a valid URDF: {e}"),
+    })?;
+    build(&robot, &xml, options)
+}
+
+fn build(robot: &urdf_rs::Robot, xml: &UrdfXml, options: &LoadOptions) -> Result<LoadedRobot, Error> {
+    let err = |tag: &str, name: &str, message: String| xml.error(tag, name, message);
+
+    // Links: unique names, finite numbers, physical inertials.
+    let mut index = HashMap::new();
+    for (i, link) in robot.links.iter().enumerate() {
+        if index.insert(link.name.as_str(), i).is_some() {
+            return Err(err("link", &link.name, "a second link with this name; link names must be unique".into()));
+        }
+        check_inertial(link).map_err(|m| err("link", &link.name, m))?;
+    }
+    if robot.links.is_empty() {
+        return Err(err("robot", "", "no <link>; expected at least one".into()));
+    }
+
+    // Joints: known links, one parent per link, a single root, no loop.
+    let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
+    let mut joint_names = HashMap::new();
+    for (j, joint) in robot.joints.iter().enumerate() {
+        if joint_names.insert(joint.name.as_str(), j).is_some() {
+            return Err(err("joint", &joint.name, "a second joint with this name; joint names must be unique".into()));
+        }
+        let parent = *index.get(joint.parent.link.as_str()).ok_or_else(|| {
+            err("joint", &joint.name, format!("its parent link {:?} does not exist", joint.parent.link))
+        })?;
+        let child = *index.get(joint.child.link.as_str()).ok_or_else(|| {
+            err("joint", &joint.name, format!("its child link {:?} does not exist", joint.child.link))
+        })?;
+        if parent == child {
+            return Err(err("joint", &joint.name, "parent and child are the same link".into()));
+        }
+        if let Some(other) = parent_joint[child] {
+            return Err(err(
+                "joint",
+                &joint.name,
+                format!(
+                    "link {:?} already has parent joint {:?}; a URDF is a tree (each link has at most one parent)",
+                    joint.child.link, robot.joints[other].name
+                ),
+            ));
+        }
+        parent_joint[child] = Some(j);
+        check_joint_numbers(joint).map_err(|m| err("joint", &joint.name, m))?;
+    }
+    let roots: Vec<usize> = (0..robot.links.len()).filter(|&l| parent_joint[l].is_none()).collect();
+    let root = match roots.as_slice() {
+        [r] => *r,
+        [] => {
+            return Err(err(
+                "joint",
+                &robot.joints[0].name,
+                "every link has a parent, so the joints form a loop; expected a tree with one root link".into(),
+            ))
+        }
+        many => {
+            let names: Vec<_> = many.iter().map(|&l| robot.links[l].name.as_str()).collect();
+            return Err(err(
+                "robot",
+                "",
+                format!("{} root links ({}); expected exactly one link without a parent joint", many.len(), names.join(", ")),
+            ));
+        }
+    };
+    // Depth-first order from the root; a link never reached sits on a loop.
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
+    for (j, joint) in robot.joints.iter().enumerate() {
+        children[index[joint.parent.link.as_str()]].push(j);
+    }
+    let mut order = Vec::with_capacity(robot.joints.len());
+    let mut stack = vec![root];
+    let mut seen = vec![false; robot.links.len()];
+    seen[root] = true;
+    while let Some(l) = stack.pop() {
+        for &j in children[l].iter().rev() {
+            let c = index[robot.joints[j].child.link.as_str()];
+            if !seen[c] {
+                seen[c] = true;
+                order.push(j);
+                stack.push(c);
+            }
+        }
+    }
+    if let Some(l) = (0..robot.links.len()).find(|&l| !seen[l]) {
+        let j = parent_joint[l].expect("an unreached link has a parent");
+        return Err(err(
+            "joint",
+            &robot.joints[j].name,
+            format!("link {:?} is on a loop of joints; expected a tree", robot.links[l].name),
+        ));
+    }
+
+    // Moving links need mass: each rigid cluster (a link plus the links welded to it by fixed joints) that moves must weigh something.
+    let kinds: Vec<JointKind> = robot
+        .joints
+        .iter()
+        .map(|j| kind(&j.joint_type).map_err(|m| err("joint", &j.name, m)))
+        .collect::<Result<_, _>>()?;
+    let cluster_mass = |l: usize| -> f64 {
+        let mut total = 0.0;
+        let mut stack = vec![l];
+        while let Some(l) = stack.pop() {
+            total += robot.links[l].inertial.mass.value;
+            for &j in &children[l] {
+                if kinds[j] == JointKind::Fixed {
+                    stack.push(index[robot.joints[j].child.link.as_str()]);
+                }
+            }
+        }
+        total
+    };
+    for (j, joint) in robot.joints.iter().enumerate() {
+        let c = index[joint.child.link.as_str()];
+        if kinds[j] != JointKind::Fixed && cluster_mass(c) <= 0.0 {
+            return Err(err(
+                "link",
+                &joint.child.link,
+                format!(
+                    "moves on {:?} joint {:?} but has no mass (and nothing of mass is fixed to it); expected an <inertial> with mass > 0",
+                    kinds[j], joint.name
+                ),
+            ));
+        }
+    }
+    if !options.fixed_base && cluster_mass(root) <= 0.0 {
+        return Err(err(
+            "link",
+            &robot.links[root].name,
+            "is the floating base but has no mass; expected an <inertial> with mass > 0 (or load it with a fixed base)".into(),
+        ));
+    }
+
+    // Mimic and gazebo references.
+    let gazebo = xml.gazebo()?;
+    for joint in &robot.joints {
+        if let Some(m) = &joint.mimic {
+            if m.joint == joint.name {
+                return Err(err("joint", &joint.name, "<mimic> names the joint itself; expected another joint".into()));
+            }
+            let Some(&leader) = joint_names.get(m.joint.as_str()) else {
+                return Err(err("joint", &joint.name, format!("<mimic> names joint {:?}, which does not exist", m.joint)));
+            };
+            if kinds[leader].ndofs() != 1 {
+                return Err(err("joint", &joint.name, format!("<mimic> names joint {:?}, which is not a 1-DoF joint", m.joint)));
+            }
+            if robot.joints[leader].mimic.is_some() {
+                return Err(err("joint", &joint.name, format!("<mimic> names joint {:?}, which itself mimics another joint; expected a leader", m.joint)));
+            }
+            let finite = m.multiplier.unwrap_or(1.0).is_finite() && m.offset.unwrap_or(0.0).is_finite();
+            if !finite {
+                return Err(err("joint", &joint.name, "<mimic> multiplier and offset must be finite numbers".into()));
+            }
+        }
+    }
+    for spring in &gazebo.springs {
+        let Some(&j) = joint_names.get(spring.reference.as_str()) else {
+            return Err(xml.error_at(spring.line, "gazebo", &spring.reference, format!("springStiffness refers to joint {:?}, which does not exist", spring.reference)));
+        };
+        if kinds[j].ndofs() != 1 {
+            return Err(xml.error_at(spring.line, "gazebo", &spring.reference, "springStiffness on a joint that is not 1-DoF".into()));
+        }
+    }
+
+    // Bodies at their zero-configuration world poses.
+    let mut world = PhysicsWorld::new();
+    let mut link_pose = vec![Pose::IDENTITY; robot.links.len()];
+    link_pose[root] = options.root_pose;
+    for &j in &order {
+        let joint = &robot.joints[j];
+        let p = index[joint.parent.link.as_str()];
+        let c = index[joint.child.link.as_str()];
+        link_pose[c] = link_pose[p] * urdf_pose(&joint.origin);
+    }
+    let mut links = Vec::with_capacity(robot.links.len());
+    let mut ignored = Vec::new();
+    for (i, link) in robot.links.iter().enumerate() {
+        let (mass, com, inertia) = link_inertial(link);
+        let builder = if i == root && options.fixed_base {
+            RigidBodyBuilder::fixed()
+        } else {
+            RigidBodyBuilder::dynamic()
+        };
+        let mprops = if mass > 0.0 {
+            MassProperties::with_inertia_matrix(com, mass, mat3(inertia))
+        } else {
+            MassProperties::default()
+        };
+        let body = world.insert_body(
+            builder
+                .pose(link_pose[i])
+                .additional_mass_properties(mprops)
+                .can_sleep(false)
+                .angular_damping(0.0)
+                .linear_damping(0.0),
+        );
+        let friction = gazebo.mu.get(&link.name).copied().unwrap_or(options.default_friction);
+        for (c, col) in link.collision.iter().enumerate() {
+            match shape(&col.geometry) {
+                Some(shape) => {
+                    let collider = ColliderBuilder::new(shape)
+                        .position(urdf_pose(&col.origin) * shape_frame(&col.geometry))
+                        .density(0.0)
+                        .friction(friction)
+                        .friction_combine_rule(CoefficientCombineRule::Min)
+                        .restitution(0.0);
+                    world.insert_collider(collider, Some(body));
+                }
+                None => ignored.push(format!("link {:?} collision #{c}: {} (only box, cylinder, sphere and capsule are simulated)", link.name, geometry_name(&col.geometry))),
+            }
+        }
+        links.push(LoadedLink {
+            name: link.name.clone(),
+            body,
+            parent: parent_joint[i].map(|j| index[robot.joints[j].parent.link.as_str()]),
+            mass,
+            com,
+            inertia,
+        });
+    }
+
+    // Joints, parents before children.
+    let mut handles: HashMap<usize, MultibodyJointHandle> = HashMap::new();
+    for &j in &order {
+        let joint = &robot.joints[j];
+        let p = index[joint.parent.link.as_str()];
+        let c = index[joint.child.link.as_str()];
+        let generic = generic_joint(joint, kinds[j]).map_err(|m| err("joint", &joint.name, m))?;
+        let handle = world
+            .multibody_joints
+            .insert(links[p].body, links[c].body, generic, true)
+            .ok_or_else(|| err("joint", &joint.name, "Rapier refused the joint (it would close a loop)".into()))?;
+        handles.insert(j, handle);
+        if joint.safety_controller.is_some() {
+            ignored.push(format!("joint {:?}: <safety_controller>", joint.name));
+        }
+    }
+
+    let mut loaded = LoadedRobot {
+        world,
+        links,
+        joints: Vec::new(),
+        couplings: Vec::new(),
+        springs: Vec::new(),
+        ignored,
+        root,
+        name: robot.name.clone(),
+    };
+    if !loaded.has_multibody() {
+        return Ok(loaded);
+    }
+    // Resolve DoF offsets, then couplings, springs, damping and friction.
+    {
+        let mb = loaded.multibody_mut();
+        mb.damping_mut().fill(0.0);
+    }
+    for (j, joint) in robot.joints.iter().enumerate() {
+        let c = index[joint.child.link.as_str()];
+        let link_id = loaded.multibody_link_id(c);
+        let dof = loaded.multibody().link(link_id).expect("link").assembly_id();
+        let limit = &joint.limit;
+        loaded.joints.push(LoadedJoint {
+            name: joint.name.clone(),
+            kind: kinds[j],
+            child: c,
+            dof,
+            axis: kinds[j].first_axis(),
+            handle: handles[&j],
+            effort: if limit.effort > 0.0 { limit.effort } else { f64::INFINITY },
+            velocity: if limit.velocity > 0.0 { limit.velocity } else { f64::INFINITY },
+        });
+    }
+    for joint in &robot.joints {
+        let me = loaded.joint(&joint.name).expect("joint").clone();
+        if let Some(d) = &joint.dynamics {
+            let n = me.kind.ndofs();
+            let mb = loaded.multibody_mut();
+            for k in 0..n {
+                mb.damping_mut()[me.dof + k] = d.damping;
+                mb.frictions_mut()[me.dof + k] = d.friction;
+            }
+        }
+        if let Some(m) = &joint.mimic {
+            let leader = loaded.joint(&m.joint).expect("checked above").clone();
+            let coupling = MultibodyDofCoupling {
+                link1: loaded.multibody_link_id(leader.child),
+                dof1: 0,
+                axis1: leader.axis,
+                link2: loaded.multibody_link_id(me.child),
+                dof2: 0,
+                axis2: me.axis,
+                coeff: m.multiplier.unwrap_or(1.0),
+                offset: m.offset.unwrap_or(0.0),
+            };
+            loaded.multibody_mut().add_dof_coupling(coupling);
+            loaded.couplings.push(Coupling {
+                follower: joint.name.clone(),
+                leader: m.joint.clone(),
+                multiplier: coupling.coeff,
+                offset: coupling.offset,
+            });
+        }
+    }
+    for spring in &gazebo.springs {
+        let joint = loaded.joint(&spring.reference).expect("checked above").clone();
+        if let Some((mb, link)) = loaded.world.multibody_joints.get_mut(joint.handle) {
+            mb.link_mut(link).expect("link").joint.set_spring(joint.axis, spring.stiffness, spring.reference_position);
+        }
+        loaded.springs.push(Spring {
+            joint: spring.reference.clone(),
+            stiffness: spring.stiffness,
+            reference: spring.reference_position,
+        });
+    }
+    loaded.ignored.extend(gazebo.ignored);
+    Ok(loaded)
+}
+
+fn kind(t: &urdf_rs::JointType) -> Result<JointKind, String> {
+    Ok(match t {
+        urdf_rs::JointType::Fixed => JointKind::Fixed,
+        urdf_rs::JointType::Revolute => JointKind::Revolute,
+        urdf_rs::JointType::Continuous => JointKind::Continuous,
+        urdf_rs::JointType::Prismatic => JointKind::Prismatic,
+        urdf_rs::JointType::Planar => JointKind::Planar,
+        urdf_rs::JointType::Floating => JointKind::Floating,
+        urdf_rs::JointType::Spherical => {
+            return Err("type \"spherical\" is not part of URDF; expected fixed, revolute, continuous, prismatic, planar or floating".into())
+        }
+    })
+}
+
+/// The multibody joint of a URDF joint: frame 1 = `<origin>` rotated so that
+/// x runs along `<axis>`, frame 2 = the same rotation in the child (whose frame
+/// is the joint frame, URDF's convention).
+fn generic_joint(joint: &urdf_rs::Joint, kind: JointKind) -> Result<GenericJoint, String> {
+    let axis = Vector::from_array(joint.axis.xyz.0);
+    let norm = axis.length();
+    if kind != JointKind::Fixed && kind != JointKind::Floating && norm < 1e-9 {
+        return Err("<axis xyz> is zero; expected a non-zero direction".into());
+    }
+    let align = if norm > 0.0 {
+        Rotation::from_rotation_arc(Vector::X, axis / norm)
+    } else {
+        Rotation::IDENTITY
+    };
+    let frame1 = urdf_pose(&joint.origin) * Pose::from_rotation(align);
+    let frame2 = Pose::from_rotation(align);
+    let locked = match kind {
+        JointKind::Fixed => JointAxesMask::LOCKED_FIXED_AXES,
+        JointKind::Revolute | JointKind::Continuous => JointAxesMask::LOCKED_REVOLUTE_AXES,
+        JointKind::Prismatic => JointAxesMask::LOCKED_PRISMATIC_AXES,
+        JointKind::Planar => JointAxesMask::LIN_X | JointAxesMask::ANG_Y | JointAxesMask::ANG_Z,
+        JointKind::Floating => JointAxesMask::empty(),
+    };
+    let mut builder = GenericJointBuilder::new(locked)
+        .local_frame1(frame1)
+        .local_frame2(frame2)
+        .contacts_enabled(false);
+    let (lo, hi) = (joint.limit.lower, joint.limit.upper);
+    let limited = matches!(kind, JointKind::Revolute | JointKind::Prismatic) && lo.is_finite() && hi.is_finite() && lo < hi;
+    if limited {
+        let axis = if kind == JointKind::Revolute { JointAxis::AngX } else { JointAxis::LinX };
+        builder = builder.limits(axis, [lo, hi]);
+    }
+    Ok(builder.build())
+}
+
+fn check_joint_numbers(joint: &urdf_rs::Joint) -> Result<(), String> {
+    let numbers = joint
+        .origin
+        .xyz
+        .0
+        .iter()
+        .chain(joint.origin.rpy.0.iter())
+        .chain(joint.axis.xyz.0.iter())
+        .copied();
+    if numbers.clone().any(|x| !x.is_finite()) {
+        return Err("<origin> or <axis> has a non-finite number; expected finite numbers".into());
+    }
+    let l = &joint.limit;
+    if l.lower.is_nan() || l.upper.is_nan() || l.effort.is_nan() || l.velocity.is_nan() {
+        return Err("<limit> has NaN; expected numbers".into());
+    }
+    if l.lower.is_finite() && l.upper.is_finite() && l.lower > l.upper {
+        return Err(format!("<limit lower={} upper={}>: expected lower ≤ upper", l.lower, l.upper));
+    }
+    if let Some(d) = &joint.dynamics {
+        if !(d.damping.is_finite() && d.damping >= 0.0 && d.friction.is_finite() && d.friction >= 0.0) {
+            return Err(format!(
+                "<dynamics damping={} friction={}>: expected finite numbers ≥ 0",
+                d.damping, d.friction
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn check_inertial(link: &urdf_rs::Link) -> Result<(), String> {
+    let i = &link.inertial;
+    let numbers = [i.mass.value, i.inertia.ixx, i.inertia.ixy, i.inertia.ixz, i.inertia.iyy, i.inertia.iyz, i.inertia.izz]
+        .into_iter()
+        .chain(i.origin.xyz.0)
+        .chain(i.origin.rpy.0);
+    if numbers.clone().any(|x| !x.is_finite()) {
+        return Err("<inertial> has a non-finite number; expected finite numbers".into());
+    }
+    if i.mass.value < 0.0 {
+        return Err(format!("<mass value={}>: expected a mass ≥ 0 kg", i.mass.value));
+    }
+    if i.mass.value > 0.0 {
+        let t = &i.inertia;
+        // Sylvester's criterion: all leading principal minors positive.
+        let m1 = t.ixx;
+        let m2 = t.ixx * t.iyy - t.ixy * t.ixy;
+        let m3 = t.ixx * (t.iyy * t.izz - t.iyz * t.iyz) - t.ixy * (t.ixy * t.izz - t.iyz * t.ixz)
+            + t.ixz * (t.ixy * t.iyz - t.iyy * t.ixz);
+        if !(m1 > 0.0 && m2 > 0.0 && m3 > 0.0) {
+            return Err(format!(
+                "<inertia ixx={} ixy={} ixz={} iyy={} iyz={} izz={}> is not positive definite; expected a physical inertia tensor",
+                t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz
+            ));
+        }
+    }
+    for (what, geometries) in [("visual", link.visual.iter().map(|v| (&v.origin, &v.geometry)).collect::<Vec<_>>()), ("collision", link.collision.iter().map(|c| (&c.origin, &c.geometry)).collect())] {
+        for (origin, g) in geometries {
+            let dims: Vec<f64> = match g {
+                urdf_rs::Geometry::Box { size } => size.0.to_vec(),
+                urdf_rs::Geometry::Cylinder { radius, length } | urdf_rs::Geometry::Capsule { radius, length } => vec![*radius, *length],
+                urdf_rs::Geometry::Sphere { radius } => vec![*radius],
+                urdf_rs::Geometry::Mesh { scale, .. } => scale.as_ref().map(|s| s.0.to_vec()).unwrap_or_default(),
+            };
+            if origin.xyz.0.iter().chain(origin.rpy.0.iter()).any(|x| !x.is_finite()) {
+                return Err(format!("<{what}><origin> has a non-finite number; expected finite numbers"));
+            }
+            if dims.iter().any(|x| !x.is_finite() || *x < 0.0) {
+                return Err(format!("<{what}> {} has a negative or non-finite size; expected finite sizes ≥ 0", geometry_name(g)));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Mass, COM and inertia tensor (about the COM, in the link frame):
+/// I_link = R · I_inertial · Rᵀ with R from `<inertial><origin rpy>`.
+fn link_inertial(link: &urdf_rs::Link) -> (f64, Vector, [[f64; 3]; 3]) {
+    let i = &link.inertial;
+    let t = &i.inertia;
+    let local = [[t.ixx, t.ixy, t.ixz], [t.ixy, t.iyy, t.iyz], [t.ixz, t.iyz, t.izz]];
+    let r = rpy_matrix(i.origin.rpy.0);
+    let mut out = [[0.0; 3]; 3];
+    for a in 0..3 {
+        for b in 0..3 {
+            let mut s = 0.0;
+            for c in 0..3 {
+                for d in 0..3 {
+                    s += r[a][c] * local[c][d] * r[b][d];
+                }
+            }
+            out[a][b] = s;
+        }
+    }
+    (i.mass.value, Vector::from_array(i.origin.xyz.0), out)
+}
+
+/// URDF's fixed-axis roll-pitch-yaw: R = Rz(yaw) · Ry(pitch) · Rx(roll).
+fn rpy_rotation([roll, pitch, yaw]: [f64; 3]) -> Rotation {
+    Rotation::from_rotation_z(yaw) * Rotation::from_rotation_y(pitch) * Rotation::from_rotation_x(roll)
+}
+
+fn rpy_matrix(rpy: [f64; 3]) -> [[f64; 3]; 3] {
+    let m = rapier3d_f64::math::Matrix::from_quat(rpy_rotation(rpy));
+    let c = m.to_cols_array_2d();
+    // to_cols_array_2d gives columns; transpose to rows.
+    [[c[0][0], c[1][0], c[2][0]], [c[0][1], c[1][1], c[2][1]], [c[0][2], c[1][2], c[2][2]]]
+}
+
+fn mat3(rows: [[f64; 3]; 3]) -> rapier3d_f64::math::Matrix {
+    rapier3d_f64::math::Matrix::from_cols_array_2d(&[
+        [rows[0][0], rows[1][0], rows[2][0]],
+        [rows[0][1], rows[1][1], rows[2][1]],
+        [rows[0][2], rows[1][2], rows[2][2]],
+    ])
+}
+
+/// A URDF `<origin>` as a pose.
+pub fn urdf_pose(origin: &urdf_rs::Pose) -> Pose {
+    Pose::from_parts(Vector::from_array(origin.xyz.0), rpy_rotation(origin.rpy.0))
+}
+
+fn shape(g: &urdf_rs::Geometry) -> Option<SharedShape> {
+    Some(match g {
+        urdf_rs::Geometry::Box { size } => SharedShape::cuboid(size.0[0] / 2.0, size.0[1] / 2.0, size.0[2] / 2.0),
+        urdf_rs::Geometry::Cylinder { radius, length } => SharedShape::cylinder(length / 2.0, *radius),
+        urdf_rs::Geometry::Capsule { radius, length } => SharedShape::capsule_y(length / 2.0, *radius),
+        urdf_rs::Geometry::Sphere { radius } => SharedShape::ball(*radius),
+        urdf_rs::Geometry::Mesh { .. } => return None,
+    })
+}
+
+/// Parry's cylinders and capsules run along y, URDF's along z.
+fn shape_frame(g: &urdf_rs::Geometry) -> Pose {
+    match g {
+        urdf_rs::Geometry::Cylinder { .. } | urdf_rs::Geometry::Capsule { .. } => {
+            Pose::from_rotation(Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2))
+        }
+        _ => Pose::IDENTITY,
+    }
+}
+
+fn geometry_name(g: &urdf_rs::Geometry) -> String {
+    match g {
+        urdf_rs::Geometry::Box { .. } => "box".into(),
+        urdf_rs::Geometry::Cylinder { .. } => "cylinder".into(),
+        urdf_rs::Geometry::Capsule { .. } => "capsule".into(),
+        urdf_rs::Geometry::Sphere { .. } => "sphere".into(),
+        urdf_rs::Geometry::Mesh { filename, .. } => format!("mesh {filename:?}"),
+    }
+}

@@ -1,0 +1,143 @@
+//! The raw XML of a URDF: well-formedness with line numbers, locating elements
+//! for error messages, and the Gazebo-classic extensions urdf-rs drops.
+
+use crate::error::Error;
+use std::collections::HashMap;
+
+/// A URDF's XML, kept for locating elements and reading `<gazebo>` blocks.
+pub struct UrdfXml<'a> {
+    doc: roxmltree::Document<'a>,
+    file: String,
+}
+
+/// A `<gazebo reference="JOINT"><springStiffness>…` block.
+pub struct GazeboSpring {
+    /// The joint it refers to.
+    pub reference: String,
+    /// `springStiffness`.
+    pub stiffness: f64,
+    /// `springReference` (0 when absent, as in Gazebo).
+    pub reference_position: f64,
+    /// Line of the `<gazebo>` element.
+    pub line: Option<u32>,
+}
+
+/// What the loader takes from `<gazebo>` elements.
+#[derive(Default)]
+pub struct Gazebo {
+    /// Joint springs.
+    pub springs: Vec<GazeboSpring>,
+    /// Friction `mu1` per link name.
+    pub mu: HashMap<String, f64>,
+    /// Gazebo tags read but not simulated.
+    pub ignored: Vec<String>,
+}
+
+impl<'a> UrdfXml<'a> {
+    /// Parses the XML; a malformed file is an error with its line and column.
+    pub fn parse(text: &'a str, file: &str) -> Result<Self, Error> {
+        let doc = roxmltree::Document::parse(text).map_err(|e| {
+            let pos = e.pos();
+            Error::Urdf {
+                file: file.to_string(),
+                line: Some(pos.row),
+                element: format!("XML (column {})", pos.col),
+                message: format!("malformed XML: {e}"),
+            }
+        })?;
+        if doc.root_element().tag_name().name() != "robot" {
+            return Err(Error::Urdf {
+                file: file.to_string(),
+                line: Some(1),
+                element: format!("<{}>", doc.root_element().tag_name().name()),
+                message: "expected <robot> as the root element".into(),
+            });
+        }
+        Ok(Self {
+            doc,
+            file: file.to_string(),
+        })
+    }
+
+    /// The line of `<tag name="name">`, if present.
+    pub fn line_of(&self, tag: &str, name: &str) -> Option<u32> {
+        self.doc
+            .root_element()
+            .children()
+            .find(|n| n.has_tag_name(tag) && (name.is_empty() || n.attribute("name") == Some(name)))
+            .map(|n| self.doc.text_pos_at(n.range().start).row)
+    }
+
+    /// An error about `<tag name="name">`, located in the file.
+    pub fn error(&self, tag: &str, name: &str, message: String) -> Error {
+        self.error_at(self.line_of(tag, name), tag, name, message)
+    }
+
+    /// An error about an element at a known line.
+    pub fn error_at(&self, line: Option<u32>, tag: &str, name: &str, message: String) -> Error {
+        Error::Urdf {
+            file: self.file.clone(),
+            line,
+            element: if name.is_empty() {
+                format!("<{tag}>")
+            } else {
+                format!("<{tag}> {name:?}")
+            },
+            message,
+        }
+    }
+
+    /// Reads the `<gazebo reference=…>` blocks.
+    pub fn gazebo(&self) -> Result<Gazebo, Error> {
+        let mut out = Gazebo::default();
+        for g in self.doc.root_element().children().filter(|n| n.has_tag_name("gazebo")) {
+            let line = self.doc.text_pos_at(g.range().start).row;
+            let reference = g.attribute("reference").unwrap_or("").to_string();
+            let number = |tag: &str| -> Result<Option<f64>, Error> {
+                let Some(n) = g.children().find(|c| c.has_tag_name(tag)) else {
+                    return Ok(None);
+                };
+                let text = n.text().unwrap_or("").trim();
+                match text.parse::<f64>() {
+                    Ok(x) if x.is_finite() => Ok(Some(x)),
+                    _ => Err(self.error_at(
+                        Some(self.doc.text_pos_at(n.range().start).row),
+                        "gazebo",
+                        &reference,
+                        format!("<{tag}>{text}</{tag}>: expected a finite number"),
+                    )),
+                }
+            };
+            let stiffness = number("springStiffness")?;
+            let spring_ref = number("springReference")?;
+            let mu1 = number("mu1")?;
+            if let Some(k) = stiffness {
+                if k < 0.0 {
+                    return Err(self.error_at(Some(line), "gazebo", &reference, format!("<springStiffness>{k}</springStiffness>: expected a stiffness ≥ 0")));
+                }
+                if reference.is_empty() {
+                    return Err(self.error_at(Some(line), "gazebo", "", "<springStiffness> outside a <gazebo reference=\"JOINT\">; expected a joint reference".into()));
+                }
+                out.springs.push(GazeboSpring {
+                    reference: reference.clone(),
+                    stiffness: k,
+                    reference_position: spring_ref.unwrap_or(0.0),
+                    line: Some(line),
+                });
+            }
+            if let Some(mu) = mu1 {
+                if mu < 0.0 {
+                    return Err(self.error_at(Some(line), "gazebo", &reference, format!("<mu1>{mu}</mu1>: expected a friction coefficient ≥ 0")));
+                }
+                out.mu.insert(reference.clone(), mu);
+            }
+            for c in g.children().filter(|c| c.is_element()) {
+                let tag = c.tag_name().name();
+                if !matches!(tag, "springStiffness" | "springReference" | "mu1" | "mu2") {
+                    out.ignored.push(format!("gazebo {reference:?}: <{tag}>"));
+                }
+            }
+        }
+        Ok(out)
+    }
+}

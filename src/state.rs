@@ -1,0 +1,59 @@
+//! The one record both models produce per logged sample; comparison and
+//! logging only ever see this. Angles follow [`crate::frames`].
+
+use serde::Serialize;
+
+/// The robot's state at one instant.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct State {
+    /// Simulated time \[s\].
+    pub t: f64,
+    /// Shaft midpoint, world x \[m\].
+    pub x: f64,
+    /// Shaft midpoint, world y \[m\].
+    pub y: f64,
+    /// Heading θ: rotation of the rolling direction about world z \[rad\], unwrapped.
+    pub theta: f64,
+    /// Tilt β of the shaft, positive when wheel 1 (−y) is higher (eq. 3.1) \[rad\].
+    pub beta: f64,
+    /// Height of the shaft midpoint above the ground \[m\].
+    pub height: f64,
+    /// Wheel rotation φ about the shaft axis, positive rolling forward, unwrapped \[rad\].
+    pub phi: f64,
+    /// Motor angle α: frame relative to shaft, positive swinging the pendulum forward \[rad\].
+    pub alpha: f64,
+    /// Pendulum angle γ from straight down, positive ahead of the shaft (γ = α − φ) \[rad\].
+    pub gamma: f64,
+    /// Carriage position d along the shaft, positive towards wheel 2 \[m\].
+    pub d: f64,
+    /// Effective radius of wheel 1: height of its hub centre above the ground \[m\].
+    pub r1: f64,
+    /// Effective radius of wheel 2 \[m\].
+    pub r2: f64,
+    /// Wheel 1's spring length: its leader foot's extension from the hub \[m\].
+    pub q1: f64,
+    /// Wheel 2's spring length \[m\].
+    pub q2: f64,
+    /// Ground reaction on wheel 1 \[N\].
+    pub load1: f64,
+    /// Ground reaction on wheel 2 \[N\].
+    pub load2: f64,
+    /// Feet of wheel 1 in contact with the ground.
+    pub contacts1: u32,
+    /// Feet of wheel 2 in contact with the ground.
+    pub contacts2: u32,
+    /// Largest tangential speed of a contact point of wheel 1 \[m/s\].
+    pub slip1: f64,
+    /// Largest tangential speed of a contact point of wheel 2 \[m/s\].
+    pub slip2: f64,
+    /// Kinetic energy \[J\].
+    pub kinetic: f64,
+    /// Potential energy: gravity (from z = 0) plus springs \[J\].
+    pub potential: f64,
+    /// Motor torque \[N·m\].
+    pub motor_torque: f64,
+    /// Work done by the motor since t = 0 \[J\].
+    pub motor_work: f64,
+    /// Largest |q_foot − q_leader| over all feet \[m\].
+    pub coupling_error: f64,
+}
