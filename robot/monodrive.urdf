@@ -20,227 +20,227 @@
     <origin xyz="0 -0.3 0" rpy="0 0 0"/>
   </joint>
   <link name="foot_1_0">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_1_0_slide" type="prismatic">
     <parent link="hub_1"/>
     <child link="foot_1_0"/>
     <origin xyz="0 0 0" rpy="0 0.19634954084936207 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <dynamics damping="10" friction="0"/>
   </joint>
   <link name="foot_1_1">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_1_1_slide" type="prismatic">
     <parent link="hub_1"/>
     <child link="foot_1_1"/>
     <origin xyz="0 0 0" rpy="0 0.5890486225480862 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_1_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_1_2">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_1_2_slide" type="prismatic">
     <parent link="hub_1"/>
     <child link="foot_1_2"/>
     <origin xyz="0 0 0" rpy="0 0.9817477042468103 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_1_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_1_3">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_1_3_slide" type="prismatic">
     <parent link="hub_1"/>
     <child link="foot_1_3"/>
     <origin xyz="0 0 0" rpy="0 1.3744467859455345 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_1_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_1_4">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_1_4_slide" type="prismatic">
     <parent link="hub_1"/>
     <child link="foot_1_4"/>
     <origin xyz="0 0 0" rpy="0 1.7671458676442586 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_1_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_1_5">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_1_5_slide" type="prismatic">
     <parent link="hub_1"/>
     <child link="foot_1_5"/>
     <origin xyz="0 0 0" rpy="0 2.1598449493429825 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_1_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_1_6">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_1_6_slide" type="prismatic">
     <parent link="hub_1"/>
     <child link="foot_1_6"/>
     <origin xyz="0 0 0" rpy="0 2.552544031041707 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_1_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_1_7">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_1_7_slide" type="prismatic">
     <parent link="hub_1"/>
     <child link="foot_1_7"/>
     <origin xyz="0 0 0" rpy="0 2.945243112740431 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_1_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_1_8">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_1_8_slide" type="prismatic">
     <parent link="hub_1"/>
     <child link="foot_1_8"/>
     <origin xyz="0 0 0" rpy="0 3.3379421944391554 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_1_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_1_9">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_1_9_slide" type="prismatic">
     <parent link="hub_1"/>
     <child link="foot_1_9"/>
     <origin xyz="0 0 0" rpy="0 3.730641276137879 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_1_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_1_10">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_1_10_slide" type="prismatic">
     <parent link="hub_1"/>
     <child link="foot_1_10"/>
     <origin xyz="0 0 0" rpy="0 4.123340357836604 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_1_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_1_11">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_1_11_slide" type="prismatic">
     <parent link="hub_1"/>
     <child link="foot_1_11"/>
     <origin xyz="0 0 0" rpy="0 4.516039439535327 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_1_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_1_12">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_1_12_slide" type="prismatic">
     <parent link="hub_1"/>
     <child link="foot_1_12"/>
     <origin xyz="0 0 0" rpy="0 4.908738521234052 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_1_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_1_13">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_1_13_slide" type="prismatic">
     <parent link="hub_1"/>
     <child link="foot_1_13"/>
     <origin xyz="0 0 0" rpy="0 5.301437602932776 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_1_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_1_14">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_1_14_slide" type="prismatic">
     <parent link="hub_1"/>
     <child link="foot_1_14"/>
     <origin xyz="0 0 0" rpy="0 5.6941366846315 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_1_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_1_15">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_1_15_slide" type="prismatic">
     <parent link="hub_1"/>
     <child link="foot_1_15"/>
     <origin xyz="0 0 0" rpy="0 6.086835766330224 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_1_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="hub_2">
@@ -253,227 +253,227 @@
     <origin xyz="0 0.3 0" rpy="0 0 0"/>
   </joint>
   <link name="foot_2_0">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_2_0_slide" type="prismatic">
     <parent link="hub_2"/>
     <child link="foot_2_0"/>
     <origin xyz="0 0 0" rpy="0 0.19634954084936207 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <dynamics damping="10" friction="0"/>
   </joint>
   <link name="foot_2_1">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_2_1_slide" type="prismatic">
     <parent link="hub_2"/>
     <child link="foot_2_1"/>
     <origin xyz="0 0 0" rpy="0 0.5890486225480862 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_2_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_2_2">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_2_2_slide" type="prismatic">
     <parent link="hub_2"/>
     <child link="foot_2_2"/>
     <origin xyz="0 0 0" rpy="0 0.9817477042468103 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_2_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_2_3">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_2_3_slide" type="prismatic">
     <parent link="hub_2"/>
     <child link="foot_2_3"/>
     <origin xyz="0 0 0" rpy="0 1.3744467859455345 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_2_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_2_4">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_2_4_slide" type="prismatic">
     <parent link="hub_2"/>
     <child link="foot_2_4"/>
     <origin xyz="0 0 0" rpy="0 1.7671458676442586 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_2_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_2_5">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_2_5_slide" type="prismatic">
     <parent link="hub_2"/>
     <child link="foot_2_5"/>
     <origin xyz="0 0 0" rpy="0 2.1598449493429825 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_2_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_2_6">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_2_6_slide" type="prismatic">
     <parent link="hub_2"/>
     <child link="foot_2_6"/>
     <origin xyz="0 0 0" rpy="0 2.552544031041707 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_2_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_2_7">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_2_7_slide" type="prismatic">
     <parent link="hub_2"/>
     <child link="foot_2_7"/>
     <origin xyz="0 0 0" rpy="0 2.945243112740431 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_2_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_2_8">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_2_8_slide" type="prismatic">
     <parent link="hub_2"/>
     <child link="foot_2_8"/>
     <origin xyz="0 0 0" rpy="0 3.3379421944391554 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_2_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_2_9">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_2_9_slide" type="prismatic">
     <parent link="hub_2"/>
     <child link="foot_2_9"/>
     <origin xyz="0 0 0" rpy="0 3.730641276137879 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_2_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_2_10">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_2_10_slide" type="prismatic">
     <parent link="hub_2"/>
     <child link="foot_2_10"/>
     <origin xyz="0 0 0" rpy="0 4.123340357836604 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_2_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_2_11">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_2_11_slide" type="prismatic">
     <parent link="hub_2"/>
     <child link="foot_2_11"/>
     <origin xyz="0 0 0" rpy="0 4.516039439535327 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_2_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_2_12">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_2_12_slide" type="prismatic">
     <parent link="hub_2"/>
     <child link="foot_2_12"/>
     <origin xyz="0 0 0" rpy="0 4.908738521234052 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_2_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_2_13">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_2_13_slide" type="prismatic">
     <parent link="hub_2"/>
     <child link="foot_2_13"/>
     <origin xyz="0 0 0" rpy="0 5.301437602932776 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_2_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_2_14">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_2_14_slide" type="prismatic">
     <parent link="hub_2"/>
     <child link="foot_2_14"/>
     <origin xyz="0 0 0" rpy="0 5.6941366846315 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_2_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="foot_2_15">
-    <inertial><origin xyz="0 0 0.003" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000036000000000000005" ixy="0" ixz="0" iyy="0.000000036000000000000005" iyz="0" izz="0.000000036000000000000005"/></inertial>
-    <visual><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry><material name="foot"/></visual>
+    <inertial><origin xyz="0 0 0.0015" rpy="0 0 0"/><mass value="0.01"/><inertia ixx="0.000000009000000000000001" ixy="0" ixz="0" iyy="0.000000009000000000000001" iyz="0" izz="0.000000009000000000000001"/></inertial>
+    <visual><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry><material name="foot"/></visual>
     <visual><origin xyz="0 0 0.0375" rpy="0 0 0"/><geometry><cylinder radius="0.002" length="0.075"/></geometry><material name="steel"/></visual>
-    <collision><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><sphere radius="0.003"/></geometry></collision>
+    <collision><origin xyz="0 0 0.0015" rpy="0 0 0"/><geometry><sphere radius="0.0015"/></geometry></collision>
   </link>
   <joint name="foot_2_15_slide" type="prismatic">
     <parent link="hub_2"/>
     <child link="foot_2_15"/>
     <origin xyz="0 0 0" rpy="0 6.086835766330224 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="0.006" upper="0.22499999999999998" effort="1000" velocity="100"/>
+    <limit lower="0.003" upper="0.22499999999999998" effort="1000" velocity="100"/>
     <mimic joint="foot_2_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="frame">

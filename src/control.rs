@@ -139,7 +139,8 @@ impl MotorLaw {
         alpha_rate: f64,
         pendulum: &Pendulum,
     ) -> f64 {
-        self.gains(desired, gamma, pendulum).torque(alpha, alpha_rate)
+        self.gains(desired, gamma, pendulum)
+            .torque(alpha, alpha_rate)
     }
 }
 

@@ -102,7 +102,9 @@ pub enum NoEquilibrium {
         radius: f64,
     },
     /// Newton did not converge.
-    #[error("at d = {d} m, γ = {gamma} rad Newton's method did not converge (residual {residual:e})")]
+    #[error(
+        "at d = {d} m, γ = {gamma} rad Newton's method did not converge (residual {residual:e})"
+    )]
     NoConvergence {
         /// d.
         d: f64,
@@ -146,7 +148,8 @@ impl Kinetostatic {
             self.r0 - q(r1) - c * l1 * cb / self.k,
             self.r0 - q(r2) - c * l2 * cb / self.k,
             l1 + l2 - w1 - w2,
-            -w1 * (r1 * sb + self.ls / 2.0 * cb) - w2 * (r1 * sb + (self.ls / 2.0 + e) * cb - self.lp * gamma.cos() * sb)
+            -w1 * (r1 * sb + self.ls / 2.0 * cb)
+                - w2 * (r1 * sb + (self.ls / 2.0 + e) * cb - self.lp * gamma.cos() * sb)
                 + l2 * (r1 * sb + self.ls * cb - r2 * sb),
         ]
     }
@@ -205,11 +208,16 @@ impl Kinetostatic {
         }
         let [r1, r2, beta, load1, load2] = u;
         for (wheel, radius) in [(1, r1), (2, r2)] {
-            if !(radius > 0.0) {
-                return Err(NoEquilibrium::WheelCollapses { d, gamma, wheel, radius });
+            if radius.is_nan() || radius <= 0.0 {
+                return Err(NoEquilibrium::WheelCollapses {
+                    d,
+                    gamma,
+                    wheel,
+                    radius,
+                });
             }
         }
-        if !(residual < 1e-10) {
+        if residual.is_nan() || residual >= 1e-10 {
             return Err(NoEquilibrium::NoConvergence { d, gamma, residual });
         }
         let q = |r: f64| (r - rf) / c + rf;

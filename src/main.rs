@@ -10,7 +10,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "monodrive", version, about = "Validation harness for the single-actuator scissor-wheel robot")]
+#[command(
+    name = "monodrive",
+    version,
+    about = "Validation harness for the single-actuator scissor-wheel robot"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -104,11 +108,17 @@ fn params(args: &RobotArgs) -> Result<Params, Error> {
 fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Urdf { check: None, robot } => print!("{}", generate_urdf(&params(&robot)?)),
-        Command::Urdf { check: Some(UrdfCommand::Check { file, json }), .. } => {
+        Command::Urdf {
+            check: Some(UrdfCommand::Check { file, json }),
+            ..
+        } => {
             let robot = load_urdf_file(&file, &LoadOptions::default())?;
             let report = CheckReport::new(&robot);
             if json {
-                println!("{}", serde_json::to_string_pretty(&report).expect("serialisable"));
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&report).expect("serialisable")
+                );
             } else {
                 print!("{report}");
             }
@@ -130,12 +140,26 @@ fn run(cli: Cli) -> Result<(), Error> {
                 Law::ComputedTorque => MotorLaw::ComputedTorque { w: a.w },
             };
             if !(a.w.is_finite() && a.w > 0.0) {
-                return Err(Error::Param { name: "w", value: a.w, expected: "a finite number > 0 [rad/s]".into() });
+                return Err(Error::Param {
+                    name: "w",
+                    value: a.w,
+                    expected: "a finite number > 0 [rad/s]".into(),
+                });
             }
             if !(a.dt.is_finite() && a.dt > 0.0 && a.dt <= 0.01) {
-                return Err(Error::Param { name: "dt", value: a.dt, expected: "a time step in (0, 0.01] s".into() });
+                return Err(Error::Param {
+                    name: "dt",
+                    value: a.dt,
+                    expected: "a time step in (0, 0.01] s".into(),
+                });
             }
-            let mut request = SimRequest { duration: a.duration, d: a.d, alpha_rate: a.alpha_rate, law, ..SimRequest::default() };
+            let mut request = SimRequest {
+                duration: a.duration,
+                d: a.d,
+                alpha_rate: a.alpha_rate,
+                law,
+                ..SimRequest::default()
+            };
             request.settings.dt = a.dt;
             request.settings.g = g;
             let run = simulate(&urdf, &file, &request)?;
@@ -145,9 +169,18 @@ fn run(cli: Cli) -> Result<(), Error> {
             } else {
                 println!("drive from t = {:.3} s to {:.3} s; averages over {} whole foot cycles from {:.3} s to {:.3} s", run.drive_start, s.duration, s.foot_cycles, s.window_start, s.window_end);
                 println!("distance            {:.4} m", s.distance);
-                println!("net speed           {:.5} m/s  ({:.4} × c2·phi_dot)", s.net_speed, s.speed_ratio);
-                println!("heading change      {:.3}°  ({:.3}°/m)", s.heading_change_deg, s.heading_per_metre_deg);
-                println!("r1, r2              {:.5} m, {:.5} m   (spring lengths {:.5}, {:.5} m)", s.r1, s.r2, s.q1, s.q2);
+                println!(
+                    "net speed           {:.5} m/s  ({:.4} × c2·phi_dot)",
+                    s.net_speed, s.speed_ratio
+                );
+                println!(
+                    "heading change      {:.3}°  ({:.3}°/m)",
+                    s.heading_change_deg, s.heading_per_metre_deg
+                );
+                println!(
+                    "r1, r2              {:.5} m, {:.5} m   (spring lengths {:.5}, {:.5} m)",
+                    s.r1, s.r2, s.q1, s.q2
+                );
                 println!("loads R1, R2        {:.3} N, {:.3} N", s.load1, s.load2);
                 match (s.turning_radius, s.cone_radius) {
                     (Some(t), Some(c)) => println!("turning radius      {t:.4} m  (cone formula from measured radii: {c:.4} m)"),

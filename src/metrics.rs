@@ -7,7 +7,10 @@ use crate::state::State;
 /// With less than one whole cycle, the window is everything after `t_from`
 /// and the count is 0.
 pub fn whole_cycles(samples: &[State], t_from: f64, feet: u32) -> (usize, usize, u32) {
-    let start = samples.iter().position(|s| s.t >= t_from).unwrap_or(samples.len().saturating_sub(1));
+    let start = samples
+        .iter()
+        .position(|s| s.t >= t_from)
+        .unwrap_or(samples.len().saturating_sub(1));
     let end = samples.len().saturating_sub(1);
     if samples.is_empty() {
         return (0, 0, 0);
@@ -48,7 +51,9 @@ pub fn fit_circle(points: &[(f64, f64)]) -> Option<(f64, f64, f64)> {
     }
     // Centre the data for conditioning.
     let n = points.len() as f64;
-    let (mx, my) = points.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0 / n, a.1 + p.1 / n));
+    let (mx, my) = points
+        .iter()
+        .fold((0.0, 0.0), |a, p| (a.0 + p.0 / n, a.1 + p.1 / n));
     let (mut sxx, mut sxy, mut syy, mut sxz, mut syz, mut sz) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     let (mut sx, mut sy) = (0.0, 0.0);
     for &(px, py) in points {
@@ -67,7 +72,8 @@ pub fn fit_circle(points: &[(f64, f64)]) -> Option<(f64, f64, f64)> {
     let m = [[sxx, sxy, sx], [sxy, syy, sy], [sx, sy, n]];
     let rhs = [-sxz, -syz, -sz];
     let det = |m: &[[f64; 3]; 3]| {
-        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
             + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
     };
     let d0 = det(&m);

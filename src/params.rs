@@ -59,7 +59,7 @@ impl Default for Params {
             lp: 0.07,
             g: 9.81,
             feet: 16,
-            foot_radius: 0.003,
+            foot_radius: 0.0015,
             foot_mass: 0.01,
             hub_mass: 0.1,
             frame_mass: 0.1,
@@ -96,21 +96,56 @@ pub struct Spec {
 impl Params {
     /// Every parameter, in the order of the struct.
     pub const SPECS: &'static [Spec] = &[
-        spec("m1", "kg", "shaft + both wheels, feet included (M1)", Bound::Above(0.0)),
-        spec("m2", "kg", "pendulum: frame + carriage (M2)", Bound::Above(0.0)),
-        spec("ls", "m", "track between the wheel planes (ls)", Bound::Above(0.0)),
+        spec(
+            "m1",
+            "kg",
+            "shaft + both wheels, feet included (M1)",
+            Bound::Above(0.0),
+        ),
+        spec(
+            "m2",
+            "kg",
+            "pendulum: frame + carriage (M2)",
+            Bound::Above(0.0),
+        ),
+        spec(
+            "ls",
+            "m",
+            "track between the wheel planes (ls)",
+            Bound::Above(0.0),
+        ),
         spec("k", "N/m", "wheel spring stiffness (k)", Bound::Above(0.0)),
         spec("r0", "m", "unloaded wheel radius (r0)", Bound::Above(0.0)),
-        spec("lp", "m", "pendulum COM distance from the axis (lp)", Bound::Above(0.0)),
+        spec(
+            "lp",
+            "m",
+            "pendulum COM distance from the axis (lp)",
+            Bound::Above(0.0),
+        ),
         spec("g", "m/s^2", "gravity", Bound::Above(0.0)),
         spec("feet", "-", "feet per wheel (N)", Bound::AtLeast(3.0)),
         spec("foot_radius", "m", "ball-foot radius", Bound::Above(0.0)),
         spec("foot_mass", "kg", "mass of one foot", Bound::Above(0.0)),
         spec("hub_mass", "kg", "mass of one hub", Bound::Above(0.0)),
         spec("frame_mass", "kg", "mass of the frame", Bound::Above(0.0)),
-        spec("foot_damping", "N*s/m", "damping on the leader foot", Bound::AtLeast(0.0)),
-        spec("friction", "-", "foot-ground friction coefficient", Bound::AtLeast(0.0)),
-        spec("carriage_travel", "m", "carriage travel |d| max", Bound::Above(0.0)),
+        spec(
+            "foot_damping",
+            "N*s/m",
+            "damping on the leader foot",
+            Bound::AtLeast(0.0),
+        ),
+        spec(
+            "friction",
+            "-",
+            "foot-ground friction coefficient",
+            Bound::AtLeast(0.0),
+        ),
+        spec(
+            "carriage_travel",
+            "m",
+            "carriage travel |d| max",
+            Bound::Above(0.0),
+        ),
         spec("d_dot", "m/s", "carriage speed limit", Bound::Above(0.0)),
     ];
 
@@ -121,7 +156,10 @@ impl Params {
             file: path.display().to_string(),
             message: e.to_string(),
         })?;
-        params.validate()?;
+        params.validate().map_err(|e| Error::Toml {
+            file: path.display().to_string(),
+            message: e.to_string(),
+        })?;
         Ok(params)
     }
 
@@ -146,7 +184,10 @@ impl Params {
             .map_err(|_| bad(format!("{name} must be a number, got {value:?}")))?;
         let slot = self.real_mut(name).ok_or_else(|| {
             let names: Vec<_> = Self::SPECS.iter().map(|s| s.name).collect();
-            bad(format!("unknown parameter {name:?}; known: {}", names.join(", ")))
+            bad(format!(
+                "unknown parameter {name:?}; known: {}",
+                names.join(", ")
+            ))
         })?;
         *slot = x;
         Ok(())
@@ -219,14 +260,20 @@ impl Params {
             return Err(Error::Param {
                 name: "frame_mass",
                 value: self.frame_mass,
-                expected: format!("less than m2 = {} kg (the carriage carries the rest)", self.m2),
+                expected: format!(
+                    "less than m2 = {} kg (the carriage carries the rest)",
+                    self.m2
+                ),
             });
         }
         if self.carriage_travel > self.ls / 2.0 {
             return Err(Error::Param {
                 name: "carriage_travel",
                 value: self.carriage_travel,
-                expected: format!("at most ls/2 = {} m (the carriage stays between the wheels)", self.ls / 2.0),
+                expected: format!(
+                    "at most ls/2 = {} m (the carriage stays between the wheels)",
+                    self.ls / 2.0
+                ),
             });
         }
         if 2.0 * self.foot_radius >= self.r0 {

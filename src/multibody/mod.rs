@@ -10,7 +10,9 @@ pub use summary::{summarise, Summary};
 use crate::control::{AlphaProfile, CarriagePlan, MotorLaw, Pendulum};
 use crate::error::Error;
 use crate::frames;
-use crate::robot::{foot_joint, foot_link, leader_joint, load_urdf_str, Description, LoadOptions, LoadedRobot};
+use crate::robot::{
+    foot_joint, foot_link, leader_joint, load_urdf_str, Description, LoadOptions, LoadedRobot,
+};
 use crate::state::State;
 use rapier3d_f64::math::{Pose, Vector};
 use rapier3d_f64::prelude::*;
@@ -27,8 +29,9 @@ pub struct Settings {
     pub solver_iterations: usize,
     /// PGS iterations inside each substep; the star coupling of N feet needs ≥ 4.
     pub internal_pgs_iterations: usize,
-    /// Natural frequency of contacts with the ground \[Hz\]: the default (60 Hz)
-    /// scales with the light foot's mass and lets feet sink under the robot's weight.
+    /// Natural frequency of contacts with the ground [Hz]. Rapier's default (60 Hz)
+    /// scales with the light foot's mass and lets feet sink; 1000 Hz chatters at dt = 1 ms;
+    /// 300 Hz holds the robot still with loads exact to 1e-5 (measured).
     pub contact_frequency: f64,
     /// Penetration the contact solver leaves uncorrected \[m\].
     pub allowed_penetration: f64,
@@ -43,7 +46,7 @@ impl Default for Settings {
             g: 9.81,
             solver_iterations: 4,
             internal_pgs_iterations: 4,
-            contact_frequency: 1000.0,
+            contact_frequency: 300.0,
             allowed_penetration: 1e-5,
             carriage_w: 60.0,
         }
@@ -110,7 +113,13 @@ impl MultibodySim {
         };
         let mut robot = load_urdf_str(urdf, file, &options)?;
 
-        let joint_index = |robot: &LoadedRobot, name: &str| robot.joints.iter().position(|j| j.name == name).expect("described joint");
+        let joint_index = |robot: &LoadedRobot, name: &str| {
+            robot
+                .joints
+                .iter()
+                .position(|j| j.name == name)
+                .expect("described joint")
+        };
         let mut disp = vec![0.0; robot.ndofs()];
         let mut wheels = Vec::new();
         let mut collider_wheel = HashMap::new();
@@ -176,7 +185,10 @@ impl MultibodySim {
             gravity_torque: description.m2 * settings.g * description.lp,
         };
         let mut wheels = wheels.into_iter();
-        let (w1, w2) = (wheels.next().expect("wheel 1"), wheels.next().expect("wheel 2"));
+        let (w1, w2) = (
+            wheels.next().expect("wheel 1"),
+            wheels.next().expect("wheel 2"),
+        );
         let mut sim = Self {
             robot,
             description,
@@ -234,8 +246,15 @@ impl MultibodySim {
         self.theta_raw = heading;
         // Motor torque of the implicit servo, evaluated at the end of the step.
         let motor = &self.robot.joints[self.motor];
-        let (alpha, rate) = (self.robot.joint_position(motor), self.robot.joint_velocity(motor));
-        let gains = self.inputs.law.gains(self.inputs.alpha.eval(self.t), self.gamma(), &self.pendulum_model);
+        let (alpha, rate) = (
+            self.robot.joint_position(motor),
+            self.robot.joint_velocity(motor),
+        );
+        let gains = self.inputs.law.gains(
+            self.inputs.alpha.eval(self.t),
+            self.gamma(),
+            &self.pendulum_model,
+        );
         let effort = motor.effort;
         self.motor_torque = gains.torque(alpha, rate).clamp(-effort, effort);
         self.motor_work += self.motor_torque * rate * self.settings.dt;
@@ -250,7 +269,12 @@ impl MultibodySim {
     }
 
     /// Runs until time `t_end`, calling `sample` every `every` steps (and at t = 0).
-    pub fn run(&mut self, t_end: f64, every: usize, mut sample: impl FnMut(&State)) -> Result<(), Error> {
+    pub fn run(
+        &mut self,
+        t_end: f64,
+        every: usize,
+        mut sample: impl FnMut(&State),
+    ) -> Result<(), Error> {
         sample(&self.state());
         let steps = ((t_end - self.t) / self.settings.dt).round() as usize;
         for k in 1..=steps {
@@ -265,7 +289,10 @@ impl MultibodySim {
     fn apply_controls(&mut self) {
         let t = self.t;
         let gamma = self.gamma();
-        let gains = self.inputs.law.gains(self.inputs.alpha.eval(t), gamma, &self.pendulum_model);
+        let gains = self
+            .inputs
+            .law
+            .gains(self.inputs.alpha.eval(t), gamma, &self.pendulum_model);
         let (d, d_rate) = self.inputs.carriage.eval(t);
         let mass = self.description.carriage_mass;
         let cw = self.settings.carriage_w;
@@ -274,7 +301,13 @@ impl MultibodySim {
         if let Some((mb, link)) = self.robot.world.multibody_joints.get_mut(motor.handle) {
             let data = &mut mb.link_mut(link).expect("motor link").joint.data;
             data.set_motor_model(JointAxis::AngX, MotorModel::ForceBased);
-            data.set_motor(JointAxis::AngX, gains.target, gains.target_rate, gains.stiffness, gains.damping);
+            data.set_motor(
+                JointAxis::AngX,
+                gains.target,
+                gains.target_rate,
+                gains.stiffness,
+                gains.damping,
+            );
             data.set_motor_max_force(JointAxis::AngX, motor.effort);
         }
         if let Some((mb, link)) = self.robot.world.multibody_joints.get_mut(carriage.handle) {
@@ -331,8 +364,14 @@ impl MultibodySim {
         let mut contacts = [0u32; 2];
         let mut slip = [0.0f64; 2];
         for pair in world.narrow_phase.contact_pairs_with(self.ground) {
-            let other = if pair.collider1 == self.ground { pair.collider2 } else { pair.collider1 };
-            let Some(&w) = self.collider_wheel.get(&other) else { continue };
+            let other = if pair.collider1 == self.ground {
+                pair.collider2
+            } else {
+                pair.collider1
+            };
+            let Some(&w) = self.collider_wheel.get(&other) else {
+                continue;
+            };
             if !pair.has_any_active_contact() {
                 continue;
             }
@@ -365,7 +404,10 @@ impl MultibodySim {
             kinetic += 0.5 * link.mass * v.dot(v) + 0.5 * w_local.dot(i * w_local);
             potential += link.mass * g * b.center_of_mass().z;
         }
-        let q = |w: usize| self.robot.joint_position(&self.robot.joints[self.wheels[w].feet[0].0]);
+        let q = |w: usize| {
+            self.robot
+                .joint_position(&self.robot.joints[self.wheels[w].feet[0].0])
+        };
         let (q1, q2) = (q(0), q(1));
         for s in &self.robot.springs {
             let j = self.robot.joint(&s.joint).expect("spring joint");
@@ -376,7 +418,8 @@ impl MultibodySim {
         for (w, wheel) in self.wheels.iter().enumerate() {
             let lead = if w == 0 { q1 } else { q2 };
             for &(j, _) in &wheel.feet[1..] {
-                coupling_error = coupling_error.max((self.robot.joint_position(&self.robot.joints[j]) - lead).abs());
+                coupling_error = coupling_error
+                    .max((self.robot.joint_position(&self.robot.joints[j]) - lead).abs());
             }
         }
         let alpha = self.robot.joint_position(motor);

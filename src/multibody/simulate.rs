@@ -51,33 +51,62 @@ pub struct SimRun {
 
 /// Runs the robot of `urdf` (`file` names it in errors).
 pub fn simulate(urdf: &str, file: &str, request: &SimRequest) -> Result<SimRun, Error> {
-    let probe = MultibodySim::new(urdf, file, request.settings.clone(), inputs(request, 0.0, 1.0))?;
+    let probe = MultibodySim::new(
+        urdf,
+        file,
+        request.settings.clone(),
+        inputs(request, 0.0, 1.0),
+    )?;
     let description = probe.description.clone();
     drop(probe);
     if !(request.d.is_finite() && request.d.abs() <= description.carriage_travel) {
         return Err(Error::Param {
             name: "d",
             value: request.d,
-            expected: format!("|d| ≤ the carriage travel {} m (from the URDF's carriage_slide limits)", description.carriage_travel),
+            expected: format!(
+                "|d| ≤ the carriage travel {} m (from the URDF's carriage_slide limits)",
+                description.carriage_travel
+            ),
         });
     }
-    for (name, value) in [("duration", request.duration), ("alpha_rate", request.alpha_rate)] {
+    for (name, value) in [
+        ("duration", request.duration),
+        ("alpha_rate", request.alpha_rate),
+    ] {
         if !value.is_finite() || (name == "duration" && value <= 0.0) {
-            return Err(Error::Param { name, value, expected: "a finite number (duration > 0)".into() });
+            return Err(Error::Param {
+                name,
+                value,
+                expected: "a finite number (duration > 0)".into(),
+            });
         }
     }
     let plan = CarriagePlan::hold(request.d, description.d_dot);
     let drive_start = plan.settled_at() + SETTLE;
-    let mut sim = MultibodySim::new(urdf, file, request.settings.clone(), inputs(request, drive_start, description.d_dot))?;
+    let mut sim = MultibodySim::new(
+        urdf,
+        file,
+        request.settings.clone(),
+        inputs(request, drive_start, description.d_dot),
+    )?;
     let mut samples = Vec::new();
-    sim.run(drive_start + request.duration, request.sample_every, |s| samples.push(*s))?;
+    sim.run(drive_start + request.duration, request.sample_every, |s| {
+        samples.push(*s)
+    })?;
     let summary = summarise(&samples, drive_start, &description, request.settings.g);
-    Ok(SimRun { samples, summary, drive_start })
+    Ok(SimRun {
+        samples,
+        summary,
+        drive_start,
+    })
 }
 
 fn inputs(request: &SimRequest, start: f64, d_dot: f64) -> Inputs {
     Inputs {
-        alpha: AlphaProfile::Ramp { rate: request.alpha_rate, start },
+        alpha: AlphaProfile::Ramp {
+            rate: request.alpha_rate,
+            start,
+        },
         law: request.law,
         carriage: CarriagePlan::hold(request.d, d_dot),
     }

@@ -64,7 +64,11 @@ pub fn summarise(samples: &[State], t_from: f64, robot: &Description, g: f64) ->
     let (r1, r2) = (avg(|s| s.r1), avg(|s| s.r2));
     let heading = (s1.theta - s0.theta).to_degrees();
     let path: Vec<(f64, f64)> = samples[a..=b].iter().map(|s| (s.x, s.y)).collect();
-    let turning_radius = if heading.abs() > 1.0 { fit_circle(&path).map(|c| c.2) } else { None };
+    let turning_radius = if heading.abs() > 1.0 {
+        fit_circle(&path).map(|c| c.2)
+    } else {
+        None
+    };
     let window = &samples[a..=b];
     Summary {
         duration: samples.last().map_or(0.0, |s| s.t),
@@ -76,7 +80,11 @@ pub fn summarise(samples: &[State], t_from: f64, robot: &Description, g: f64) ->
         phi_rate,
         speed_ratio: distance / (c2 * (s1.phi - s0.phi)).abs(),
         heading_change_deg: heading,
-        heading_per_metre_deg: if distance > 0.0 { heading.abs() / distance } else { 0.0 },
+        heading_per_metre_deg: if distance > 0.0 {
+            heading.abs() / distance
+        } else {
+            0.0
+        },
         r1,
         r2,
         q1: avg(|s| s.q1),
@@ -86,6 +94,9 @@ pub fn summarise(samples: &[State], t_from: f64, robot: &Description, g: f64) ->
         turning_radius,
         cone_radius: ((r1 - r2).abs() > 1e-6).then(|| robot.ls / 2.0 * (r1 + r2) / (r1 - r2).abs()),
         max_coupling_error: window.iter().map(|s| s.coupling_error).fold(0.0, f64::max),
-        max_slip: window.iter().map(|s| s.slip1.max(s.slip2)).fold(0.0, f64::max),
+        max_slip: window
+            .iter()
+            .map(|s| s.slip1.max(s.slip2))
+            .fold(0.0, f64::max),
     }
 }

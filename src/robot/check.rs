@@ -56,7 +56,9 @@ impl CheckReport {
                 kind: joint.map(|j| j.kind),
                 mass: robot.links[l].mass,
             });
-            let mut children: Vec<usize> = (0..robot.links.len()).filter(|&c| robot.links[c].parent == Some(l)).collect();
+            let mut children: Vec<usize> = (0..robot.links.len())
+                .filter(|&c| robot.links[c].parent == Some(l))
+                .collect();
             children.reverse();
             stack.extend(children.into_iter().map(|c| (c, depth + 1)));
         }
@@ -76,21 +78,45 @@ impl CheckReport {
 
 impl fmt::Display for CheckReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(f, "robot {:?}: {} bodies, {} colliders, {} DoFs, total mass {:.6} kg", self.name, self.bodies, self.colliders, self.dofs, self.total_mass)?;
+        writeln!(
+            f,
+            "robot {:?}: {} bodies, {} colliders, {} DoFs, total mass {:.6} kg",
+            self.name, self.bodies, self.colliders, self.dofs, self.total_mass
+        )?;
         for e in &self.tree {
             let joint = match (&e.joint, e.kind) {
-                (Some(j), Some(k)) => format!("  <- {j} ({})", serde_json::to_value(k).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default()),
+                (Some(j), Some(k)) => format!(
+                    "  <- {j} ({})",
+                    serde_json::to_value(k)
+                        .ok()
+                        .and_then(|v| v.as_str().map(String::from))
+                        .unwrap_or_default()
+                ),
                 _ => "  (root)".into(),
             };
-            writeln!(f, "{}{} [{} kg]{joint}", "  ".repeat(e.depth), e.link, e.mass)?;
+            writeln!(
+                f,
+                "{}{} [{} kg]{joint}",
+                "  ".repeat(e.depth),
+                e.link,
+                e.mass
+            )?;
         }
         writeln!(f, "couplings: {}", self.couplings.len())?;
         for c in &self.couplings {
-            writeln!(f, "  {} = {}·{} + {}", c.follower, c.multiplier, c.leader, c.offset)?;
+            writeln!(
+                f,
+                "  {} = {}·{} + {}",
+                c.follower, c.multiplier, c.leader, c.offset
+            )?;
         }
         writeln!(f, "springs: {}", self.springs.len())?;
         for s in &self.springs {
-            writeln!(f, "  {}: k = {}, rest = {}", s.joint, s.stiffness, s.reference)?;
+            writeln!(
+                f,
+                "  {}: k = {}, rest = {}",
+                s.joint, s.stiffness, s.reference
+            )?;
         }
         writeln!(f, "ignored: {}", self.ignored.len())?;
         for i in &self.ignored {

@@ -50,8 +50,16 @@ impl Description {
             file: file.to_string(),
             message: what.to_string(),
         };
-        let joint = |name: &str| robot.joint(name).ok_or_else(|| missing(&format!("no joint named {name:?}")));
-        let link = |name: &str| robot.link(name).ok_or_else(|| missing(&format!("no link named {name:?}")));
+        let joint = |name: &str| {
+            robot
+                .joint(name)
+                .ok_or_else(|| missing(&format!("no joint named {name:?}")))
+        };
+        let link = |name: &str| {
+            robot
+                .link(name)
+                .ok_or_else(|| missing(&format!("no link named {name:?}")))
+        };
         let motor = joint("motor")?;
         let carriage = joint("carriage_slide")?;
         let shaft = link("shaft")?;
@@ -85,12 +93,15 @@ impl Description {
             }
         }
         if m2 <= 0.0 {
-            return Err(missing("the pendulum (the motor joint's subtree) has no mass"));
+            return Err(missing(
+                "the pendulum (the motor joint's subtree) has no mass",
+            ));
         }
         m2_com /= m2;
         let hub = |w: u32| -> Result<Vector, Error> {
             let l = link(&format!("hub_{w}"))?;
-            Ok(root_pose.inverse_transform_point(robot.world.bodies[robot.links[l].body].translation()))
+            Ok(root_pose
+                .inverse_transform_point(robot.world.bodies[robot.links[l].body].translation()))
         };
         let ls = (hub(2)? - hub(1)?).length();
         let spring = |w: u32| {
@@ -102,9 +113,13 @@ impl Description {
         };
         let (s1, s2) = (spring(1)?, spring(2)?);
         if s1.stiffness != s2.stiffness || s1.reference != s2.reference {
-            return Err(missing("the two wheel springs differ; the reduced models assume equal wheels"));
+            return Err(missing(
+                "the two wheel springs differ; the reduced models assume equal wheels",
+            ));
         }
-        let feet = (0..).take_while(|&i| robot.joint(&foot_joint(1, i)).is_some()).count() as u32;
+        let feet = (0..)
+            .take_while(|&i| robot.joint(&foot_joint(1, i)).is_some())
+            .count() as u32;
         if feet < 3 {
             return Err(missing("fewer than 3 feet on wheel 1"));
         }
@@ -114,10 +129,18 @@ impl Description {
             .first()
             .and_then(|&c| robot.world.colliders[c].shape().as_ball().map(|b| b.radius))
             .ok_or_else(|| missing("foot_1_0 has no ball collider"))?;
-        let limits = robot.world.multibody_joints.get(carriage.handle).and_then(|(mb, id)| {
-            mb.link(id)
-                .and_then(|l| l.joint().data.limits(rapier3d_f64::prelude::JointAxis::LinX).map(|l| l.max))
-        });
+        let limits = robot
+            .world
+            .multibody_joints
+            .get(carriage.handle)
+            .and_then(|(mb, id)| {
+                mb.link(id).and_then(|l| {
+                    l.joint()
+                        .data
+                        .limits(rapier3d_f64::prelude::JointAxis::LinX)
+                        .map(|l| l.max)
+                })
+            });
         // Pendulum inertia about the shaft axis: Σ (I_yy + m·(x² + z²)) in the shaft frame.
         let mut pendulum_inertia = 0.0;
         for (l, info) in robot.links.iter().enumerate() {

@@ -79,7 +79,9 @@ pub fn generate_urdf(p: &Params) -> String {
         ("frame", "0.85 0.55 0.1 1"),
         ("carriage", "0.8 0.2 0.2 1"),
     ] {
-        u.line(&format!("  <material name=\"{name}\"><color rgba=\"{rgba}\"/></material>"));
+        u.line(&format!(
+            "  <material name=\"{name}\"><color rgba=\"{rgba}\"/></material>"
+        ));
     }
 
     // Shaft: a cylinder along y, the floating base.
@@ -116,7 +118,10 @@ pub fn generate_urdf(p: &Params) -> String {
         u.line(&format!("  <joint name=\"{hub}_mount\" type=\"fixed\">"));
         u.line("    <parent link=\"shaft\"/>");
         u.line(&format!("    <child link=\"{hub}\"/>"));
-        u.line(&format!("    <origin xyz=\"0 {} 0\" rpy=\"0 0 0\"/>", num(y)));
+        u.line(&format!(
+            "    <origin xyz=\"0 {} 0\" rpy=\"0 0 0\"/>",
+            num(y)
+        ));
         u.line("  </joint>");
 
         for i in 0..n {
@@ -173,19 +178,21 @@ pub fn generate_urdf(p: &Params) -> String {
 
     // Pendulum: frame on the motor joint, carriage sliding along it.
     u.link_open("frame");
-    u.inertial([0.0, 0.0, -p.lp], p.frame_mass, box_inertia(p.frame_mass, FRAME_BOX));
-    u.visual_box([0.0, 0.0, -p.lp], FRAME_BOX, "frame");
-    u.visual_box(
-        [0.0, 0.0, -p.lp / 2.0],
-        [0.01, 0.01, p.lp],
-        "frame",
+    u.inertial(
+        [0.0, 0.0, -p.lp],
+        p.frame_mass,
+        box_inertia(p.frame_mass, FRAME_BOX),
     );
+    u.visual_box([0.0, 0.0, -p.lp], FRAME_BOX, "frame");
+    u.visual_box([0.0, 0.0, -p.lp / 2.0], [0.01, 0.01, p.lp], "frame");
     u.line("  </link>");
     u.line("  <joint name=\"motor\" type=\"continuous\">");
     u.line("    <parent link=\"shaft\"/>");
     u.line("    <child link=\"frame\"/>");
     u.line("    <origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>");
-    u.line("    <!-- about -y, so that a positive motor angle swings the pendulum forward (+x) -->");
+    u.line(
+        "    <!-- about -y, so that a positive motor angle swings the pendulum forward (+x) -->",
+    );
     u.line("    <axis xyz=\"0 -1 0\"/>");
     u.line(&format!(
         "    <limit effort=\"{}\" velocity=\"100\"/>",
@@ -194,7 +201,11 @@ pub fn generate_urdf(p: &Params) -> String {
     u.line("  </joint>");
 
     u.link_open("carriage");
-    u.inertial([0.0, 0.0, -p.lp], carriage_mass, box_inertia(carriage_mass, CARRIAGE_BOX));
+    u.inertial(
+        [0.0, 0.0, -p.lp],
+        carriage_mass,
+        box_inertia(carriage_mass, CARRIAGE_BOX),
+    );
     u.visual_box([0.0, 0.0, -p.lp], CARRIAGE_BOX, "carriage");
     u.line("  </link>");
     u.line("  <joint name=\"carriage_slide\" type=\"prismatic\">");
@@ -212,8 +223,14 @@ pub fn generate_urdf(p: &Params) -> String {
 
     for wheel in 1..=2u32 {
         u.line(&format!("  <gazebo reference=\"{}\">", leader_joint(wheel)));
-        u.line(&format!("    <springStiffness>{}</springStiffness>", num(p.k)));
-        u.line(&format!("    <springReference>{}</springReference>", num(p.r0)));
+        u.line(&format!(
+            "    <springStiffness>{}</springStiffness>",
+            num(p.k)
+        ));
+        u.line(&format!(
+            "    <springReference>{}</springReference>",
+            num(p.r0)
+        ));
         u.line("  </gazebo>");
     }
     for wheel in 1..=2u32 {

@@ -249,7 +249,12 @@ impl LoadedRobot {
         let mb = self.multibody_mut();
         mb.apply_displacements(disp);
         let root = self.links[self.root].body;
-        let id = self.world.multibody_joints.rigid_body_link(root).expect("multibody").multibody;
+        let id = self
+            .world
+            .multibody_joints
+            .rigid_body_link(root)
+            .expect("multibody")
+            .multibody;
         let (mbs, bodies) = (&mut self.world.multibody_joints, &mut self.world.bodies);
         let mb = mbs.get_multibody_mut(id).expect("multibody");
         mb.forward_kinematics(bodies, true);
@@ -275,14 +280,22 @@ pub fn load_urdf_str(text: &str, file: &str, options: &LoadOptions) -> Result<Lo
     build(&robot, &xml, options)
 }
 
-fn build(robot: &urdf_rs::Robot, xml: &UrdfXml, options: &LoadOptions) -> Result<LoadedRobot, Error> {
+fn build(
+    robot: &urdf_rs::Robot,
+    xml: &UrdfXml,
+    options: &LoadOptions,
+) -> Result<LoadedRobot, Error> {
     let err = |tag: &str, name: &str, message: String| xml.error(tag, name, message);
 
     // Links: unique names, finite numbers, physical inertials.
     let mut index = HashMap::new();
     for (i, link) in robot.links.iter().enumerate() {
         if index.insert(link.name.as_str(), i).is_some() {
-            return Err(err("link", &link.name, "a second link with this name; link names must be unique".into()));
+            return Err(err(
+                "link",
+                &link.name,
+                "a second link with this name; link names must be unique".into(),
+            ));
         }
         check_inertial(link).map_err(|m| err("link", &link.name, m))?;
     }
@@ -295,16 +308,32 @@ fn build(robot: &urdf_rs::Robot, xml: &UrdfXml, options: &LoadOptions) -> Result
     let mut joint_names = HashMap::new();
     for (j, joint) in robot.joints.iter().enumerate() {
         if joint_names.insert(joint.name.as_str(), j).is_some() {
-            return Err(err("joint", &joint.name, "a second joint with this name; joint names must be unique".into()));
+            return Err(err(
+                "joint",
+                &joint.name,
+                "a second joint with this name; joint names must be unique".into(),
+            ));
         }
         let parent = *index.get(joint.parent.link.as_str()).ok_or_else(|| {
-            err("joint", &joint.name, format!("its parent link {:?} does not exist", joint.parent.link))
+            err(
+                "joint",
+                &joint.name,
+                format!("its parent link {:?} does not exist", joint.parent.link),
+            )
         })?;
         let child = *index.get(joint.child.link.as_str()).ok_or_else(|| {
-            err("joint", &joint.name, format!("its child link {:?} does not exist", joint.child.link))
+            err(
+                "joint",
+                &joint.name,
+                format!("its child link {:?} does not exist", joint.child.link),
+            )
         })?;
         if parent == child {
-            return Err(err("joint", &joint.name, "parent and child are the same link".into()));
+            return Err(err(
+                "joint",
+                &joint.name,
+                "parent and child are the same link".into(),
+            ));
         }
         if let Some(other) = parent_joint[child] {
             return Err(err(
@@ -319,7 +348,9 @@ fn build(robot: &urdf_rs::Robot, xml: &UrdfXml, options: &LoadOptions) -> Result
         parent_joint[child] = Some(j);
         check_joint_numbers(joint).map_err(|m| err("joint", &joint.name, m))?;
     }
-    let roots: Vec<usize> = (0..robot.links.len()).filter(|&l| parent_joint[l].is_none()).collect();
+    let roots: Vec<usize> = (0..robot.links.len())
+        .filter(|&l| parent_joint[l].is_none())
+        .collect();
     let root = match roots.as_slice() {
         [r] => *r,
         [] => {
@@ -362,7 +393,10 @@ fn build(robot: &urdf_rs::Robot, xml: &UrdfXml, options: &LoadOptions) -> Result
         return Err(err(
             "joint",
             &robot.joints[j].name,
-            format!("link {:?} is on a loop of joints; expected a tree", robot.links[l].name),
+            format!(
+                "link {:?} is on a loop of joints; expected a tree",
+                robot.links[l].name
+            ),
         ));
     }
 
@@ -411,29 +445,62 @@ fn build(robot: &urdf_rs::Robot, xml: &UrdfXml, options: &LoadOptions) -> Result
     for joint in &robot.joints {
         if let Some(m) = &joint.mimic {
             if m.joint == joint.name {
-                return Err(err("joint", &joint.name, "<mimic> names the joint itself; expected another joint".into()));
+                return Err(err(
+                    "joint",
+                    &joint.name,
+                    "<mimic> names the joint itself; expected another joint".into(),
+                ));
             }
             let Some(&leader) = joint_names.get(m.joint.as_str()) else {
-                return Err(err("joint", &joint.name, format!("<mimic> names joint {:?}, which does not exist", m.joint)));
+                return Err(err(
+                    "joint",
+                    &joint.name,
+                    format!("<mimic> names joint {:?}, which does not exist", m.joint),
+                ));
             };
             if kinds[leader].ndofs() != 1 {
-                return Err(err("joint", &joint.name, format!("<mimic> names joint {:?}, which is not a 1-DoF joint", m.joint)));
+                return Err(err(
+                    "joint",
+                    &joint.name,
+                    format!(
+                        "<mimic> names joint {:?}, which is not a 1-DoF joint",
+                        m.joint
+                    ),
+                ));
             }
             if robot.joints[leader].mimic.is_some() {
                 return Err(err("joint", &joint.name, format!("<mimic> names joint {:?}, which itself mimics another joint; expected a leader", m.joint)));
             }
-            let finite = m.multiplier.unwrap_or(1.0).is_finite() && m.offset.unwrap_or(0.0).is_finite();
+            let finite =
+                m.multiplier.unwrap_or(1.0).is_finite() && m.offset.unwrap_or(0.0).is_finite();
             if !finite {
-                return Err(err("joint", &joint.name, "<mimic> multiplier and offset must be finite numbers".into()));
+                return Err(err(
+                    "joint",
+                    &joint.name,
+                    "<mimic> multiplier and offset must be finite numbers".into(),
+                ));
             }
         }
     }
     for spring in &gazebo.springs {
         let Some(&j) = joint_names.get(spring.reference.as_str()) else {
-            return Err(xml.error_at(spring.line, "gazebo", &spring.reference, format!("springStiffness refers to joint {:?}, which does not exist", spring.reference)));
+            return Err(xml.error_at(
+                spring.line,
+                "gazebo",
+                &spring.reference,
+                format!(
+                    "springStiffness refers to joint {:?}, which does not exist",
+                    spring.reference
+                ),
+            ));
         };
         if kinds[j].ndofs() != 1 {
-            return Err(xml.error_at(spring.line, "gazebo", &spring.reference, "springStiffness on a joint that is not 1-DoF".into()));
+            return Err(xml.error_at(
+                spring.line,
+                "gazebo",
+                &spring.reference,
+                "springStiffness on a joint that is not 1-DoF".into(),
+            ));
         }
     }
 
@@ -469,7 +536,11 @@ fn build(robot: &urdf_rs::Robot, xml: &UrdfXml, options: &LoadOptions) -> Result
                 .angular_damping(0.0)
                 .linear_damping(0.0),
         );
-        let friction = gazebo.mu.get(&link.name).copied().unwrap_or(options.default_friction);
+        let friction = gazebo
+            .mu
+            .get(&link.name)
+            .copied()
+            .unwrap_or(options.default_friction);
         for (c, col) in link.collision.iter().enumerate() {
             match shape(&col.geometry) {
                 Some(shape) => {
@@ -504,7 +575,13 @@ fn build(robot: &urdf_rs::Robot, xml: &UrdfXml, options: &LoadOptions) -> Result
         let handle = world
             .multibody_joints
             .insert(links[p].body, links[c].body, generic, true)
-            .ok_or_else(|| err("joint", &joint.name, "Rapier refused the joint (it would close a loop)".into()))?;
+            .ok_or_else(|| {
+                err(
+                    "joint",
+                    &joint.name,
+                    "Rapier refused the joint (it would close a loop)".into(),
+                )
+            })?;
         handles.insert(j, handle);
         if joint.safety_controller.is_some() {
             ignored.push(format!("joint {:?}: <safety_controller>", joint.name));
@@ -521,8 +598,27 @@ fn build(robot: &urdf_rs::Robot, xml: &UrdfXml, options: &LoadOptions) -> Result
         root,
         name: robot.name.clone(),
     };
+    // Bodies take their mass from `additional_mass_properties` only once recomputed.
+    for link in &loaded.links {
+        let world = &mut loaded.world;
+        world.bodies[link.body].recompute_mass_properties_from_colliders(&world.colliders);
+    }
     if !loaded.has_multibody() {
         return Ok(loaded);
+    }
+    // Resolve the root joint (a fixed base collapses its 6 free DoFs) so DoF offsets are final.
+    {
+        let root = loaded.links[loaded.root].body;
+        let id = loaded
+            .world
+            .multibody_joints
+            .rigid_body_link(root)
+            .expect("multibody")
+            .multibody;
+        let (mbs, bodies) = (&mut loaded.world.multibody_joints, &mut loaded.world.bodies);
+        let mb = mbs.get_multibody_mut(id).expect("multibody");
+        mb.forward_kinematics(bodies, true);
+        mb.update_rigid_bodies(bodies, true);
     }
     // Resolve DoF offsets, then couplings, springs, damping and friction.
     {
@@ -532,7 +628,11 @@ fn build(robot: &urdf_rs::Robot, xml: &UrdfXml, options: &LoadOptions) -> Result
     for (j, joint) in robot.joints.iter().enumerate() {
         let c = index[joint.child.link.as_str()];
         let link_id = loaded.multibody_link_id(c);
-        let dof = loaded.multibody().link(link_id).expect("link").assembly_id();
+        let dof = loaded
+            .multibody()
+            .link(link_id)
+            .expect("link")
+            .assembly_id();
         let limit = &joint.limit;
         loaded.joints.push(LoadedJoint {
             name: joint.name.clone(),
@@ -541,8 +641,16 @@ fn build(robot: &urdf_rs::Robot, xml: &UrdfXml, options: &LoadOptions) -> Result
             dof,
             axis: kinds[j].first_axis(),
             handle: handles[&j],
-            effort: if limit.effort > 0.0 { limit.effort } else { f64::INFINITY },
-            velocity: if limit.velocity > 0.0 { limit.velocity } else { f64::INFINITY },
+            effort: if limit.effort > 0.0 {
+                limit.effort
+            } else {
+                f64::INFINITY
+            },
+            velocity: if limit.velocity > 0.0 {
+                limit.velocity
+            } else {
+                f64::INFINITY
+            },
         });
     }
     for joint in &robot.joints {
@@ -577,9 +685,16 @@ fn build(robot: &urdf_rs::Robot, xml: &UrdfXml, options: &LoadOptions) -> Result
         }
     }
     for spring in &gazebo.springs {
-        let joint = loaded.joint(&spring.reference).expect("checked above").clone();
+        let joint = loaded
+            .joint(&spring.reference)
+            .expect("checked above")
+            .clone();
         if let Some((mb, link)) = loaded.world.multibody_joints.get_mut(joint.handle) {
-            mb.link_mut(link).expect("link").joint.set_spring(joint.axis, spring.stiffness, spring.reference_position);
+            mb.link_mut(link).expect("link").joint.set_spring(
+                joint.axis,
+                spring.stiffness,
+                spring.reference_position,
+            );
         }
         loaded.springs.push(Spring {
             joint: spring.reference.clone(),
@@ -633,9 +748,16 @@ fn generic_joint(joint: &urdf_rs::Joint, kind: JointKind) -> Result<GenericJoint
         .local_frame2(frame2)
         .contacts_enabled(false);
     let (lo, hi) = (joint.limit.lower, joint.limit.upper);
-    let limited = matches!(kind, JointKind::Revolute | JointKind::Prismatic) && lo.is_finite() && hi.is_finite() && lo < hi;
+    let limited = matches!(kind, JointKind::Revolute | JointKind::Prismatic)
+        && lo.is_finite()
+        && hi.is_finite()
+        && lo < hi;
     if limited {
-        let axis = if kind == JointKind::Revolute { JointAxis::AngX } else { JointAxis::LinX };
+        let axis = if kind == JointKind::Revolute {
+            JointAxis::AngX
+        } else {
+            JointAxis::LinX
+        };
         builder = builder.limits(axis, [lo, hi]);
     }
     Ok(builder.build())
@@ -658,10 +780,17 @@ fn check_joint_numbers(joint: &urdf_rs::Joint) -> Result<(), String> {
         return Err("<limit> has NaN; expected numbers".into());
     }
     if l.lower.is_finite() && l.upper.is_finite() && l.lower > l.upper {
-        return Err(format!("<limit lower={} upper={}>: expected lower ≤ upper", l.lower, l.upper));
+        return Err(format!(
+            "<limit lower={} upper={}>: expected lower ≤ upper",
+            l.lower, l.upper
+        ));
     }
     if let Some(d) = &joint.dynamics {
-        if !(d.damping.is_finite() && d.damping >= 0.0 && d.friction.is_finite() && d.friction >= 0.0) {
+        if !(d.damping.is_finite()
+            && d.damping >= 0.0
+            && d.friction.is_finite()
+            && d.friction >= 0.0)
+        {
             return Err(format!(
                 "<dynamics damping={} friction={}>: expected finite numbers ≥ 0",
                 d.damping, d.friction
@@ -673,15 +802,26 @@ fn check_joint_numbers(joint: &urdf_rs::Joint) -> Result<(), String> {
 
 fn check_inertial(link: &urdf_rs::Link) -> Result<(), String> {
     let i = &link.inertial;
-    let numbers = [i.mass.value, i.inertia.ixx, i.inertia.ixy, i.inertia.ixz, i.inertia.iyy, i.inertia.iyz, i.inertia.izz]
-        .into_iter()
-        .chain(i.origin.xyz.0)
-        .chain(i.origin.rpy.0);
+    let numbers = [
+        i.mass.value,
+        i.inertia.ixx,
+        i.inertia.ixy,
+        i.inertia.ixz,
+        i.inertia.iyy,
+        i.inertia.iyz,
+        i.inertia.izz,
+    ]
+    .into_iter()
+    .chain(i.origin.xyz.0)
+    .chain(i.origin.rpy.0);
     if numbers.clone().any(|x| !x.is_finite()) {
         return Err("<inertial> has a non-finite number; expected finite numbers".into());
     }
     if i.mass.value < 0.0 {
-        return Err(format!("<mass value={}>: expected a mass ≥ 0 kg", i.mass.value));
+        return Err(format!(
+            "<mass value={}>: expected a mass ≥ 0 kg",
+            i.mass.value
+        ));
     }
     if i.mass.value > 0.0 {
         let t = &i.inertia;
@@ -697,19 +837,48 @@ fn check_inertial(link: &urdf_rs::Link) -> Result<(), String> {
             ));
         }
     }
-    for (what, geometries) in [("visual", link.visual.iter().map(|v| (&v.origin, &v.geometry)).collect::<Vec<_>>()), ("collision", link.collision.iter().map(|c| (&c.origin, &c.geometry)).collect())] {
+    for (what, geometries) in [
+        (
+            "visual",
+            link.visual
+                .iter()
+                .map(|v| (&v.origin, &v.geometry))
+                .collect::<Vec<_>>(),
+        ),
+        (
+            "collision",
+            link.collision
+                .iter()
+                .map(|c| (&c.origin, &c.geometry))
+                .collect(),
+        ),
+    ] {
         for (origin, g) in geometries {
             let dims: Vec<f64> = match g {
                 urdf_rs::Geometry::Box { size } => size.0.to_vec(),
-                urdf_rs::Geometry::Cylinder { radius, length } | urdf_rs::Geometry::Capsule { radius, length } => vec![*radius, *length],
+                urdf_rs::Geometry::Cylinder { radius, length }
+                | urdf_rs::Geometry::Capsule { radius, length } => vec![*radius, *length],
                 urdf_rs::Geometry::Sphere { radius } => vec![*radius],
-                urdf_rs::Geometry::Mesh { scale, .. } => scale.as_ref().map(|s| s.0.to_vec()).unwrap_or_default(),
+                urdf_rs::Geometry::Mesh { scale, .. } => {
+                    scale.as_ref().map(|s| s.0.to_vec()).unwrap_or_default()
+                }
             };
-            if origin.xyz.0.iter().chain(origin.rpy.0.iter()).any(|x| !x.is_finite()) {
-                return Err(format!("<{what}><origin> has a non-finite number; expected finite numbers"));
+            if origin
+                .xyz
+                .0
+                .iter()
+                .chain(origin.rpy.0.iter())
+                .any(|x| !x.is_finite())
+            {
+                return Err(format!(
+                    "<{what}><origin> has a non-finite number; expected finite numbers"
+                ));
             }
             if dims.iter().any(|x| !x.is_finite() || *x < 0.0) {
-                return Err(format!("<{what}> {} has a negative or non-finite size; expected finite sizes ≥ 0", geometry_name(g)));
+                return Err(format!(
+                    "<{what}> {} has a negative or non-finite size; expected finite sizes ≥ 0",
+                    geometry_name(g)
+                ));
             }
         }
     }
@@ -721,7 +890,11 @@ fn check_inertial(link: &urdf_rs::Link) -> Result<(), String> {
 fn link_inertial(link: &urdf_rs::Link) -> (f64, Vector, [[f64; 3]; 3]) {
     let i = &link.inertial;
     let t = &i.inertia;
-    let local = [[t.ixx, t.ixy, t.ixz], [t.ixy, t.iyy, t.iyz], [t.ixz, t.iyz, t.izz]];
+    let local = [
+        [t.ixx, t.ixy, t.ixz],
+        [t.ixy, t.iyy, t.iyz],
+        [t.ixz, t.iyz, t.izz],
+    ];
     let r = rpy_matrix(i.origin.rpy.0);
     let mut out = [[0.0; 3]; 3];
     for a in 0..3 {
@@ -740,14 +913,20 @@ fn link_inertial(link: &urdf_rs::Link) -> (f64, Vector, [[f64; 3]; 3]) {
 
 /// URDF's fixed-axis roll-pitch-yaw: R = Rz(yaw) · Ry(pitch) · Rx(roll).
 fn rpy_rotation([roll, pitch, yaw]: [f64; 3]) -> Rotation {
-    Rotation::from_rotation_z(yaw) * Rotation::from_rotation_y(pitch) * Rotation::from_rotation_x(roll)
+    Rotation::from_rotation_z(yaw)
+        * Rotation::from_rotation_y(pitch)
+        * Rotation::from_rotation_x(roll)
 }
 
 fn rpy_matrix(rpy: [f64; 3]) -> [[f64; 3]; 3] {
     let m = rapier3d_f64::math::Matrix::from_quat(rpy_rotation(rpy));
     let c = m.to_cols_array_2d();
     // to_cols_array_2d gives columns; transpose to rows.
-    [[c[0][0], c[1][0], c[2][0]], [c[0][1], c[1][1], c[2][1]], [c[0][2], c[1][2], c[2][2]]]
+    [
+        [c[0][0], c[1][0], c[2][0]],
+        [c[0][1], c[1][1], c[2][1]],
+        [c[0][2], c[1][2], c[2][2]],
+    ]
 }
 
 fn mat3(rows: [[f64; 3]; 3]) -> rapier3d_f64::math::Matrix {
@@ -765,9 +944,15 @@ pub fn urdf_pose(origin: &urdf_rs::Pose) -> Pose {
 
 fn shape(g: &urdf_rs::Geometry) -> Option<SharedShape> {
     Some(match g {
-        urdf_rs::Geometry::Box { size } => SharedShape::cuboid(size.0[0] / 2.0, size.0[1] / 2.0, size.0[2] / 2.0),
-        urdf_rs::Geometry::Cylinder { radius, length } => SharedShape::cylinder(length / 2.0, *radius),
-        urdf_rs::Geometry::Capsule { radius, length } => SharedShape::capsule_y(length / 2.0, *radius),
+        urdf_rs::Geometry::Box { size } => {
+            SharedShape::cuboid(size.0[0] / 2.0, size.0[1] / 2.0, size.0[2] / 2.0)
+        }
+        urdf_rs::Geometry::Cylinder { radius, length } => {
+            SharedShape::cylinder(length / 2.0, *radius)
+        }
+        urdf_rs::Geometry::Capsule { radius, length } => {
+            SharedShape::capsule_y(length / 2.0, *radius)
+        }
         urdf_rs::Geometry::Sphere { radius } => SharedShape::ball(*radius),
         urdf_rs::Geometry::Mesh { .. } => return None,
     })

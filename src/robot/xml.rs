@@ -90,7 +90,12 @@ impl<'a> UrdfXml<'a> {
     /// Reads the `<gazebo reference=…>` blocks.
     pub fn gazebo(&self) -> Result<Gazebo, Error> {
         let mut out = Gazebo::default();
-        for g in self.doc.root_element().children().filter(|n| n.has_tag_name("gazebo")) {
+        for g in self
+            .doc
+            .root_element()
+            .children()
+            .filter(|n| n.has_tag_name("gazebo"))
+        {
             let line = self.doc.text_pos_at(g.range().start).row;
             let reference = g.attribute("reference").unwrap_or("").to_string();
             let number = |tag: &str| -> Result<Option<f64>, Error> {
@@ -113,7 +118,12 @@ impl<'a> UrdfXml<'a> {
             let mu1 = number("mu1")?;
             if let Some(k) = stiffness {
                 if k < 0.0 {
-                    return Err(self.error_at(Some(line), "gazebo", &reference, format!("<springStiffness>{k}</springStiffness>: expected a stiffness ≥ 0")));
+                    return Err(self.error_at(
+                        Some(line),
+                        "gazebo",
+                        &reference,
+                        format!("<springStiffness>{k}</springStiffness>: expected a stiffness ≥ 0"),
+                    ));
                 }
                 if reference.is_empty() {
                     return Err(self.error_at(Some(line), "gazebo", "", "<springStiffness> outside a <gazebo reference=\"JOINT\">; expected a joint reference".into()));
@@ -127,7 +137,12 @@ impl<'a> UrdfXml<'a> {
             }
             if let Some(mu) = mu1 {
                 if mu < 0.0 {
-                    return Err(self.error_at(Some(line), "gazebo", &reference, format!("<mu1>{mu}</mu1>: expected a friction coefficient ≥ 0")));
+                    return Err(self.error_at(
+                        Some(line),
+                        "gazebo",
+                        &reference,
+                        format!("<mu1>{mu}</mu1>: expected a friction coefficient ≥ 0"),
+                    ));
                 }
                 out.mu.insert(reference.clone(), mu);
             }

@@ -1,0 +1,259 @@
+//! The URDF generator and the general loader (issue 2): the committed robot,
+//! the mass audit, URDFs written by others, and every bad URDF we reject.
+
+use monodrive::params::Params;
+use monodrive::robot::{
+    generate_urdf, load_urdf_file, load_urdf_str, CheckReport, Description, LoadOptions,
+};
+use monodrive::Error;
+use std::path::Path;
+
+fn data(name: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
+}
+
+#[test]
+fn committed_robot_is_the_generators_output() {
+    let committed =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("robot/monodrive.urdf"))
+            .unwrap();
+    assert!(committed == generate_urdf(&Params::default()), "robot/monodrive.urdf is stale: regenerate it with `cargo run -- urdf > robot/monodrive.urdf`");
+}
+
+#[test]
+fn mass_audit_bodies_equal_the_urdf_inertials() {
+    let p = Params::default();
+    let robot = load_urdf_str(&generate_urdf(&p), "<generated>", &LoadOptions::default()).unwrap();
+    let mut total = 0.0;
+    for link in &robot.links {
+        let body = &robot.world.bodies[link.body];
+        let props = body.mass_properties().local_mprops;
+        total += body.mass();
+        assert!(
+            (body.mass() - link.mass).abs() <= 1e-9 * link.mass,
+            "{}: mass {} vs {}",
+            link.name,
+            body.mass(),
+            link.mass
+        );
+        assert!(
+            (props.local_com - link.com).length() <= 1e-9 * (1.0 + link.com.length()),
+            "{}: COM",
+            link.name
+        );
+        let inertia = props.reconstruct_inertia_matrix().to_cols_array_2d();
+        let scale = link.inertia[0][0]
+            .abs()
+            .max(link.inertia[1][1].abs())
+            .max(link.inertia[2][2].abs());
+        for a in 0..3 {
+            for b in 0..3 {
+                assert!(
+                    (inertia[b][a] - link.inertia[a][b]).abs() <= 1e-9 * scale,
+                    "{}: I[{a}][{b}] {} vs {}",
+                    link.name,
+                    inertia[b][a],
+                    link.inertia[a][b]
+                );
+            }
+        }
+    }
+    let expected = p.m1 + p.m2;
+    assert!(
+        (total - expected).abs() <= 1e-9 * expected,
+        "total mass {total} vs M1 + M2 = {expected}"
+    );
+    let d = Description::from_loaded(&robot, "<generated>").unwrap();
+    assert!(
+        (d.m1 - p.m1).abs() < 1e-12 && (d.m2 - p.m2).abs() < 1e-12,
+        "M1 = {}, M2 = {}",
+        d.m1,
+        d.m2
+    );
+    assert!(
+        (d.lp - p.lp).abs() < 1e-12,
+        "pendulum COM at {} from the axis, lp = {}",
+        d.lp,
+        p.lp
+    );
+    assert!((d.ls - p.ls).abs() < 1e-12 && d.k == p.k && d.r0 == p.r0 && d.feet == p.feet);
+    assert_eq!(robot.couplings.len(), 2 * (p.feet as usize - 1));
+    assert_eq!(robot.springs.len(), 2);
+    // 6 floating + motor + carriage + 2N feet.
+    assert_eq!(robot.ndofs(), 8 + 2 * p.feet as usize);
+}
+
+#[test]
+fn inertial_origin_rpy_rotates_the_tensor() {
+    // A box inertia diag(1, 2, 3) turned by yaw π/2 is diag(2, 1, 3).
+    let urdf = r#"<robot name="r"><link name="a"><inertial><origin xyz="0.1 0 0" rpy="0 0 1.5707963267948966"/><mass value="2"/><inertia ixx="1" ixy="0" ixz="0" iyy="2" iyz="0" izz="3"/></inertial></link></robot>"#;
+    let robot = load_urdf_str(urdf, "<rpy>", &LoadOptions::default()).unwrap();
+    let i = robot.links[0].inertia;
+    for (got, want) in [
+        (i[0][0], 2.0),
+        (i[1][1], 1.0),
+        (i[2][2], 3.0),
+        (i[0][1], 0.0),
+    ] {
+        assert!((got - want).abs() < 1e-12, "{i:?}");
+    }
+    let body = &robot.world.bodies[robot.links[0].body];
+    let m = body
+        .mass_properties()
+        .local_mprops
+        .reconstruct_inertia_matrix()
+        .to_cols_array_2d();
+    assert!(
+        (m[0][0] - 2.0).abs() < 1e-9 && (m[1][1] - 1.0).abs() < 1e-9,
+        "{m:?}"
+    );
+}
+
+#[test]
+fn urdfs_written_by_others_load() {
+    // Totals summed independently from the files' <mass> elements.
+    let cases = [
+        ("others/panda.urdf", 13, 17.451901, 1),
+        ("others/double_pendulum.urdf", 3, 0.701, 0),
+    ];
+    for (file, links, mass, couplings) in cases {
+        let options = LoadOptions {
+            fixed_base: true,
+            ..LoadOptions::default()
+        };
+        let robot = load_urdf_file(&data(file), &options).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let report = CheckReport::new(&robot);
+        assert_eq!(report.bodies, links, "{file}");
+        assert!(
+            (report.total_mass - mass).abs() < 1e-9,
+            "{file}: {} kg",
+            report.total_mass
+        );
+        assert_eq!(report.couplings.len(), couplings, "{file}");
+    }
+    let panda = load_urdf_file(
+        &data("others/panda.urdf"),
+        &LoadOptions {
+            fixed_base: true,
+            ..LoadOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(
+        panda.ignored.iter().any(|i| i.contains("mesh")),
+        "mesh collisions are reported: {:?}",
+        panda.ignored
+    );
+    // 7 arm joints + 2 fingers.
+    assert_eq!(panda.ndofs(), 9);
+}
+
+#[test]
+fn a_loaded_spring_obeys_hookes_law() {
+    // good.urdf: a 0.1 kg finger on a horizontal slide with k = 100 N/m, rest 0.02,
+    // held by a fixed base and pulled along the slide by gravity tilted onto it.
+    let mut robot = load_urdf_file(
+        &data("bad/good.urdf"),
+        &LoadOptions {
+            fixed_base: true,
+            ..LoadOptions::default()
+        },
+    )
+    .unwrap();
+    robot.world.gravity = rapier3d_f64::math::Vector::new(9.81, 0.0, 0.0);
+    robot.world.integration_parameters.dt = 1e-3;
+    // Lock the shoulder by damping it heavily: then only the slide moves.
+    let shoulder = robot.joint("shoulder").unwrap().dof;
+    robot.multibody_mut().damping_mut()[shoulder] = 1e9;
+    let slide = robot.joint("slide").unwrap().clone();
+    robot.multibody_mut().damping_mut()[slide.dof] = 2.0;
+    for _ in 0..20000 {
+        robot.world.step();
+    }
+    let q = robot.joint_position(&slide);
+    let expected = 0.02 + 0.1 * 9.81 / 100.0;
+    assert!(
+        (q - expected).abs() < 1e-6 * expected.max(1.0) + 1e-4,
+        "slide at {q}, Hooke gives {expected}"
+    );
+}
+
+fn load_error(file: &str) -> String {
+    match load_urdf_file(&data(file), &LoadOptions::default()) {
+        Ok(_) => panic!("{file} loaded but should not"),
+        Err(e @ Error::Urdf { .. }) => e.to_string(),
+        Err(e) => panic!("{file}: unexpected error kind {e}"),
+    }
+}
+
+#[test]
+fn bad_urdfs_are_rejected_with_file_element_and_expectation() {
+    let cases = [
+        ("malformed.urdf", "malformed XML"),
+        (
+            "missing_link.urdf",
+            "<joint> \"slide\": its child link \"thumb\" does not exist",
+        ),
+        ("loop.urdf", "expected a tree"),
+        ("two_roots.urdf", "2 root links (base, stray)"),
+        (
+            "zero_mass.urdf",
+            "<link> \"arm\": moves on Revolute joint \"shoulder\" but has no mass",
+        ),
+        (
+            "negative_mass.urdf",
+            "<link> \"arm\": <mass value=-0.5>: expected a mass ≥ 0 kg",
+        ),
+        (
+            "bad_inertia.urdf",
+            "<link> \"arm\": <inertia ixx=0.002 ixy=0.01",
+        ),
+        (
+            "mimic_missing.urdf",
+            "<joint> \"slide\": <mimic> names joint \"elbow\", which does not exist",
+        ),
+        (
+            "mimic_self.urdf",
+            "<joint> \"slide\": <mimic> names the joint itself",
+        ),
+        (
+            "spring_missing.urdf",
+            "<gazebo> \"wrist\": springStiffness refers to joint \"wrist\", which does not exist",
+        ),
+        (
+            "nan.urdf",
+            "<joint> \"shoulder\": <origin> or <axis> has a non-finite number",
+        ),
+        (
+            "inf_mass.urdf",
+            "<link> \"arm\": <inertial> has a non-finite number",
+        ),
+    ];
+    for (file, expected) in cases {
+        let message = load_error(&format!("bad/{file}"));
+        assert!(
+            message.contains(file),
+            "{file}: the message names the file: {message}"
+        );
+        assert!(
+            message.contains(expected),
+            "{file}: expected {expected:?} in {message:?}"
+        );
+    }
+    // Located errors carry the line of the element.
+    assert!(
+        load_error("bad/missing_link.urdf").contains("missing_link.urdf:"),
+        "line number"
+    );
+}
+
+#[test]
+fn a_urdf_that_is_not_a_monodrive_is_named() {
+    let robot = load_urdf_file(&data("bad/good.urdf"), &LoadOptions::default()).unwrap();
+    let e = Description::from_loaded(&robot, "good.urdf")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("good.urdf") && e.contains("motor"), "{e}");
+}
