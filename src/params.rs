@@ -163,6 +163,12 @@ impl Params {
         Ok(params)
     }
 
+    /// The parameters as a TOML table; its keys are the parameter names, so the
+    /// struct's fields are the one list of names (serde keeps them in step).
+    fn table(&self) -> toml::Table {
+        toml::Table::try_from(self).expect("parameters serialise to TOML")
+    }
+
     /// Applies one `NAME=VALUE` override (the same names as the TOML file).
     pub fn set(&mut self, assignment: &str) -> Result<(), Error> {
         let bad = |message: String| Error::Override {
@@ -173,54 +179,37 @@ impl Params {
             .split_once('=')
             .ok_or_else(|| bad("expected NAME=VALUE".into()))?;
         let (name, value) = (name.trim(), value.trim());
-        if name == "feet" {
-            self.feet = value
-                .parse()
-                .map_err(|_| bad(format!("feet must be a whole number ≥ 3, got {value:?}")))?;
-            return Ok(());
-        }
-        let x: f64 = value
-            .parse()
-            .map_err(|_| bad(format!("{name} must be a number, got {value:?}")))?;
-        let slot = self.real_mut(name).ok_or_else(|| {
-            let names: Vec<_> = Self::SPECS.iter().map(|s| s.name).collect();
-            bad(format!(
-                "unknown parameter {name:?}; known: {}",
-                names.join(", ")
-            ))
-        })?;
-        *slot = x;
+        let mut table = self.table();
+        let kind = match table.get(name) {
+            Some(toml::Value::Integer(_)) => "a whole number",
+            Some(_) => "a number",
+            None => {
+                let names: Vec<_> = Self::SPECS.iter().map(|s| s.name).collect();
+                return Err(bad(format!(
+                    "unknown parameter {name:?}; known: {}",
+                    names.join(", ")
+                )));
+            }
+        };
+        let parsed = match (value.parse::<i64>(), value.parse::<f64>()) {
+            (Ok(i), _) => toml::Value::Integer(i),
+            (_, Ok(x)) => toml::Value::Float(x),
+            _ => return Err(bad(format!("{name} must be {kind}, got {value:?}"))),
+        };
+        table.insert(name.to_string(), parsed);
+        *self = table
+            .try_into()
+            .map_err(|_| bad(format!("{name} must be {kind}, got {value:?}")))?;
         Ok(())
     }
 
     /// The value of a parameter by name.
     pub fn get(&self, name: &str) -> Option<f64> {
-        if name == "feet" {
-            return Some(self.feet as f64);
+        match self.table().get(name)? {
+            toml::Value::Integer(i) => Some(*i as f64),
+            toml::Value::Float(x) => Some(*x),
+            _ => None,
         }
-        let mut copy = self.clone();
-        copy.real_mut(name).map(|v| *v)
-    }
-
-    fn real_mut(&mut self, name: &str) -> Option<&mut f64> {
-        Some(match name {
-            "m1" => &mut self.m1,
-            "m2" => &mut self.m2,
-            "ls" => &mut self.ls,
-            "k" => &mut self.k,
-            "r0" => &mut self.r0,
-            "lp" => &mut self.lp,
-            "g" => &mut self.g,
-            "foot_radius" => &mut self.foot_radius,
-            "foot_mass" => &mut self.foot_mass,
-            "hub_mass" => &mut self.hub_mass,
-            "frame_mass" => &mut self.frame_mass,
-            "foot_damping" => &mut self.foot_damping,
-            "friction" => &mut self.friction,
-            "carriage_travel" => &mut self.carriage_travel,
-            "d_dot" => &mut self.d_dot,
-            _ => return None,
-        })
     }
 
     /// Checks every parameter against its range, and the ranges that depend on
@@ -285,19 +274,6 @@ impl Params {
         }
         Ok(())
     }
-
-    /// Checks a commanded carriage position against the carriage travel.
-    pub fn check_d(&self, d: f64) -> Result<(), Error> {
-        if d.is_finite() && d.abs() <= self.carriage_travel {
-            Ok(())
-        } else {
-            Err(Error::Param {
-                name: "d",
-                value: d,
-                expected: format!("|d| ≤ carriage_travel = {} m", self.carriage_travel),
-            })
-        }
-    }
 }
 
 const fn spec(name: &'static str, unit: &'static str, doc: &'static str, lower: Bound) -> Spec {
@@ -306,5 +282,20 @@ const fn spec(name: &'static str, unit: &'static str, doc: &'static str, lower: 
         unit,
         doc,
         lower,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Params;
+
+    #[test]
+    fn specs_name_every_field_once() {
+        let table = Params::default().table();
+        let mut fields: Vec<_> = table.keys().map(String::as_str).collect();
+        let mut specs: Vec<_> = Params::SPECS.iter().map(|s| s.name).collect();
+        fields.sort_unstable();
+        specs.sort_unstable();
+        assert_eq!(fields, specs);
     }
 }

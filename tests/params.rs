@@ -57,11 +57,6 @@ fn bad_values_name_the_parameter_value_and_range() {
     assert!(e.contains("whole number"), "{e}");
     let e = p.set("k").unwrap_err().to_string();
     assert!(e.contains("NAME=VALUE"), "{e}");
-    assert!(p
-        .check_d(0.31)
-        .unwrap_err()
-        .to_string()
-        .contains("|d| ≤ carriage_travel = 0.3 m"));
 }
 
 #[test]
