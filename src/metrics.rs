@@ -93,17 +93,3 @@ pub fn fit_circle(points: &[(f64, f64)]) -> Option<(f64, f64, f64)> {
     let r2 = cx * cx + cy * cy - ff;
     (r2 > 0.0).then(|| (cx + mx, cy + my, r2.sqrt()))
 }
-
-/// Root mean square of a series.
-pub fn rms(values: impl IntoIterator<Item = f64>) -> f64 {
-    let (mut sum, mut n) = (0.0, 0usize);
-    for v in values {
-        sum += v * v;
-        n += 1;
-    }
-    if n == 0 {
-        0.0
-    } else {
-        (sum / n as f64).sqrt()
-    }
-}
