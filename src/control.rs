@@ -90,7 +90,7 @@ pub struct Pendulum {
 
 /// A torque law as a spring-damper: τ = K(α_target − α) + D(α̇_target − α̇).
 /// This is exactly what Rapier's ForceBased joint motor applies, implicitly.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ServoGains {
     /// K \[N·m/rad\].
     pub stiffness: f64,
@@ -110,6 +110,13 @@ impl ServoGains {
 }
 
 impl MotorLaw {
+    /// The gain w \[rad/s\].
+    pub fn w(&self) -> f64 {
+        match *self {
+            MotorLaw::Thesis { w } | MotorLaw::ComputedTorque { w } => w,
+        }
+    }
+
     /// The law at desired (α_d, α̇_d, α̈_d) and pendulum angle γ, written as
     /// servo gains; the feed-forward term is folded into the target.
     pub fn gains(&self, desired: (f64, f64, f64), gamma: f64, pendulum: &Pendulum) -> ServoGains {
@@ -128,19 +135,6 @@ impl MotorLaw {
             target: a + feedforward / stiffness,
             target_rate: ad,
         }
-    }
-
-    /// τ at (α, α̇): the same law evaluated explicitly (for the reduced models).
-    pub fn torque(
-        &self,
-        desired: (f64, f64, f64),
-        gamma: f64,
-        alpha: f64,
-        alpha_rate: f64,
-        pendulum: &Pendulum,
-    ) -> f64 {
-        self.gains(desired, gamma, pendulum)
-            .torque(alpha, alpha_rate)
     }
 }
 
@@ -189,12 +183,9 @@ impl CarriagePlan {
 
     /// The time at which the last target is reached.
     pub fn settled_at(&self) -> f64 {
-        let mut d = 0.0;
-        let mut t = 0.0;
-        for &(start, target) in &self.targets {
-            t = start.max(t) + (target - d).abs() / self.d_dot;
-            d = target;
-        }
-        t
+        let Some(&(start, target)) = self.targets.last() else {
+            return 0.0;
+        };
+        start + (target - self.eval(start).0).abs() / self.d_dot
     }
 }

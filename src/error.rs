@@ -59,6 +59,12 @@ pub enum Error {
         /// What is missing.
         message: String,
     },
+    /// The robot has no static equilibrium to start from (e.g. springs too soft for its weight).
+    #[error("the robot cannot stand: {message}")]
+    CannotStand {
+        /// Why.
+        message: String,
+    },
     /// A simulation produced non-finite numbers.
     #[error("simulation diverged at t = {time:.4} s: {message}")]
     Diverged {

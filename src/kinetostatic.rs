@@ -44,6 +44,16 @@ impl Stance {
             Stance::TwoFeet { foot_radius, .. } => foot_radius,
         }
     }
+    /// Spring length q of a wheel whose hub stands at radius r: r = (q − rf)·cos(π/N) + rf.
+    fn spring_length(self, r: f64) -> f64 {
+        let rf = self.foot_radius();
+        (r - rf) / self.lean() + rf
+    }
+    /// Radius r of a wheel whose spring has length q.
+    fn radius(self, q: f64) -> f64 {
+        let rf = self.foot_radius();
+        (q - rf) * self.lean() + rf
+    }
 }
 
 /// The kinetostatic model's constants, from the robot description.
@@ -138,8 +148,8 @@ impl Kinetostatic {
     /// Residuals of eq. 3.1–3.5 at u = (r1, r2, β, R1, R2).
     pub fn residuals(&self, d: f64, gamma: f64, stance: Stance, u: [f64; 5]) -> [f64; 5] {
         let [r1, r2, b, l1, l2] = u;
-        let (c, rf) = (stance.lean(), stance.foot_radius());
-        let q = |r: f64| (r - rf) / c + rf;
+        let c = stance.lean();
+        let q = |r: f64| stance.spring_length(r);
         let e = self.lateral_gain * d;
         let (sb, cb) = b.sin_cos();
         let (w1, w2) = (self.m1 * self.g, self.m2 * self.g);
@@ -182,12 +192,12 @@ impl Kinetostatic {
 
     /// Solves eq. 3.1–3.5 by Newton's method from the linearised guess.
     pub fn solve(&self, d: f64, gamma: f64, stance: Stance) -> Result<Equilibrium, NoEquilibrium> {
-        let (c, rf) = (stance.lean(), stance.foot_radius());
+        let c = stance.lean();
         let w = (self.m1 + self.m2) * self.g;
         let e = self.lateral_gain * d;
         let l2 = w / 2.0 + self.m2 * self.g * e / self.ls;
         let l1 = w - l2;
-        let r_of = |load: f64| (self.r0 - c * load / self.k - rf) * c + rf;
+        let r_of = |load: f64| stance.radius(self.r0 - c * load / self.k);
         let (r1, r2) = (r_of(l1), r_of(l2));
         let mut u = [r1, r2, ((r1 - r2) / self.ls).atan(), l1, l2];
         let mut residual = f64::INFINITY;
@@ -220,15 +230,14 @@ impl Kinetostatic {
         if residual.is_nan() || residual >= 1e-10 {
             return Err(NoEquilibrium::NoConvergence { d, gamma, residual });
         }
-        let q = |r: f64| (r - rf) / c + rf;
         Ok(Equilibrium {
             r1,
             r2,
             beta,
             load1,
             load2,
-            q1: q(r1),
-            q2: q(r2),
+            q1: stance.spring_length(r1),
+            q2: stance.spring_length(r2),
         })
     }
 }

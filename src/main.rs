@@ -139,20 +139,6 @@ fn run(cli: Cli) -> Result<(), Error> {
                 Law::Thesis => MotorLaw::Thesis { w: a.w },
                 Law::ComputedTorque => MotorLaw::ComputedTorque { w: a.w },
             };
-            if !(a.w.is_finite() && a.w > 0.0) {
-                return Err(Error::Param {
-                    name: "w",
-                    value: a.w,
-                    expected: "a finite number > 0 [rad/s]".into(),
-                });
-            }
-            if !(a.dt.is_finite() && a.dt > 0.0 && a.dt <= 0.01) {
-                return Err(Error::Param {
-                    name: "dt",
-                    value: a.dt,
-                    expected: "a time step in (0, 0.01] s".into(),
-                });
-            }
             let mut request = SimRequest {
                 duration: a.duration,
                 d: a.d,

@@ -41,13 +41,25 @@ fn urdf_check_reports_the_default_robot() {
 
 #[test]
 fn bad_input_exits_non_zero_with_a_message() {
-    let cases: [(&[&str], &str); 5] = [
+    let cases: [(&[&str], &str); 8] = [
+        (
+            &["sim", "--set", "k=10", "--duration", "0.1"],
+            "the robot cannot stand: at d = 0 m",
+        ),
         (&["urdf", "check", "tests/data/bad/loop.urdf"], "loop.urdf"),
         (&["urdf", "check", "tests/data/none.urdf"], "none.urdf"),
         (&["urdf", "--set", "k=-1"], "parameter k = -1"),
         (
             &["sim", "--d", "0.5", "--duration", "0.1"],
             "parameter d = 0.5: expected |d| ≤ the carriage travel 0.3 m",
+        ),
+        (
+            &["sim", "--w", "0", "--duration", "0.1"],
+            "parameter w = 0: expected a finite number > 0",
+        ),
+        (
+            &["sim", "--dt", "0.1", "--duration", "0.1"],
+            "parameter dt = 0.1: expected a time step in (0, 0.01] s",
         ),
         (
             &[

@@ -4,12 +4,13 @@
 mod simulate;
 mod summary;
 
-pub use simulate::{simulate, SimRequest, SimRun, SETTLE};
+pub use simulate::{simulate, SimRequest, SimRun};
 pub use summary::{summarise, Summary};
 
-use crate::control::{AlphaProfile, CarriagePlan, MotorLaw, Pendulum};
+use crate::control::{AlphaProfile, CarriagePlan, MotorLaw, Pendulum, ServoGains};
 use crate::error::Error;
 use crate::frames;
+use crate::kinetostatic::{Kinetostatic, Stance};
 use crate::robot::{
     foot_joint, foot_link, leader_joint, load_urdf_str, Description, LoadOptions, LoadedRobot,
 };
@@ -66,8 +67,17 @@ pub struct Inputs {
 
 struct Wheel {
     hub: RigidBodyHandle,
-    /// (joint index into robot.joints, foot body) per foot; the leader first.
-    feet: Vec<(usize, RigidBodyHandle)>,
+    /// Index into `robot.joints` of each foot's joint; the leader first.
+    feet: Vec<usize>,
+}
+
+/// A joint the controllers drive: its handle and effort limit, copied out of
+/// [`LoadedJoint`] so the step loop needs no lookup or allocation.
+#[derive(Clone, Copy)]
+struct Actuated {
+    index: usize,
+    handle: MultibodyJointHandle,
+    effort: f64,
 }
 
 /// The robot simulated as a Rapier multibody on flat ground.
@@ -80,8 +90,8 @@ pub struct MultibodySim {
     wheels: [Wheel; 2],
     collider_wheel: HashMap<ColliderHandle, usize>,
     ground: ColliderHandle,
-    motor: usize,
-    carriage: usize,
+    motor: Actuated,
+    carriage: Actuated,
     shaft: RigidBodyHandle,
     pendulum: Vec<usize>,
     pendulum_model: Pendulum,
@@ -92,26 +102,44 @@ pub struct MultibodySim {
     theta_raw: f64,
     motor_work: f64,
     motor_torque: f64,
+    /// The motor gains applied during the current step.
+    applied: ServoGains,
 }
 
 impl MultibodySim {
     /// Loads the URDF text (`file` names it in errors), puts the robot on the
     /// ground in its static stance, and sets up the controllers.
     pub fn new(urdf: &str, file: &str, settings: Settings, inputs: Inputs) -> Result<Self, Error> {
-        let probe = load_urdf_str(urdf, file, &LoadOptions::default())?;
-        let description = Description::from_loaded(&probe, file)?;
-        drop(probe);
+        let robot = load_urdf_str(urdf, file, &LoadOptions::default())?;
+        let description = Description::from_loaded(&robot, file)?;
+        Self::from_loaded(robot, description, settings, inputs)
+    }
+
+    /// As [`Self::new`], from a robot fresh from the loader (zero configuration)
+    /// and its description.
+    pub fn from_loaded(
+        mut robot: LoadedRobot,
+        description: Description,
+        settings: Settings,
+        inputs: Inputs,
+    ) -> Result<Self, Error> {
         let d = &description;
-        // Static stance (DESIGN.md): two feet at ±π/N carry each wheel; the spring
-        // sees R·cos(π/N) with R = (M1 + M2)·g/2, the hub stands (q − rf)·cos(π/N) + rf high.
-        let half = std::f64::consts::PI / f64::from(d.feet);
-        let q0 = d.r0 - (d.m1 + d.m2) * settings.g / 2.0 * half.cos() / d.k;
-        let h0 = (q0 - d.foot_radius) * half.cos() + d.foot_radius;
-        let options = LoadOptions {
-            root_pose: Pose::from_translation(Vector::new(0.0, 0.0, h0 + 1e-5)),
-            ..LoadOptions::default()
+        // Static stance (DESIGN.md): each wheel on two feet at ±π/N (the generator's
+        // foot angles), eq. 3.1–3.5 stance-aware at d = 0, γ = 0.
+        let stance = Stance::TwoFeet {
+            feet: d.feet,
+            foot_radius: d.foot_radius,
         };
-        let mut robot = load_urdf_str(urdf, file, &options)?;
+        let rest = Kinetostatic::from_description(d, settings.g)
+            .solve(0.0, 0.0, stance)
+            .map_err(|e| Error::CannotStand {
+                message: e.to_string(),
+            })?;
+        robot.set_root_pose(Pose::from_translation(Vector::new(
+            0.0,
+            0.0,
+            rest.r1 + 1e-5,
+        )));
 
         let joint_index = |robot: &LoadedRobot, name: &str| {
             robot
@@ -128,14 +156,14 @@ impl MultibodySim {
             let mut feet = Vec::new();
             for i in 0..d.feet {
                 let j = joint_index(&robot, &foot_joint(w, i));
-                disp[robot.joints[j].dof] = q0;
+                disp[robot.joints[j].dof] = rest.q1;
                 let body = robot.links[robot.link(&foot_link(w, i)).expect("foot")].body;
                 for &c in robot.world.bodies[body].colliders() {
                     collider_wheel.insert(c, w as usize - 1);
                 }
-                feet.push((j, body));
+                feet.push(j);
             }
-            debug_assert_eq!(robot.joints[feet[0].0].name, leader_joint(w));
+            debug_assert_eq!(robot.joints[feet[0]].name, leader_joint(w));
             wheels.push(Wheel { hub, feet });
         }
         robot.displace(&disp);
@@ -162,23 +190,30 @@ impl MultibodySim {
         p.normalized_allowed_linear_error = settings.allowed_penetration;
         p.contact_recycling = false;
 
-        let motor = joint_index(&robot, "motor");
-        let carriage = joint_index(&robot, "carriage_slide");
+        let actuated = |robot: &mut LoadedRobot, name: &str, axis: JointAxis| {
+            let index = joint_index(robot, name);
+            let joint = &robot.joints[index];
+            let (handle, effort) = (joint.handle, joint.effort);
+            let (mb, link) = robot
+                .world
+                .multibody_joints
+                .get_mut(handle)
+                .expect("actuated joint");
+            let data = &mut mb.link_mut(link).expect("actuated link").joint.data;
+            data.set_motor_model(axis, MotorModel::ForceBased);
+            data.set_motor_max_force(axis, effort);
+            Actuated {
+                index,
+                handle,
+                effort,
+            }
+        };
+        let motor = actuated(&mut robot, "motor", JointAxis::AngX);
+        let carriage = actuated(&mut robot, "carriage_slide", JointAxis::LinX);
         let shaft = robot.links[robot.root].body;
-        let motor_link = robot.joints[motor].child;
+        let motor_link = robot.joints[motor.index].child;
         let pendulum = (0..robot.links.len())
-            .filter(|&l| {
-                let mut k = l;
-                loop {
-                    if k == motor_link {
-                        break true;
-                    }
-                    match robot.links[k].parent {
-                        Some(p) => k = p,
-                        None => break false,
-                    }
-                }
-            })
+            .filter(|&l| robot.in_subtree(l, motor_link))
             .collect();
         let pendulum_model = Pendulum {
             inertia: description.pendulum_inertia,
@@ -209,27 +244,12 @@ impl MultibodySim {
             theta_raw: 0.0,
             motor_work: 0.0,
             motor_torque: 0.0,
+            applied: ServoGains::default(),
         };
         sim.phi_raw = sim.raw_phi();
         sim.theta_raw = frames::heading(sim.shaft_axis());
         sim.theta = sim.theta_raw;
-        sim.apply_controls();
         Ok(sim)
-    }
-
-    /// Simulated time \[s\].
-    pub fn time(&self) -> f64 {
-        self.t
-    }
-
-    /// The settings in use.
-    pub fn settings(&self) -> &Settings {
-        &self.settings
-    }
-
-    /// The loaded robot (bodies, joints, multibody).
-    pub fn robot(&self) -> &LoadedRobot {
-        &self.robot
     }
 
     /// Advances one time step; non-finite state is an error carrying the time.
@@ -244,19 +264,15 @@ impl MultibodySim {
         let heading = frames::heading(a);
         self.theta = frames::unwrap(self.theta, self.theta_raw, heading);
         self.theta_raw = heading;
-        // Motor torque of the implicit servo, evaluated at the end of the step.
-        let motor = &self.robot.joints[self.motor];
+        // The torque the implicit servo applied over the step: its gains at the
+        // step's start, evaluated at the end state (Rapier solves it implicitly).
+        let motor = &self.robot.joints[self.motor.index];
         let (alpha, rate) = (
             self.robot.joint_position(motor),
             self.robot.joint_velocity(motor),
         );
-        let gains = self.inputs.law.gains(
-            self.inputs.alpha.eval(self.t),
-            self.gamma(),
-            &self.pendulum_model,
-        );
-        let effort = motor.effort;
-        self.motor_torque = gains.torque(alpha, rate).clamp(-effort, effort);
+        let effort = self.motor.effort;
+        self.motor_torque = self.applied.torque(alpha, rate).clamp(-effort, effort);
         self.motor_work += self.motor_torque * rate * self.settings.dt;
         let shaft = &self.robot.world.bodies[self.shaft];
         if !(shaft.translation().is_finite() && alpha.is_finite() && rate.is_finite()) {
@@ -286,21 +302,21 @@ impl MultibodySim {
         Ok(())
     }
 
+    /// Sets the motor and carriage servos for the step starting at the current time.
     fn apply_controls(&mut self) {
         let t = self.t;
-        let gamma = self.gamma();
-        let gains = self
-            .inputs
-            .law
-            .gains(self.inputs.alpha.eval(t), gamma, &self.pendulum_model);
+        self.applied = self.inputs.law.gains(
+            self.inputs.alpha.eval(t),
+            self.gamma(),
+            &self.pendulum_model,
+        );
         let (d, d_rate) = self.inputs.carriage.eval(t);
         let mass = self.description.carriage_mass;
         let cw = self.settings.carriage_w;
-        let motor = self.robot.joints[self.motor].clone();
-        let carriage = self.robot.joints[self.carriage].clone();
-        if let Some((mb, link)) = self.robot.world.multibody_joints.get_mut(motor.handle) {
+        let gains = self.applied;
+        let joints = &mut self.robot.world.multibody_joints;
+        if let Some((mb, link)) = joints.get_mut(self.motor.handle) {
             let data = &mut mb.link_mut(link).expect("motor link").joint.data;
-            data.set_motor_model(JointAxis::AngX, MotorModel::ForceBased);
             data.set_motor(
                 JointAxis::AngX,
                 gains.target,
@@ -308,13 +324,10 @@ impl MultibodySim {
                 gains.stiffness,
                 gains.damping,
             );
-            data.set_motor_max_force(JointAxis::AngX, motor.effort);
         }
-        if let Some((mb, link)) = self.robot.world.multibody_joints.get_mut(carriage.handle) {
+        if let Some((mb, link)) = joints.get_mut(self.carriage.handle) {
             let data = &mut mb.link_mut(link).expect("carriage link").joint.data;
-            data.set_motor_model(JointAxis::LinX, MotorModel::ForceBased);
             data.set_motor(JointAxis::LinX, d, d_rate, mass * cw * cw, 2.0 * mass * cw);
-            data.set_motor_max_force(JointAxis::LinX, carriage.effort);
         }
     }
 
@@ -355,8 +368,8 @@ impl MultibodySim {
         let shaft = &bodies[self.shaft];
         let a = self.shaft_axis();
         let p = shaft.translation();
-        let motor = &self.robot.joints[self.motor];
-        let carriage = &self.robot.joints[self.carriage];
+        let motor = &self.robot.joints[self.motor.index];
+        let carriage = &self.robot.joints[self.carriage.index];
         let dt = self.settings.dt;
 
         // Ground reactions, contact counts and slip per wheel.
@@ -406,7 +419,7 @@ impl MultibodySim {
         }
         let q = |w: usize| {
             self.robot
-                .joint_position(&self.robot.joints[self.wheels[w].feet[0].0])
+                .joint_position(&self.robot.joints[self.wheels[w].feet[0]])
         };
         let (q1, q2) = (q(0), q(1));
         for s in &self.robot.springs {
@@ -417,26 +430,27 @@ impl MultibodySim {
         let mut coupling_error = 0.0f64;
         for (w, wheel) in self.wheels.iter().enumerate() {
             let lead = if w == 0 { q1 } else { q2 };
-            for &(j, _) in &wheel.feet[1..] {
+            for &j in &wheel.feet[1..] {
                 coupling_error = coupling_error
                     .max((self.robot.joint_position(&self.robot.joints[j]) - lead).abs());
             }
         }
         let alpha = self.robot.joint_position(motor);
+        let beta = frames::tilt(a);
         State {
             t: self.t,
             x: p.x,
             y: p.y,
             theta: self.theta,
-            beta: frames::tilt(a),
+            beta,
             height: p.z,
             phi: self.phi,
             alpha,
             gamma: self.gamma(),
             d: self.robot.joint_position(carriage),
             // In-plane distance from hub to ground, the thesis' wheel radius (see kinetostatic).
-            r1: bodies[self.wheels[0].hub].translation().z / frames::tilt(a).cos(),
-            r2: bodies[self.wheels[1].hub].translation().z / frames::tilt(a).cos(),
+            r1: bodies[self.wheels[0].hub].translation().z / beta.cos(),
+            r2: bodies[self.wheels[1].hub].translation().z / beta.cos(),
             q1,
             q2,
             load1: load[0],

@@ -4,10 +4,11 @@
 use super::{summarise, Inputs, MultibodySim, Settings, Summary};
 use crate::control::{AlphaProfile, CarriagePlan, MotorLaw};
 use crate::error::Error;
+use crate::robot::{load_urdf_str, Description, LoadOptions};
 use crate::state::State;
 
 /// Settling time after the carriage reaches d, before the drive starts \[s\].
-pub const SETTLE: f64 = 0.5;
+const SETTLE: f64 = 0.5;
 
 /// What to run.
 #[derive(Debug, Clone)]
@@ -39,6 +40,48 @@ impl Default for SimRequest {
     }
 }
 
+impl SimRequest {
+    /// Checks the request against the robot it will run on.
+    pub fn validate(&self, robot: &Description) -> Result<(), Error> {
+        let bad = |name: &'static str, value: f64, expected: String| {
+            Err(Error::Param {
+                name,
+                value,
+                expected,
+            })
+        };
+        let travel = robot.carriage_travel;
+        if !(self.d.is_finite() && self.d.abs() <= travel) {
+            return bad(
+                "d",
+                self.d,
+                format!(
+                    "|d| ≤ the carriage travel {travel} m (from the URDF's carriage_slide limits)"
+                ),
+            );
+        }
+        if !(self.duration.is_finite() && self.duration > 0.0) {
+            return bad("duration", self.duration, "a finite number > 0 [s]".into());
+        }
+        if !self.alpha_rate.is_finite() {
+            return bad(
+                "alpha_rate",
+                self.alpha_rate,
+                "a finite number [rad/s]".into(),
+            );
+        }
+        let w = self.law.w();
+        if !(w.is_finite() && w > 0.0) {
+            return bad("w", w, "a finite number > 0 [rad/s]".into());
+        }
+        let dt = self.settings.dt;
+        if !(dt.is_finite() && dt > 0.0 && dt <= 0.01) {
+            return bad("dt", dt, "a time step in (0, 0.01] s".into());
+        }
+        Ok(())
+    }
+}
+
 /// A finished run.
 pub struct SimRun {
     /// The samples.
@@ -51,44 +94,21 @@ pub struct SimRun {
 
 /// Runs the robot of `urdf` (`file` names it in errors).
 pub fn simulate(urdf: &str, file: &str, request: &SimRequest) -> Result<SimRun, Error> {
-    let probe = MultibodySim::new(
-        urdf,
-        file,
-        request.settings.clone(),
-        inputs(request, 0.0, 1.0),
-    )?;
-    let description = probe.description.clone();
-    drop(probe);
-    if !(request.d.is_finite() && request.d.abs() <= description.carriage_travel) {
-        return Err(Error::Param {
-            name: "d",
-            value: request.d,
-            expected: format!(
-                "|d| ≤ the carriage travel {} m (from the URDF's carriage_slide limits)",
-                description.carriage_travel
-            ),
-        });
-    }
-    for (name, value) in [
-        ("duration", request.duration),
-        ("alpha_rate", request.alpha_rate),
-    ] {
-        if !value.is_finite() || (name == "duration" && value <= 0.0) {
-            return Err(Error::Param {
-                name,
-                value,
-                expected: "a finite number (duration > 0)".into(),
-            });
-        }
-    }
-    let plan = CarriagePlan::hold(request.d, description.d_dot);
-    let drive_start = plan.settled_at() + SETTLE;
-    let mut sim = MultibodySim::new(
-        urdf,
-        file,
-        request.settings.clone(),
-        inputs(request, drive_start, description.d_dot),
-    )?;
+    let robot = load_urdf_str(urdf, file, &LoadOptions::default())?;
+    let description = Description::from_loaded(&robot, file)?;
+    request.validate(&description)?;
+    let carriage = CarriagePlan::hold(request.d, description.d_dot);
+    let drive_start = carriage.settled_at() + SETTLE;
+    let inputs = Inputs {
+        alpha: AlphaProfile::Ramp {
+            rate: request.alpha_rate,
+            start: drive_start,
+        },
+        law: request.law,
+        carriage,
+    };
+    let mut sim =
+        MultibodySim::from_loaded(robot, description.clone(), request.settings.clone(), inputs)?;
     let mut samples = Vec::new();
     sim.run(drive_start + request.duration, request.sample_every, |s| {
         samples.push(*s)
@@ -99,15 +119,4 @@ pub fn simulate(urdf: &str, file: &str, request: &SimRequest) -> Result<SimRun, 
         summary,
         drive_start,
     })
-}
-
-fn inputs(request: &SimRequest, start: f64, d_dot: f64) -> Inputs {
-    Inputs {
-        alpha: AlphaProfile::Ramp {
-            rate: request.alpha_rate,
-            start,
-        },
-        law: request.law,
-        carriage: CarriagePlan::hold(request.d, d_dot),
-    }
 }

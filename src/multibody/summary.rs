@@ -2,6 +2,7 @@
 //! motor speed the robot walks from foot to foot, so compare averages and
 //! invariants over whole cycles, not raw trajectories).
 
+use crate::kinetostatic::Kinetostatic;
 use crate::metrics::{fit_circle, time_average, whole_cycles};
 use crate::robot::Description;
 use crate::state::State;
@@ -59,7 +60,7 @@ pub fn summarise(samples: &[State], t_from: f64, robot: &Description, g: f64) ->
     let span = (s1.t - s0.t).max(f64::MIN_POSITIVE);
     let distance = ((s1.x - s0.x).powi(2) + (s1.y - s0.y).powi(2)).sqrt();
     let phi_rate = (s1.phi - s0.phi) / span;
-    let c2 = robot.r0 - (robot.m1 + robot.m2) * g / (2.0 * robot.k);
+    let c2 = Kinetostatic::from_description(robot, g).c2();
     let avg = |f: fn(&State) -> f64| time_average(samples, a, b, f);
     let (r1, r2) = (avg(|s| s.r1), avg(|s| s.r2));
     let heading = (s1.theta - s0.theta).to_degrees();

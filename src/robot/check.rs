@@ -85,13 +85,7 @@ impl fmt::Display for CheckReport {
         )?;
         for e in &self.tree {
             let joint = match (&e.joint, e.kind) {
-                (Some(j), Some(k)) => format!(
-                    "  <- {j} ({})",
-                    serde_json::to_value(k)
-                        .ok()
-                        .and_then(|v| v.as_str().map(String::from))
-                        .unwrap_or_default()
-                ),
+                (Some(j), Some(k)) => format!("  <- {j} ({})", k.as_str()),
                 _ => "  (root)".into(),
             };
             writeln!(

@@ -34,8 +34,6 @@ pub struct Description {
     pub carriage_travel: f64,
     /// d_dot: the carriage's speed limit, from `carriage_slide`'s `<limit velocity>` \[m/s\].
     pub d_dot: f64,
-    /// The motor's torque limit, from `motor`'s `<limit effort>` \[N·m\].
-    pub motor_effort: f64,
     /// Mass of the carriage alone \[kg\].
     pub carriage_mass: f64,
     /// Moment of inertia of the pendulum about the shaft axis at d = 0 \[kg·m²\] (J3 of thesis 4.1).
@@ -71,21 +69,17 @@ impl Description {
             let b = &robot.world.bodies[robot.links[l].body];
             root_pose.inverse_transform_point(b.position().transform_point(robot.links[l].com))
         };
-        let in_subtree = |mut l: usize, top: usize| loop {
-            if l == top {
-                break true;
-            }
-            match robot.links[l].parent {
-                Some(p) => l = p,
-                None => break false,
-            }
-        };
         let (mut m1, mut m2, mut m2_com, mut carriage_mass) = (0.0, 0.0, Vector::ZERO, 0.0);
+        // J3, the pendulum's inertia about the shaft axis: Σ (I_yy + m·(x² + z²)) in the
+        // shaft frame (the generated frame and carriage links are aligned with the shaft).
+        let mut pendulum_inertia = 0.0;
         for (l, info) in robot.links.iter().enumerate() {
-            if in_subtree(l, motor.child) {
+            if robot.in_subtree(l, motor.child) {
+                let c = local_com(l);
                 m2 += info.mass;
-                m2_com += info.mass * local_com(l);
-                if in_subtree(l, carriage.child) {
+                m2_com += info.mass * c;
+                pendulum_inertia += info.inertia[1][1] + info.mass * (c.x * c.x + c.z * c.z);
+                if robot.in_subtree(l, carriage.child) {
                     carriage_mass += info.mass;
                 }
             } else {
@@ -141,14 +135,6 @@ impl Description {
                         .map(|l| l.max)
                 })
             });
-        // Pendulum inertia about the shaft axis: Σ (I_yy + m·(x² + z²)) in the shaft frame.
-        let mut pendulum_inertia = 0.0;
-        for (l, info) in robot.links.iter().enumerate() {
-            if in_subtree(l, motor.child) {
-                let c = local_com(l);
-                pendulum_inertia += info.inertia[1][1] + info.mass * (c.x * c.x + c.z * c.z);
-            }
-        }
         Ok(Self {
             m1,
             m2,
@@ -161,7 +147,6 @@ impl Description {
             carriage_fraction: carriage_mass / m2,
             carriage_travel: limits.unwrap_or(f64::INFINITY),
             d_dot: carriage.velocity,
-            motor_effort: motor.effort,
             carriage_mass,
             pendulum_inertia,
         })

@@ -46,7 +46,7 @@ pub fn foot_link(wheel: u32, i: u32) -> String {
 }
 
 /// The angle ψ_i of foot `i` about the shaft (+y), from straight down.
-pub fn foot_angle(i: u32, feet: u32) -> f64 {
+fn foot_angle(i: u32, feet: u32) -> f64 {
     (f64::from(i) + 0.5) * 2.0 * PI / f64::from(feet)
 }
 

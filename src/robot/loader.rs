@@ -29,8 +29,6 @@ use std::path::Path;
 /// How a URDF is loaded.
 #[derive(Debug, Clone)]
 pub struct LoadOptions {
-    /// Pose of the root link in the world.
-    pub root_pose: Pose,
     /// Attach the root to the world (a fixed base) instead of letting it float.
     pub fixed_base: bool,
     /// Friction of colliders whose link has no `<gazebo><mu1>`.
@@ -40,7 +38,6 @@ pub struct LoadOptions {
 impl Default for LoadOptions {
     fn default() -> Self {
         Self {
-            root_pose: Pose::IDENTITY,
             fixed_base: false,
             default_friction: 1.0,
         }
@@ -66,6 +63,18 @@ pub enum JointKind {
 }
 
 impl JointKind {
+    /// The URDF type name.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JointKind::Fixed => "fixed",
+            JointKind::Revolute => "revolute",
+            JointKind::Continuous => "continuous",
+            JointKind::Prismatic => "prismatic",
+            JointKind::Planar => "planar",
+            JointKind::Floating => "floating",
+        }
+    }
+
     /// Number of degrees of freedom.
     pub fn ndofs(self) -> usize {
         match self {
@@ -179,37 +188,35 @@ impl LoadedRobot {
         self.joints.iter().find(|j| j.name == name)
     }
 
-    /// The multibody holding the robot.
-    pub fn multibody(&self) -> &Multibody {
+    /// Index of the multibody holding the robot (None for a single-link URDF).
+    fn multibody_index(&self) -> Option<MultibodyIndex> {
         let root = self.links[self.root].body;
-        let id = self.world.multibody_joints.rigid_body_link(root);
-        match id {
-            Some(id) => self
-                .world
-                .multibody_joints
-                .get_multibody(id.multibody)
-                .expect("the root's multibody exists"),
-            None => panic!("robot has no multibody joint"),
-        }
+        self.world
+            .multibody_joints
+            .rigid_body_link(root)
+            .map(|id| id.multibody)
     }
 
     /// Whether the robot has any multibody joint (a single-link URDF has none).
     pub fn has_multibody(&self) -> bool {
-        let root = self.links[self.root].body;
-        self.world.multibody_joints.rigid_body_link(root).is_some()
+        self.multibody_index().is_some()
+    }
+
+    /// The multibody holding the robot.
+    pub fn multibody(&self) -> &Multibody {
+        let id = self.multibody_index().expect("robot has a multibody");
+        self.world
+            .multibody_joints
+            .get_multibody(id)
+            .expect("the root's multibody exists")
     }
 
     /// The multibody, mutably.
     pub fn multibody_mut(&mut self) -> &mut Multibody {
-        let root = self.links[self.root].body;
-        let id = self
-            .world
-            .multibody_joints
-            .rigid_body_link(root)
-            .expect("robot has a multibody");
+        let id = self.multibody_index().expect("robot has a multibody");
         self.world
             .multibody_joints
-            .get_multibody_mut(id.multibody)
+            .get_multibody_mut(id)
             .expect("the root's multibody exists")
     }
 
@@ -243,18 +250,40 @@ impl LoadedRobot {
             .id
     }
 
+    /// Whether `link` is `ancestor` or lies below it in the link tree.
+    pub fn in_subtree(&self, mut link: usize, ancestor: usize) -> bool {
+        loop {
+            if link == ancestor {
+                return true;
+            }
+            match self.links[link].parent {
+                Some(p) => link = p,
+                None => return false,
+            }
+        }
+    }
+
     /// Displaces the generalized coordinates by `disp` (one entry per DoF) and
     /// moves the bodies accordingly: how initial joint positions are set.
     pub fn displace(&mut self, disp: &[f64]) {
-        let mb = self.multibody_mut();
-        mb.apply_displacements(disp);
+        self.multibody_mut().apply_displacements(disp);
+        self.refresh_kinematics();
+    }
+
+    /// Places the root link at `pose`, carrying the whole robot with it.
+    pub fn set_root_pose(&mut self, pose: Pose) {
         let root = self.links[self.root].body;
-        let id = self
-            .world
-            .multibody_joints
-            .rigid_body_link(root)
-            .expect("multibody")
-            .multibody;
+        self.world.bodies[root].set_position(pose, true);
+        self.refresh_kinematics();
+    }
+
+    /// Re-runs forward kinematics from the root body's pose and moves every
+    /// body to match the joint coordinates (this also resolves a fixed base's
+    /// root joint, so DoF offsets are final).
+    fn refresh_kinematics(&mut self) {
+        let Some(id) = self.multibody_index() else {
+            return;
+        };
         let (mbs, bodies) = (&mut self.world.multibody_joints, &mut self.world.bodies);
         let mb = mbs.get_multibody_mut(id).expect("multibody");
         mb.forward_kinematics(bodies, true);
@@ -507,7 +536,6 @@ fn build(
     // Bodies at their zero-configuration world poses.
     let mut world = PhysicsWorld::new();
     let mut link_pose = vec![Pose::IDENTITY; robot.links.len()];
-    link_pose[root] = options.root_pose;
     for &j in &order {
         let joint = &robot.joints[j];
         let p = index[joint.parent.link.as_str()];
@@ -606,25 +634,10 @@ fn build(
     if !loaded.has_multibody() {
         return Ok(loaded);
     }
-    // Resolve the root joint (a fixed base collapses its 6 free DoFs) so DoF offsets are final.
-    {
-        let root = loaded.links[loaded.root].body;
-        let id = loaded
-            .world
-            .multibody_joints
-            .rigid_body_link(root)
-            .expect("multibody")
-            .multibody;
-        let (mbs, bodies) = (&mut loaded.world.multibody_joints, &mut loaded.world.bodies);
-        let mb = mbs.get_multibody_mut(id).expect("multibody");
-        mb.forward_kinematics(bodies, true);
-        mb.update_rigid_bodies(bodies, true);
-    }
-    // Resolve DoF offsets, then couplings, springs, damping and friction.
-    {
-        let mb = loaded.multibody_mut();
-        mb.damping_mut().fill(0.0);
-    }
+    loaded.refresh_kinematics();
+    // Resolve DoF offsets, then couplings, springs, damping and friction; Rapier's
+    // default 0.1 angular damping on every DoF is zeroed first.
+    loaded.multibody_mut().damping_mut().fill(0.0);
     for (j, joint) in robot.joints.iter().enumerate() {
         let c = index[joint.child.link.as_str()];
         let link_id = loaded.multibody_link_id(c);
@@ -837,49 +850,40 @@ fn check_inertial(link: &urdf_rs::Link) -> Result<(), String> {
             ));
         }
     }
-    for (what, geometries) in [
-        (
-            "visual",
-            link.visual
-                .iter()
-                .map(|v| (&v.origin, &v.geometry))
-                .collect::<Vec<_>>(),
-        ),
-        (
-            "collision",
-            link.collision
-                .iter()
-                .map(|c| (&c.origin, &c.geometry))
-                .collect(),
-        ),
-    ] {
-        for (origin, g) in geometries {
-            let dims: Vec<f64> = match g {
-                urdf_rs::Geometry::Box { size } => size.0.to_vec(),
-                urdf_rs::Geometry::Cylinder { radius, length }
-                | urdf_rs::Geometry::Capsule { radius, length } => vec![*radius, *length],
-                urdf_rs::Geometry::Sphere { radius } => vec![*radius],
-                urdf_rs::Geometry::Mesh { scale, .. } => {
-                    scale.as_ref().map(|s| s.0.to_vec()).unwrap_or_default()
-                }
-            };
-            if origin
-                .xyz
-                .0
-                .iter()
-                .chain(origin.rpy.0.iter())
-                .any(|x| !x.is_finite())
-            {
-                return Err(format!(
-                    "<{what}><origin> has a non-finite number; expected finite numbers"
-                ));
+    let visuals = link
+        .visual
+        .iter()
+        .map(|v| ("visual", &v.origin, &v.geometry));
+    let collisions = link
+        .collision
+        .iter()
+        .map(|c| ("collision", &c.origin, &c.geometry));
+    for (what, origin, g) in visuals.chain(collisions) {
+        let dims: Vec<f64> = match g {
+            urdf_rs::Geometry::Box { size } => size.0.to_vec(),
+            urdf_rs::Geometry::Cylinder { radius, length }
+            | urdf_rs::Geometry::Capsule { radius, length } => vec![*radius, *length],
+            urdf_rs::Geometry::Sphere { radius } => vec![*radius],
+            urdf_rs::Geometry::Mesh { scale, .. } => {
+                scale.as_ref().map(|s| s.0.to_vec()).unwrap_or_default()
             }
-            if dims.iter().any(|x| !x.is_finite() || *x < 0.0) {
-                return Err(format!(
-                    "<{what}> {} has a negative or non-finite size; expected finite sizes ≥ 0",
-                    geometry_name(g)
-                ));
-            }
+        };
+        if origin
+            .xyz
+            .0
+            .iter()
+            .chain(origin.rpy.0.iter())
+            .any(|x| !x.is_finite())
+        {
+            return Err(format!(
+                "<{what}><origin> has a non-finite number; expected finite numbers"
+            ));
+        }
+        if dims.iter().any(|x| !x.is_finite() || *x < 0.0) {
+            return Err(format!(
+                "<{what}> {} has a negative or non-finite size; expected finite sizes ≥ 0",
+                geometry_name(g)
+            ));
         }
     }
     Ok(())
@@ -938,7 +942,7 @@ fn mat3(rows: [[f64; 3]; 3]) -> rapier3d_f64::math::Matrix {
 }
 
 /// A URDF `<origin>` as a pose.
-pub fn urdf_pose(origin: &urdf_rs::Pose) -> Pose {
+fn urdf_pose(origin: &urdf_rs::Pose) -> Pose {
     Pose::from_parts(Vector::from_array(origin.xyz.0), rpy_rotation(origin.rpy.0))
 }
 

@@ -9,11 +9,8 @@ mod xml;
 
 pub use check::{CheckReport, TreeEntry};
 pub use description::Description;
-pub use generate::{foot_angle, foot_joint, foot_link, generate_urdf, leader_joint};
+pub use generate::{foot_joint, foot_link, generate_urdf, leader_joint};
 pub use loader::{
-    load_urdf_file, load_urdf_str, urdf_pose, Coupling, JointKind, LoadOptions, LoadedJoint,
-    LoadedLink, LoadedRobot, Spring,
+    load_urdf_file, load_urdf_str, Coupling, JointKind, LoadOptions, LoadedJoint, LoadedLink,
+    LoadedRobot, Spring,
 };
-
-/// The default robot's URDF as committed in `robot/monodrive.urdf`.
-pub const DEFAULT_URDF_PATH: &str = "robot/monodrive.urdf";
