@@ -1,61 +1,30 @@
 //! Hooke's law and static balance of the multibody robot (issue 2): the
 //! wheels' radii at rest against eq. 3.1–3.5, the loads against the weight.
 
-use monodrive::control::{AlphaProfile, CarriagePlan, MotorLaw};
 use monodrive::kinetostatic::{Kinetostatic, Stance};
-use monodrive::multibody::{Inputs, MultibodySim, Settings};
+use monodrive::multibody::{simulate, SimRequest, Summary};
 use monodrive::params::Params;
-use monodrive::robot::generate_urdf;
+use monodrive::robot::{generate_urdf, load_urdf_str, Description, LoadOptions};
 use monodrive::state::State;
 
-/// Holds the carriage at `d` (pendulum hanging, motor holding α = 0) and
-/// returns the state averaged over the last 0.5 s, once the carriage has settled.
-fn rest(d: f64, friction: f64) -> (State, MultibodySim) {
-    let params = Params {
-        friction,
-        ..Params::default()
+/// Holds the carriage at `d` (pendulum hanging, motor holding α = 0): the
+/// summary averages the second after the carriage has settled; also returns
+/// the last sample.
+fn rest(params: &Params, d: f64) -> (Summary, State) {
+    let request = SimRequest {
+        duration: 1.0,
+        d,
+        alpha_rate: 0.0,
+        ..SimRequest::default()
     };
-    let inputs = Inputs {
-        alpha: AlphaProfile::Constant { value: 0.0 },
-        law: MotorLaw::Thesis { w: 10.0 },
-        carriage: CarriagePlan::hold(d, params.d_dot),
-    };
-    let mut sim = MultibodySim::new(
-        &generate_urdf(&params),
-        "<generated>",
-        Settings::default(),
-        inputs,
-    )
-    .unwrap();
-    let settle = CarriagePlan::hold(d, params.d_dot).settled_at() + 1.0;
-    let mut samples = Vec::new();
-    sim.run(settle + 0.5, 10, |s| {
-        if s.t > settle {
-            samples.push(*s)
-        }
-    })
-    .unwrap();
-    let n = samples.len() as f64;
-    let mut mean = State::default();
-    for s in &samples {
-        mean.r1 += s.r1 / n;
-        mean.r2 += s.r2 / n;
-        mean.q1 += s.q1 / n;
-        mean.q2 += s.q2 / n;
-        mean.load1 += s.load1 / n;
-        mean.load2 += s.load2 / n;
-        mean.coupling_error = mean.coupling_error.max(s.coupling_error);
-        mean.contacts1 = s.contacts1;
-        mean.contacts2 = s.contacts2;
-        mean.d += s.d / n;
-    }
-    (mean, sim)
+    let run = simulate(&generate_urdf(params), "<generated>", &request).unwrap();
+    (run.summary, *run.samples.last().unwrap())
 }
 
 #[test]
 fn hooke_at_rest_with_the_carriage_centred() {
     let p = Params::default();
-    let (s, _) = rest(0.0, p.friction);
+    let (s, last) = rest(&p, 0.0);
     let weight = (p.m1 + p.m2) * p.g;
     let thesis = p.r0 - weight / (2.0 * p.k); // 0.07152 m
     for r in [s.r1, s.r2] {
@@ -70,12 +39,12 @@ fn hooke_at_rest_with_the_carriage_centred() {
         s.load1 + s.load2
     );
     assert!(
-        s.coupling_error < 1e-4,
+        s.max_coupling_error < 1e-4,
         "coupling error at rest {}",
-        s.coupling_error
+        s.max_coupling_error
     );
     assert_eq!(
-        (s.contacts1, s.contacts2),
+        (last.contacts1, last.contacts2),
         (2, 2),
         "each wheel rests on two feet"
     );
@@ -87,15 +56,17 @@ fn frictionless_statics_match_the_stance_aware_kinetostatics() {
         friction: 0.0,
         ..Params::default()
     };
-    let (_, sim) = rest(0.0, 0.0);
-    let model = Kinetostatic::from_description(&sim.description, p.g);
+    let urdf = generate_urdf(&p);
+    let robot = load_urdf_str(&urdf, "<generated>", &LoadOptions::default()).unwrap();
+    let description = Description::from_loaded(&robot, "<generated>").unwrap();
+    let model = Kinetostatic::from_description(&description, p.g);
     let stance = Stance::TwoFeet {
-        feet: p.feet,
-        foot_radius: p.foot_radius,
+        feet: description.feet,
+        foot_radius: description.foot_radius,
     };
     let mut rows = Vec::new();
     for d in [-0.3, -0.2, -0.1, 0.1, 0.2, 0.3] {
-        let (s, _) = rest(d, 0.0);
+        let (s, _) = rest(&p, d);
         let aware = model.solve(d, 0.0, stance).unwrap();
         let thesis = model.solve(d, 0.0, Stance::OneFoot).unwrap();
         rows.push(format!(

@@ -152,8 +152,9 @@ fn urdfs_written_by_others_load() {
 
 #[test]
 fn a_loaded_spring_obeys_hookes_law() {
-    // good.urdf: a 0.1 kg finger on a horizontal slide with k = 100 N/m, rest 0.02,
-    // held by a fixed base and pulled along the slide by gravity tilted onto it.
+    // good.urdf: a 0.1 kg finger on a slide with k = 100 N/m, rest 0.02, on a
+    // fixed base, pulled along the slide by gravity turned onto its axis:
+    // at rest q = 0.02 + m·g/k (the implicit joint spring is exact in statics).
     let mut robot = load_urdf_file(
         &data("bad/good.urdf"),
         &LoadOptions {
@@ -175,7 +176,7 @@ fn a_loaded_spring_obeys_hookes_law() {
     let q = robot.joint_position(&slide);
     let expected = 0.02 + 0.1 * 9.81 / 100.0;
     assert!(
-        (q - expected).abs() < 1e-6 * expected.max(1.0) + 1e-4,
+        (q - expected).abs() < 1e-9 * expected,
         "slide at {q}, Hooke gives {expected}"
     );
 }
