@@ -4,6 +4,17 @@
 
 use serde::{Deserialize, Serialize};
 
+/// What drives the robot, on either model.
+#[derive(Debug, Clone)]
+pub struct Inputs {
+    /// α_d(t).
+    pub alpha: AlphaProfile,
+    /// The motor torque law.
+    pub law: MotorLaw,
+    /// d(t).
+    pub carriage: CarriagePlan,
+}
+
 /// Desired motor angle α_d(t) with its first two derivatives.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
@@ -158,12 +169,22 @@ impl CarriagePlan {
     }
 
     /// (d, ḋ) at time t: starting from d = 0, the carriage moves towards the
-    /// current target at d_dot and stops on it.
+    /// current target at d_dot and stops on it. With d_dot = ∞ (the thesis'
+    /// "perfect" steps) d jumps to each target at its time.
     pub fn eval(&self, t: f64) -> (f64, f64) {
+        self.eval_from(t, |start| t < start)
+    }
+
+    /// The left limit (d, ḋ)(t⁻): targets that start exactly at t have not acted yet.
+    pub fn eval_before(&self, t: f64) -> (f64, f64) {
+        self.eval_from(t, |start| t <= start)
+    }
+
+    fn eval_from(&self, t: f64, not_yet: impl Fn(f64) -> bool) -> (f64, f64) {
         let mut d = 0.0;
         let mut rate = 0.0;
         for (i, &(start, target)) in self.targets.iter().enumerate() {
-            if t < start {
+            if not_yet(start) {
                 break;
             }
             let end = self.targets.get(i + 1).map_or(t, |n| n.0.min(t));
@@ -179,6 +200,20 @@ impl CarriagePlan {
             }
         }
         (d, rate)
+    }
+
+    /// The times at which d(t) has a corner or a jump: each target's start
+    /// and the moment it is reached, in increasing order.
+    pub fn breakpoints(&self) -> Vec<f64> {
+        let mut out = Vec::new();
+        for (i, &(start, target)) in self.targets.iter().enumerate() {
+            out.push(start);
+            let reached = start + (target - self.eval_before(start).0).abs() / self.d_dot;
+            if self.targets.get(i + 1).is_none_or(|n| reached < n.0) && reached > start {
+                out.push(reached);
+            }
+        }
+        out
     }
 
     /// The time at which the last target is reached.

@@ -9,10 +9,11 @@
 pub mod control;
 pub mod error;
 pub mod frames;
-pub mod kinetostatic;
 pub mod metrics;
 pub mod multibody;
 pub mod params;
+pub mod planning;
+pub mod reduced;
 pub mod robot;
 pub mod state;
 

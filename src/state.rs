@@ -54,6 +54,9 @@ pub struct State {
     pub motor_torque: f64,
     /// Work done by the motor since t = 0 \[J\].
     pub motor_work: f64,
-    /// Largest |q_foot − q_leader| over all feet \[m\].
+    /// Multibody: largest |q_foot − q_leader| over all feet \[m\]; 0 for the reduced models.
     pub coupling_error: f64,
+    /// Reduced models: largest violation |C_i| of the velocity constraints
+    /// (m/s for C1, C2; rad/s for C3); 0 for the multibody.
+    pub constraint_error: f64,
 }

@@ -1,9 +1,9 @@
 //! Hooke's law and static balance of the multibody robot (issue 2): the
 //! wheels' radii at rest against eq. 3.1–3.5, the loads against the weight.
 
-use monodrive::kinetostatic::{Kinetostatic, Stance};
 use monodrive::multibody::{simulate, SimRequest, Summary};
 use monodrive::params::Params;
+use monodrive::reduced::kinetostatic::{Kinetostatic, Stance};
 use monodrive::robot::{generate_urdf, load_urdf_str, Description, LoadOptions};
 use monodrive::state::State;
 

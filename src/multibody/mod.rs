@@ -7,10 +7,11 @@ mod summary;
 pub use simulate::{simulate, SimRequest, SimRun};
 pub use summary::{summarise, Summary};
 
-use crate::control::{AlphaProfile, CarriagePlan, MotorLaw, Pendulum, ServoGains};
+pub use crate::control::Inputs;
+use crate::control::{Pendulum, ServoGains};
 use crate::error::Error;
 use crate::frames;
-use crate::kinetostatic::{Kinetostatic, Stance};
+use crate::reduced::kinetostatic::{Kinetostatic, Stance};
 use crate::robot::{
     foot_joint, foot_link, leader_joint, load_urdf_str, Description, LoadOptions, LoadedRobot,
 };
@@ -52,17 +53,6 @@ impl Default for Settings {
             carriage_w: 60.0,
         }
     }
-}
-
-/// What drives the robot.
-#[derive(Debug, Clone)]
-pub struct Inputs {
-    /// α_d(t).
-    pub alpha: AlphaProfile,
-    /// The motor torque law.
-    pub law: MotorLaw,
-    /// d(t).
-    pub carriage: CarriagePlan,
 }
 
 struct Wheel {
@@ -464,6 +454,7 @@ impl MultibodySim {
             motor_torque: self.motor_torque,
             motor_work: self.motor_work,
             coupling_error,
+            constraint_error: 0.0,
         }
     }
 }

@@ -2,8 +2,8 @@
 //! motor speed the robot walks from foot to foot, so compare averages and
 //! invariants over whole cycles, not raw trajectories).
 
-use crate::kinetostatic::Kinetostatic;
 use crate::metrics::{fit_circle, time_average, whole_cycles};
+use crate::reduced::kinetostatic::Kinetostatic;
 use crate::robot::Description;
 use crate::state::State;
 use serde::Serialize;

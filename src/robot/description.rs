@@ -36,11 +36,25 @@ pub struct Description {
     pub d_dot: f64,
     /// Mass of the carriage alone \[kg\].
     pub carriage_mass: f64,
-    /// Moment of inertia of the pendulum about the shaft axis at d = 0 \[kg·m²\] (J3 of thesis 4.1).
+    /// Moment of inertia of the pendulum about the shaft axis at d = 0 \[kg·m²\].
     pub pendulum_inertia: f64,
+    /// Inertia of the rolling side (everything but the pendulum) about the
+    /// shaft axis with every foot at its hub \[kg·m²\].
+    pub rolling_inertia: f64,
+    /// Inertia of the rolling side about the vertical through the shaft
+    /// midpoint (shaft level), feet at their hubs \[kg·m²\].
+    pub yaw_inertia: f64,
+    /// Mass of all feet of both wheels: what moves out to the wheel radius \[kg\].
+    pub foot_mass: f64,
 }
 
 impl Description {
+    /// Loads URDF text (named `file` in errors) and reads its description.
+    pub fn from_urdf(text: &str, file: &str) -> Result<Self, Error> {
+        let robot = super::loader::load_urdf_str(text, file, &super::LoadOptions::default())?;
+        Self::from_loaded(&robot, file)
+    }
+
     /// Reads the description from a freshly loaded robot (bodies at the zero
     /// configuration). `file` names the URDF in errors.
     pub fn from_loaded(robot: &LoadedRobot, file: &str) -> Result<Self, Error> {
@@ -73,6 +87,21 @@ impl Description {
         // J3, the pendulum's inertia about the shaft axis: Σ (I_yy + m·(x² + z²)) in the
         // shaft frame (the generated frame and carriage links are aligned with the shaft).
         let mut pendulum_inertia = 0.0;
+        let (mut rolling_inertia, mut yaw_inertia, mut foot_mass) = (0.0, 0.0, 0.0);
+        // I_aa of link l about axis `a` of the shaft frame, through the link's COM.
+        let central = |l: usize, a: Vector| -> f64 {
+            let rel =
+                root_pose.rotation.inverse() * *robot.world.bodies[robot.links[l].body].rotation();
+            let a = rel.inverse() * a;
+            let i = robot.links[l].inertia;
+            (0..3)
+                .map(|r| (0..3).map(|c| a[r] * i[r][c] * a[c]).sum::<f64>())
+                .sum()
+        };
+        let is_foot = |name: &str| {
+            name.strip_prefix("foot_")
+                .is_some_and(|rest| rest.split('_').all(|n| n.parse::<u32>().is_ok()))
+        };
         for (l, info) in robot.links.iter().enumerate() {
             if robot.in_subtree(l, motor.child) {
                 let c = local_com(l);
@@ -83,7 +112,13 @@ impl Description {
                     carriage_mass += info.mass;
                 }
             } else {
+                let c = local_com(l);
                 m1 += info.mass;
+                rolling_inertia += central(l, Vector::Y) + info.mass * (c.x * c.x + c.z * c.z);
+                yaw_inertia += central(l, Vector::Z) + info.mass * (c.x * c.x + c.y * c.y);
+                if is_foot(&info.name) {
+                    foot_mass += info.mass;
+                }
             }
         }
         if m2 <= 0.0 {
@@ -149,6 +184,9 @@ impl Description {
             d_dot: carriage.velocity,
             carriage_mass,
             pendulum_inertia,
+            rolling_inertia,
+            yaw_inertia,
+            foot_mass,
         })
     }
 }

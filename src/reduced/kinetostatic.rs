@@ -7,13 +7,18 @@
 //! (cos β, −sin β), and each wheel's radius r is the in-plane distance from its
 //! hub to the ground.
 //!
+//! [`Linear`] is the thesis' linearisation r1,2 = c2 ± c1·d in its two
+//! variants, and [`Equilibrium::shaft_height`] the quantity Fig. 3.5 plots.
+//!
 //! [`Stance::TwoFeet`] is the stance-aware variant for a wheel of N feet
 //! resting on two feet at ±π/N: each foot's axis leans by π/N, so the spring
 //! (of length q) sees R·cos β·cos(π/N), and the hub stands at
 //! r = (q − rf)·cos(π/N) + rf. [`Stance::OneFoot`] (a foot straight below the
 //! hub, q = r) is the thesis' case.
 
+use super::Variant;
 use crate::robot::Description;
+use crate::state::State;
 use serde::Serialize;
 
 /// Which feet carry a wheel.
@@ -96,6 +101,33 @@ pub struct Equilibrium {
     pub q2: f64,
 }
 
+impl Equilibrium {
+    /// Height of the shaft centre above the ground, the curve of Fig. 3.5:
+    /// hub 1 stands at r1·(sin β, cos β) from its contact and the centre is
+    /// ls/2 further along the shaft, so h = r1·cos β − (ls/2)·sin β, which by
+    /// eq. 3.1 is (r1 + r2)/2 · cos β. (The thesis' conclusion 2 reads this as
+    /// "r = (r1 + r2)/2", dropping cos β.)
+    pub fn shaft_height(&self, ls: f64) -> f64 {
+        self.r1 * self.beta.cos() - ls / 2.0 * self.beta.sin()
+    }
+}
+
+/// The linearised wheel radii r1 = c2 + c1·d, r2 = c2 − c1·d (thesis 3.2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Linear {
+    /// c1: radius change per metre of carriage travel (a length as printed).
+    pub c1: f64,
+    /// c2: both radii at d = 0 \[m\].
+    pub c2: f64,
+}
+
+impl Linear {
+    /// (r1, r2) at carriage position d.
+    pub fn radii(&self, d: f64) -> (f64, f64) {
+        (self.c2 + self.c1 * d, self.c2 - self.c1 * d)
+    }
+}
+
 /// Why no equilibrium exists.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum NoEquilibrium {
@@ -143,6 +175,65 @@ impl Kinetostatic {
     /// c2 = r0 − (M1 + M2)g/(2k): both radii at d = 0 (thesis 3.2, Hooke's law).
     pub fn c2(&self) -> f64 {
         self.r0 - (self.m1 + self.m2) * self.g / (2.0 * self.k)
+    }
+
+    /// The linearisation r1,2 = c2 ± c1·d of thesis 3.2 (conclusion 1).
+    ///
+    /// - `AsPrinted`: c1 = r0 − (M1·g/2 + M2·g)·cos β / k, literally, with β the
+    ///   exact tilt at d = ls/2, γ = 0 (the case the thesis derives it from).
+    ///   It is the small wheel's radius when one wheel carries M1/2 + M2 — a
+    ///   length, where r = c1·d + c2 needs a number.
+    /// - `Derived`: eq. 3.1–3.5 to first order in d about d = 0, γ = 0.
+    ///   Hooke: r1 − r2 = (R2 − R1)/k; moment balance about wheel 1's contact
+    ///   with the tilt kept to first order (β = (r1 − r2)/ls, r1 ≈ r2 ≈ c2):
+    ///   R2·ls = W·ls/2 + e·W2·d + β·(W·c2 − W2·lp), W = (M1 + M2)·g, W2 = M2·g,
+    ///   so r1,2 = c2 ± c1·d with the dimensionless
+    ///   c1 = (e·W2/(k·ls)) / (1 − 2·(W·c2 − W2·lp)/(k·ls²))
+    ///   (e: the pendulum COM's sideways shift per metre of carriage travel;
+    ///   the denominator is the tilt's feedback, 3 % for Table 3.1; without it
+    ///   c1 = e·W2/(k·ls) is the slope at β = 0).
+    pub fn linear(&self, variant: Variant) -> Result<Linear, NoEquilibrium> {
+        let c1 = match variant {
+            Variant::AsPrinted => {
+                let beta = self.solve(self.ls / 2.0, 0.0, Stance::OneFoot)?.beta;
+                self.r0 - (self.m1 * self.g / 2.0 + self.m2 * self.g) * beta.cos() / self.k
+            }
+            Variant::Derived => {
+                let (w, w2) = ((self.m1 + self.m2) * self.g, self.m2 * self.g);
+                let tilt = 2.0 * (w * self.c2() - w2 * self.lp) / (self.k * self.ls * self.ls);
+                self.lateral_gain * w2 / (self.k * self.ls) / (1.0 - tilt)
+            }
+        };
+        Ok(Linear { c1, c2: self.c2() })
+    }
+
+    /// The wheel fields of a [`State`] at carriage position d for the radii of
+    /// `linear`: β from eq. 3.1, the shaft height of Fig. 3.5, and the loads
+    /// R_i = k·(r0 − r_i)/cos β of eq. 3.2–3.3 (one foot: q_i = r_i).
+    pub fn linear_state(&self, linear: &Linear, d: f64) -> State {
+        let (r1, r2) = linear.radii(d);
+        let beta = ((r1 - r2) / self.ls).atan();
+        let load = |r: f64| self.k * (self.r0 - r) / beta.cos();
+        let e = Equilibrium {
+            r1,
+            r2,
+            beta,
+            load1: load(r1),
+            load2: load(r2),
+            q1: r1,
+            q2: r2,
+        };
+        State {
+            beta,
+            height: e.shaft_height(self.ls),
+            r1,
+            r2,
+            q1: r1,
+            q2: r2,
+            load1: e.load1,
+            load2: e.load2,
+            ..State::default()
+        }
     }
 
     /// Residuals of eq. 3.1–3.5 at u = (r1, r2, β, R1, R2).

@@ -1,0 +1,96 @@
+//! The thesis' reduced models (ch. 3–5), each in two named variants:
+//! [`Variant::AsPrinted`] takes the thesis' formulas literally,
+//! [`Variant::Derived`] re-derives them from the same assumptions (every
+//! correction is documented where it is made). Both run from the same
+//! [`crate::robot::Description`] as the multibody.
+//!
+//! - [`kinetostatic`]: eq. 3.1–3.5 and their linearisation (3.1–3.2).
+//! - [`steering`]: turning radius and heading rate of the rolling cone (3.2).
+//! - [`dynamic`]: the disk-pendulum with nonholonomic constraints (4.1).
+//! - [`planar`]: the simplified planar model of 5.2.2.
+//! - [`ode`]: the Dormand–Prince integrator both dynamic models run on.
+
+pub mod dynamic;
+pub mod kinetostatic;
+pub mod ode;
+pub mod planar;
+pub mod run;
+pub mod steering;
+
+use serde::{Deserialize, Serialize};
+
+/// Which reading of the thesis' formulas a reduced model uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Variant {
+    /// The thesis' formulas, literally.
+    AsPrinted,
+    /// Re-derived from the thesis' own assumptions.
+    Derived,
+}
+
+impl Variant {
+    /// Both variants, printed first.
+    pub const ALL: [Variant; 2] = [Variant::AsPrinted, Variant::Derived];
+
+    /// The name used in files and on the command line.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Variant::AsPrinted => "as_printed",
+            Variant::Derived => "derived",
+        }
+    }
+}
+
+/// The rolling disk with a pendulum that both dynamic models share (thesis
+/// 4.1, Fig. 4.1), with every constant read from the robot description.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DiskPendulum {
+    /// M1: shaft, wheels and feet \[kg\].
+    pub m1: f64,
+    /// M2: frame and carriage \[kg\].
+    pub m2: f64,
+    /// lp: pendulum COM from the shaft axis \[m\].
+    pub lp: f64,
+    /// r = c2 = (r1 + r2)/2: the disk's constant radius (thesis 3.2, conclusion 2) \[m\].
+    pub r: f64,
+    /// J1: the rolling side's inertia about the vertical, feet at radius r \[kg·m²\].
+    pub j1: f64,
+    /// J2: the rolling side's inertia about the shaft, feet at radius r \[kg·m²\].
+    pub j2: f64,
+    /// J3: the pendulum's inertia about its own COM (parallel to the shaft) \[kg·m²\].
+    pub j3: f64,
+    /// Inertia of the pendulum about the shaft axis, J3 + M2·lp² \[kg·m²\]:
+    /// what the computed-torque law scales by.
+    pub j_shaft: f64,
+    /// g \[m/s²\].
+    pub g: f64,
+}
+
+impl DiskPendulum {
+    /// The disk-pendulum of a robot description. The feet (all of the
+    /// description's foot mass) are placed on the disk's rim: at radius r for
+    /// J2, and spread round a vertical circle (mean x² = r²/2) for J1.
+    pub fn from_description(d: &crate::robot::Description, g: f64) -> Self {
+        let r = kinetostatic::Kinetostatic::from_description(d, g).c2();
+        Self {
+            m1: d.m1,
+            m2: d.m2,
+            lp: d.lp,
+            r,
+            j1: d.yaw_inertia + d.foot_mass * r * r / 2.0,
+            j2: d.rolling_inertia + d.foot_mass * r * r,
+            j3: d.pendulum_inertia - d.m2 * d.lp * d.lp,
+            j_shaft: d.pendulum_inertia,
+            g,
+        }
+    }
+
+    /// What the shared torque laws need of the pendulum.
+    pub fn pendulum(&self) -> crate::control::Pendulum {
+        crate::control::Pendulum {
+            inertia: self.j_shaft,
+            gravity_torque: self.m2 * self.g * self.lp,
+        }
+    }
+}
