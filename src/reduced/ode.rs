@@ -353,3 +353,69 @@ fn initial_step<const N: usize>(
     };
     (100.0 * h0).min(h1).min(span)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// y'' = −y from (1, 0): y = cos t.
+    fn oscillator(t_end: f64, stepping: Stepping) -> f64 {
+        let out = integrate(
+            |_, y: &[f64; 2]| [y[1], -y[0]],
+            0.0,
+            [1.0, 0.0],
+            t_end,
+            stepping,
+            |_| Flow::Continue,
+        )
+        .unwrap();
+        (out.y[0] - t_end.cos()).abs()
+    }
+
+    #[test]
+    fn fixed_steps_converge_at_order_5_on_the_harmonic_oscillator() {
+        let e: Vec<f64> = [0.2, 0.1, 0.05]
+            .iter()
+            .map(|&h| oscillator(10.0, Stepping::Fixed { h }))
+            .collect();
+        for pair in e.windows(2) {
+            let order = (pair[0] / pair[1]).log2();
+            assert!(
+                (4.8..5.3).contains(&order),
+                "order {order} from errors {e:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn dense_output_and_events_are_accurate() {
+        let mut worst = 0.0f64;
+        let mut crossing = None;
+        let tol = Stepping::Adaptive {
+            rtol: 1e-10,
+            atol: 1e-12,
+        };
+        integrate(
+            |_, y: &[f64; 2]| [y[1], -y[0]],
+            0.0,
+            [1.0, 0.0],
+            3.0,
+            tol,
+            |step| {
+                for i in 0..=10 {
+                    let t = step.t_start() + (step.t_end() - step.t_start()) * f64::from(i) / 10.0;
+                    worst = worst.max((step.eval(t)[0] - t.cos()).abs());
+                }
+                crossing = crossing.or(step.root(|_, y| y[0]));
+                Flow::Continue
+            },
+        )
+        .unwrap();
+        assert!(worst < 1e-8, "dense output error {worst:e}");
+        let t = crossing.expect("cos t crosses zero at π/2");
+        assert!(
+            (t - std::f64::consts::FRAC_PI_2).abs() < 1e-9,
+            "event at {t}"
+        );
+    }
+}
