@@ -73,6 +73,15 @@ pub enum Error {
         /// What went non-finite.
         message: String,
     },
+    /// The kinetostatic equations have no solution.
+    #[error(transparent)]
+    NoEquilibrium(#[from] crate::reduced::kinetostatic::NoEquilibrium),
+    /// No Dubins path exists for the request.
+    #[error(transparent)]
+    NoPath(#[from] crate::planning::dubins::NoPath),
+    /// A reduced model's integration failed.
+    #[error("reduced model: {0}")]
+    Integration(#[from] crate::reduced::ode::OdeError),
 }
 
 impl Error {

@@ -4,7 +4,12 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use monodrive::control::MotorLaw;
 use monodrive::multibody::{simulate, SimRequest};
 use monodrive::params::Params;
-use monodrive::robot::{generate_urdf, load_urdf_file, CheckReport, LoadOptions};
+use monodrive::planning::{carriage_profile, dubins, Transitions};
+use monodrive::reduced::kinetostatic::{Kinetostatic, Stance};
+use monodrive::reduced::run::Pose;
+use monodrive::reduced::steering::Steering;
+use monodrive::reduced::Variant;
+use monodrive::robot::{generate_urdf, load_urdf_file, CheckReport, Description, LoadOptions};
 use monodrive::Error;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -31,6 +36,96 @@ enum Command {
     },
     /// Simulate the multibody robot and print a summary.
     Sim(SimArgs),
+    /// Solve the kinetostatics (eq. 3.1–3.5) at (d, gamma): r1, r2, beta, R1, R2 and the shaft height, exact and linearised.
+    Kinetostatic(KinetostaticArgs),
+    /// Plan the shortest Dubins path between two poses for the robot's minimum turning radius, and the d(t) that drives it.
+    Plan(PlanArgs),
+}
+
+#[derive(Args)]
+struct KinetostaticArgs {
+    /// Carriage position [m] (positive towards wheel 2).
+    #[arg(long, allow_hyphen_values = true)]
+    d: f64,
+    /// Pendulum angle from straight down [rad].
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    gamma: f64,
+    /// Which solution to print (default: all).
+    #[arg(long, value_enum)]
+    variant: Option<KinetostaticVariant>,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    robot: RobotArgs,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum KinetostaticVariant {
+    /// Eq. 3.1–3.5 solved exactly, one foot under each hub.
+    Exact,
+    /// Eq. 3.1–3.5 for wheels resting on two feet at ±π/N.
+    TwoFeet,
+    /// r = c2 ± c1·d with the thesis' c1.
+    AsPrinted,
+    /// r = c2 ± c1·d with c1 derived from Hooke and the moment balance.
+    Derived,
+}
+
+#[derive(Args)]
+struct PlanArgs {
+    /// Start pose X,Y,THETA [m, m, rad].
+    #[arg(long, value_parser = parse_pose, allow_hyphen_values = true, default_value = "0,0,0")]
+    from: Pose,
+    /// Goal pose X,Y,THETA [m, m, rad].
+    #[arg(long, value_parser = parse_pose, allow_hyphen_values = true)]
+    to: Pose,
+    /// Whose minimum turning radius and steering to plan with.
+    #[arg(long, value_enum, default_value_t = ModelVariant::Derived)]
+    variant: ModelVariant,
+    /// Carriage transitions: steps or ramps at d_dot.
+    #[arg(long, value_enum, default_value_t = TransitionsArg::Real)]
+    transitions: TransitionsArg,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    robot: RobotArgs,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ModelVariant {
+    /// The thesis' formulas.
+    AsPrinted,
+    /// Re-derived.
+    Derived,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum TransitionsArg {
+    /// d(t) steps.
+    Perfect,
+    /// d(t) ramps at the carriage's d_dot.
+    Real,
+}
+
+fn parse_pose(s: &str) -> Result<Pose, String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| {
+            format!(
+                "{e}: expected X,Y,THETA (three numbers: metres, metres, radians), e.g. 1,0.5,1.57"
+            )
+        })?;
+    match v[..] {
+        [x, y, theta] if v.iter().all(|n| n.is_finite()) => Ok(Pose { x, y, theta }),
+        _ => Err(format!(
+            "got {} value(s): expected X,Y,THETA (three finite numbers: metres, metres, radians), e.g. 1,0.5,1.57",
+            v.len()
+        )),
+    }
 }
 
 #[derive(Subcommand)]
@@ -174,6 +269,111 @@ fn run(cli: Cli) -> Result<(), Error> {
                 }
                 println!("max coupling error  {:.3e} m", s.max_coupling_error);
                 println!("max contact slip    {:.3e} m/s", s.max_slip);
+            }
+        }
+        Command::Kinetostatic(a) => {
+            let p = params(&a.robot)?;
+            let desc = Description::from_urdf(&generate_urdf(&p), "<generated>")?;
+            for (name, value) in [("--d", a.d), ("--gamma", a.gamma)] {
+                if !value.is_finite() {
+                    return Err(Error::Param {
+                        name: name.into(),
+                        value,
+                        expected: "a finite number".into(),
+                    });
+                }
+            }
+            if a.d.abs() > desc.carriage_travel {
+                return Err(Error::Param {
+                    name: "--d".into(),
+                    value: a.d,
+                    expected: format!("|d| ≤ the carriage travel {} m", desc.carriage_travel),
+                });
+            }
+            let kin = Kinetostatic::from_description(&desc, p.g);
+            let stance = Stance::TwoFeet {
+                feet: desc.feet,
+                foot_radius: desc.foot_radius,
+            };
+            let wanted = a.variant.map(|v| match v {
+                KinetostaticVariant::Exact => "exact",
+                KinetostaticVariant::TwoFeet => "two_feet",
+                KinetostaticVariant::AsPrinted => "as_printed",
+                KinetostaticVariant::Derived => "derived",
+            });
+            let rows: Vec<_> = kin
+                .solutions(a.d, a.gamma, stance)?
+                .into_iter()
+                .filter(|s| wanted.is_none_or(|w| w == s.model))
+                .collect();
+            if a.json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&rows).expect("serialisable")
+                );
+            } else {
+                println!("d = {} m, gamma = {} rad", a.d, a.gamma);
+                println!(
+                    "{:<11} {:>9} {:>9} {:>10} {:>8} {:>8} {:>10}",
+                    "model", "r1 [m]", "r2 [m]", "beta [rad]", "R1 [N]", "R2 [N]", "height [m]"
+                );
+                for s in rows {
+                    println!(
+                        "{:<11} {:>9.6} {:>9.6} {:>10.6} {:>8.4} {:>8.4} {:>10.6}",
+                        s.model, s.r1, s.r2, s.beta, s.load1, s.load2, s.height
+                    );
+                }
+            }
+        }
+        Command::Plan(a) => {
+            let p = params(&a.robot)?;
+            let desc = Description::from_urdf(&generate_urdf(&p), "<generated>")?;
+            let variant = match a.variant {
+                ModelVariant::AsPrinted => Variant::AsPrinted,
+                ModelVariant::Derived => Variant::Derived,
+            };
+            let transitions = match a.transitions {
+                TransitionsArg::Perfect => Transitions::Perfect,
+                TransitionsArg::Real => Transitions::Real,
+            };
+            let kin = Kinetostatic::from_description(&desc, p.g);
+            let radius = Steering::new(&kin, variant)?
+                .turning_radius(desc.carriage_travel)
+                .abs();
+            let plan = dubins::shortest(a.from, a.to, radius)?;
+            let relative: Vec<_> = plan.commands.clone();
+            let profile = carriage_profile(&desc, p.g, &relative, transitions, variant, 1e5)?;
+            if a.json {
+                let out = serde_json::json!({ "plan": plan, "profile": profile });
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&out).expect("serialisable")
+                );
+            } else {
+                println!(
+                    "{} for minimum turning radius {:.4} m ({}): total length {:.4} m",
+                    plan.word,
+                    plan.radius,
+                    variant.as_str(),
+                    plan.length
+                );
+                for s in &plan.segments {
+                    println!("  {}  {:.4} m", s.kind, s.length);
+                }
+                println!("d(t) at d_dot = {} m/s (alpha_d = 0.1 t, thesis motor law), from the planar model:", profile.d_dot);
+                for (t, d) in &profile.targets {
+                    println!("  from t = {t:9.3} s  head for d = {d:+.3} m");
+                }
+                match profile.finished_at {
+                    Some(t) => println!(
+                        "done at t = {t:.3} s at ({:.4}, {:.4}, {:.4})",
+                        profile.end.x, profile.end.y, profile.end.theta
+                    ),
+                    None => println!(
+                        "not done within the time limit; reached ({:.4}, {:.4}, {:.4})",
+                        profile.end.x, profile.end.y, profile.end.theta
+                    ),
+                }
             }
         }
     }

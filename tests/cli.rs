@@ -79,3 +79,80 @@ fn bad_input_exits_non_zero_with_a_message() {
         assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
     }
 }
+
+#[test]
+fn kinetostatic_prints_the_solutions_as_json() {
+    let (ok, stdout, stderr) =
+        monodrive(&["kinetostatic", "--d", "-0.3", "--gamma", "0.5", "--json"]);
+    assert!(ok, "{stderr}");
+    let rows: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let rows = rows.as_array().unwrap();
+    let models: Vec<&str> = rows.iter().map(|r| r["model"].as_str().unwrap()).collect();
+    assert_eq!(models, ["exact", "two_feet", "as_printed", "derived"]);
+    for r in rows {
+        // R1 + R2 carries the weight (eq. 3.4) in the exact models; Hooke gives the loads otherwise.
+        let total = r["load1"].as_f64().unwrap() + r["load2"].as_f64().unwrap();
+        if r["model"] == "exact" || r["model"] == "two_feet" {
+            assert!((total - 4.0 * 9.81).abs() < 1e-9, "{r}");
+        }
+        assert!(
+            r["r2"].as_f64().unwrap() > r["r1"].as_f64().unwrap(),
+            "d < 0 loads wheel 1: {r}"
+        );
+    }
+    let (ok, stdout, _) = monodrive(&["kinetostatic", "--d", "0", "--variant", "derived"]);
+    assert!(ok && stdout.contains("derived") && !stdout.contains("exact"));
+}
+
+#[test]
+fn kinetostatic_rejects_bad_arguments_by_name() {
+    let (ok, _, stderr) = monodrive(&["kinetostatic", "--d", "0.5"]);
+    assert!(
+        !ok && stderr.contains("--d = 0.5") && stderr.contains("carriage travel"),
+        "{stderr}"
+    );
+    let (ok, _, stderr) = monodrive(&["kinetostatic", "--d", "0", "--gamma", "NaN"]);
+    assert!(
+        !ok && stderr.contains("--gamma") && stderr.contains("finite"),
+        "{stderr}"
+    );
+    let (ok, _, stderr) = monodrive(&["kinetostatic", "--d", "0.1", "--set", "k=100"]);
+    assert!(!ok && stderr.contains("no equilibrium"), "{stderr}");
+}
+
+#[test]
+fn plan_prints_the_word_its_lengths_and_the_carriage_profile() {
+    let (ok, stdout, stderr) = monodrive(&["plan", "--to", "1,0.5,0", "--json"]);
+    assert!(ok, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let plan = &v["plan"];
+    assert_eq!(plan["word"], "LSR");
+    let lengths: f64 = plan["segments"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["length"].as_f64().unwrap())
+        .sum();
+    assert!((lengths - plan["length"].as_f64().unwrap()).abs() < 1e-12);
+    // Real ramps: d heads for +d_max, 0, −d_max, at the carriage's d_dot.
+    let targets: Vec<f64> = v["profile"]["targets"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t[1].as_f64().unwrap())
+        .collect();
+    assert_eq!(targets, [0.3, 0.0, -0.3]);
+    assert_eq!(v["profile"]["d_dot"], 0.15);
+    assert!(v["profile"]["finished_at"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn plan_rejects_a_malformed_pose() {
+    for bad in ["1,0.5", "1,x,0", "1,2,inf"] {
+        let (ok, _, stderr) = monodrive(&["plan", "--to", bad]);
+        assert!(
+            !ok && stderr.contains("--to") && stderr.contains("expected X,Y,THETA"),
+            "{bad}: {stderr}"
+        );
+    }
+}

@@ -59,3 +59,63 @@ impl Transitions {
         }
     }
 }
+
+/// The d(t) that drives a command list, found by running the planar model
+/// of `variant` (5.2.2) on the thesis' inputs: α_d = 0.1·t, the thesis motor
+/// law at w = 10 rad/s.
+#[derive(Debug, Clone, Serialize)]
+pub struct Profile {
+    /// (t, d) set points and the speed d moves between them at.
+    pub targets: Vec<(f64, f64)>,
+    /// d_dot \[m/s\] (∞ for perfect steps).
+    pub d_dot: f64,
+    /// When the last command ended.
+    pub finished_at: Option<f64>,
+    /// The pose there (or at the time limit).
+    pub end: crate::reduced::run::Pose,
+}
+
+/// Runs `commands` as [`Profile`] says, for at most `limit` simulated seconds.
+pub fn carriage_profile(
+    description: &crate::robot::Description,
+    g: f64,
+    commands: &[Command],
+    transitions: Transitions,
+    variant: crate::reduced::Variant,
+    limit: f64,
+) -> Result<Profile, crate::Error> {
+    use crate::control::{AlphaProfile, CarriagePlan, Inputs, MotorLaw};
+    use crate::reduced::run::{run, Drive, Pose, DEFAULT_STEPPING};
+    let model = crate::reduced::planar::Planar::new(description, g, variant)?;
+    let inputs = Inputs {
+        alpha: AlphaProfile::Ramp {
+            rate: 0.1,
+            start: 0.0,
+        },
+        law: MotorLaw::Thesis { w: 10.0 },
+        carriage: CarriagePlan::hold(0.0, transitions.d_dot(description.d_dot)),
+    };
+    let out = run(
+        &model,
+        &Drive {
+            inputs: &inputs,
+            commands,
+            d_max: description.carriage_travel,
+            start: Pose::default(),
+            duration: limit,
+            sample_every: limit,
+            stepping: DEFAULT_STEPPING,
+        },
+    )?;
+    let last = out.samples.last().expect("a run has its first sample");
+    Ok(Profile {
+        targets: out.carriage.targets,
+        d_dot: out.carriage.d_dot,
+        finished_at: out.commands_done_at,
+        end: Pose {
+            x: last.x,
+            y: last.y,
+            theta: last.theta,
+        },
+    })
+}

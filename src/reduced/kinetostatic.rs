@@ -112,6 +112,63 @@ impl Equilibrium {
     }
 }
 
+/// One model's answer at (d, γ), as `monodrive kinetostatic` prints it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Solution {
+    /// "exact" (eq. 3.1–3.5), "two_feet" (stance-aware), "as_printed" or "derived" (linearised).
+    pub model: &'static str,
+    /// Wheel 1's radius \[m\].
+    pub r1: f64,
+    /// Wheel 2's radius \[m\].
+    pub r2: f64,
+    /// Shaft tilt \[rad\].
+    pub beta: f64,
+    /// Load on wheel 1 \[N\].
+    pub load1: f64,
+    /// Load on wheel 2 \[N\].
+    pub load2: f64,
+    /// Shaft-centre height (Fig. 3.5) \[m\].
+    pub height: f64,
+}
+
+impl Kinetostatic {
+    /// The exact one-foot and stance-aware solutions and both linearisations
+    /// at (d, γ); `feet`/`foot_radius` give the stance.
+    pub fn solutions(
+        &self,
+        d: f64,
+        gamma: f64,
+        stance: Stance,
+    ) -> Result<Vec<Solution>, NoEquilibrium> {
+        let solved = |model, e: Equilibrium| Solution {
+            model,
+            r1: e.r1,
+            r2: e.r2,
+            beta: e.beta,
+            load1: e.load1,
+            load2: e.load2,
+            height: e.shaft_height(self.ls),
+        };
+        let mut out = vec![
+            solved("exact", self.solve(d, gamma, Stance::OneFoot)?),
+            solved("two_feet", self.solve(d, gamma, stance)?),
+        ];
+        for variant in Variant::ALL {
+            let s = self.linear_state(&self.linear(variant)?, d);
+            out.push(Solution {
+                model: variant.as_str(),
+                r1: s.r1,
+                r2: s.r2,
+                beta: s.beta,
+                load1: s.load1,
+                load2: s.load2,
+                height: s.height,
+            });
+        }
+        Ok(out)
+    }
+}
+
 /// The linearised wheel radii r1 = c2 + c1·d, r2 = c2 − c1·d (thesis 3.2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Linear {
