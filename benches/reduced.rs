@@ -1,0 +1,81 @@
+//! Reduced models (issue 3): a 60 s simulated run of each dynamic model on
+//! the thesis' inputs (α_d = 0.1·t, d ramping to 0.3 m), and kinetostatic
+//! solves. Throughput is in simulated seconds (or solves) per second.
+#![allow(missing_docs)] // criterion_group! generates an undocumented function
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use monodrive::control::{AlphaProfile, CarriagePlan, Inputs, MotorLaw};
+use monodrive::params::Params;
+use monodrive::reduced::dynamic::Dynamic;
+use monodrive::reduced::kinetostatic::{Kinetostatic, Stance};
+use monodrive::reduced::planar::Planar;
+use monodrive::reduced::run::{run, Drive, Pose, DEFAULT_STEPPING};
+use monodrive::reduced::Variant;
+use monodrive::robot::{generate_urdf, Description};
+
+const SIMULATED: f64 = 60.0;
+
+fn models(c: &mut Criterion) {
+    let p = Params::default();
+    let desc = Description::from_urdf(&generate_urdf(&p), "<generated>").unwrap();
+    let mut group = c.benchmark_group("reduced");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(SIMULATED as u64));
+    for (law_name, law) in [
+        ("thesis_law", MotorLaw::Thesis { w: 10.0 }),
+        ("computed_torque", MotorLaw::ComputedTorque { w: 2.0 }),
+    ] {
+        let inputs = Inputs {
+            alpha: AlphaProfile::Ramp {
+                rate: 0.1,
+                start: 0.0,
+            },
+            law,
+            carriage: CarriagePlan::hold(0.3, p.d_dot),
+        };
+        let drive = Drive {
+            inputs: &inputs,
+            commands: &[],
+            d_max: desc.carriage_travel,
+            start: Pose::default(),
+            duration: SIMULATED,
+            sample_every: 0.01,
+            stepping: DEFAULT_STEPPING,
+        };
+        for variant in Variant::ALL {
+            let full = Dynamic::new(&desc, p.g, variant).unwrap();
+            group.bench_function(
+                format!("dynamic_4_1/{}/{law_name}", variant.as_str()),
+                |b| b.iter(|| run(&full, &drive).unwrap()),
+            );
+            let planar = Planar::new(&desc, p.g, variant).unwrap();
+            group.bench_function(
+                format!("planar_5_2_2/{}/{law_name}", variant.as_str()),
+                |b| b.iter(|| run(&planar, &drive).unwrap()),
+            );
+        }
+    }
+    group.finish();
+
+    let kin = Kinetostatic::from_description(&desc, p.g);
+    let mut group = c.benchmark_group("kinetostatic");
+    const SOLVES: u64 = 61 * 21;
+    group.throughput(Throughput::Elements(SOLVES));
+    group.bench_function("solve_grid_61x21", |b| {
+        b.iter(|| {
+            let mut sum = 0.0;
+            for i in 0..61 {
+                for j in 0..21 {
+                    let d = -0.3 + 0.01 * f64::from(i);
+                    let gamma = -1.5 + 0.15 * f64::from(j);
+                    sum += kin.solve(d, gamma, Stance::OneFoot).unwrap().r1;
+                }
+            }
+            sum
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, models);
+criterion_main!(benches);
