@@ -277,7 +277,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             for (name, value) in [("--d", a.d), ("--gamma", a.gamma)] {
                 if !value.is_finite() {
                     return Err(Error::Param {
-                        name: name.into(),
+                        name,
                         value,
                         expected: "a finite number".into(),
                     });
@@ -285,7 +285,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             }
             if a.d.abs() > desc.carriage_travel {
                 return Err(Error::Param {
-                    name: "--d".into(),
+                    name: "--d",
                     value: a.d,
                     expected: format!("|d| ≤ the carriage travel {} m", desc.carriage_travel),
                 });
