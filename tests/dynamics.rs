@@ -193,9 +193,10 @@ fn fig_4_2a_constant_d_traces_the_models_own_circle() {
             .iter()
             .map(|(x, y)| ((x - cx).hypot(y - cy) - radius).abs())
             .fold(0.0, f64::max);
-        let stated = model.steering.turning_radius(0.3).abs();
-        let rolled =
-            (model.steering.speed(0.3).value / model.steering.heading_rate(0.3).value).abs();
+        let stated = model.robot.steering.turning_radius(0.3).abs();
+        let rolled = (model.robot.steering.speed(0.3).value
+            / model.robot.steering.heading_rate(0.3).value)
+            .abs();
         println!(
             "Fig. 4.2a {variant:?}: fitted R = {radius:.5} m (points off it by ≤ {off:.1e} m), the model's R = {stated:.5} m, ρ/κ = {rolled:.5} m",
         );

@@ -81,7 +81,7 @@ fn fig_5_2_perfect_dubins_curve_ends_level_on_the_planned_arcs() {
     ];
     let out = execute(&model, &desc, &commands, Transitions::Perfect);
     let end = out.samples.last().unwrap();
-    let r = model.steering.turning_radius(desc.carriage_travel);
+    let r = model.robot.steering.turning_radius(desc.carriage_travel);
     let expected = along(
         Pose::default(),
         &[
@@ -107,7 +107,7 @@ fn fig_5_2_perfect_dubins_curve_ends_level_on_the_planned_arcs() {
 fn a_dubins_plan_driven_through_perfect_steps_reaches_its_goal() {
     let (desc, g) = description();
     let model = Planar::new(&desc, g, Variant::Derived).unwrap();
-    let radius = model.steering.turning_radius(desc.carriage_travel);
+    let radius = model.robot.steering.turning_radius(desc.carriage_travel);
     let goal = Pose {
         x: 1.2,
         y: -0.8,

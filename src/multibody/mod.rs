@@ -31,7 +31,7 @@ pub struct Settings {
     pub solver_iterations: usize,
     /// PGS iterations inside each substep; the star coupling of N feet needs ≥ 4.
     pub internal_pgs_iterations: usize,
-    /// Natural frequency of contacts with the ground [Hz]. Rapier's default (60 Hz)
+    /// Natural frequency of contacts with the ground \[Hz\]. Rapier's default (60 Hz)
     /// scales with the light foot's mass and lets feet sink; 1000 Hz chatters at dt = 1 ms;
     /// 300 Hz holds the robot still with loads exact to 1e-5 (measured).
     pub contact_frequency: f64,

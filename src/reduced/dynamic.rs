@@ -8,7 +8,7 @@
 //!
 //! - C1 = ẋ·sin θ − ẏ·cos θ = 0 (no side slip),
 //! - C2 = ẋ·cos θ + ẏ·sin θ − ρ(d)·φ̇ = 0 (rolling; ρ = r as printed),
-//! - C3 = θ̇ − κ(d)·φ̇ = 0 (steering, [`Steering`]),
+//! - C3 = θ̇ − κ(d)·φ̇ = 0 (steering, [`super::steering::Steering`]),
 //!
 //! so all three are linear in q̇ and their forces Aᵀλ do no work: energy
 //! changes only by the motor's work, which is what the energy test checks.
@@ -35,10 +35,9 @@
 //! pendulum's own yaw inertia is the M2·lp²·sin²γ·θ̇² in |v2|², which the
 //! thesis' remark on J1 leaves out but its p2 keeps.
 
-use super::kinetostatic::{Kinetostatic, NoEquilibrium};
+use super::kinetostatic::NoEquilibrium;
 use super::run::{Pose, ReducedModel};
-use super::steering::Steering;
-use super::{DiskPendulum, Variant};
+use super::{ReducedRobot, Variant};
 use crate::control::Inputs;
 use crate::robot::Description;
 use crate::state::State;
@@ -67,31 +66,21 @@ const BAUMGARTE: f64 = 10.0;
 /// The 4.1 model of one variant.
 #[derive(Debug, Clone, Copy)]
 pub struct Dynamic {
-    /// Masses, lengths and inertias.
-    pub body: DiskPendulum,
-    /// The kinetostatic model the radii come from.
-    pub kinetostatic: Kinetostatic,
-    /// θ̇/φ̇ and ρ.
-    pub steering: Steering,
-    /// Which formulas.
-    pub variant: Variant,
+    /// Its constants and formulas.
+    pub robot: ReducedRobot,
 }
 
 impl Dynamic {
     /// The model of a robot description.
     pub fn new(description: &Description, g: f64, variant: Variant) -> Result<Self, NoEquilibrium> {
-        let kin = Kinetostatic::from_description(description, g);
         Ok(Self {
-            body: DiskPendulum::from_description(description, g),
-            steering: Steering::new(&kin, variant)?,
-            kinetostatic: kin,
-            variant,
+            robot: ReducedRobot::new(description, g, variant)?,
         })
     }
 
     /// γ = α + σ·φ.
     fn sigma(&self) -> f64 {
-        match self.variant {
+        match self.robot.variant {
             Variant::AsPrinted => 1.0,
             Variant::Derived => -1.0,
         }
@@ -104,7 +93,7 @@ impl Dynamic {
 
     /// ω3 = w·q̇: the rate J3 spins at.
     fn spin(&self) -> Vec5 {
-        match self.variant {
+        match self.robot.variant {
             Variant::AsPrinted => Vec5::new(0.0, 0.0, 0.0, 0.0, 1.0),
             Variant::Derived => Vec5::new(0.0, 0.0, 0.0, self.sigma(), 1.0),
         }
@@ -112,7 +101,7 @@ impl Dynamic {
 
     /// ∂p2/∂q, the pendulum COM's Jacobian (3×5).
     fn pendulum_jacobian(&self, q: &[f64]) -> SMatrix<f64, 3, 5> {
-        let lp = self.body.lp;
+        let lp = self.robot.body.lp;
         let (sg, cg) = self.gamma(q).sin_cos();
         let (s, c) = q[THETA].sin_cos();
         let swing = nalgebra::Vector3::new(lp * cg * c, lp * cg * s, lp * sg);
@@ -128,7 +117,7 @@ impl Dynamic {
 
     /// M(q), the mass matrix of T = ½·q̇ᵀ·M·q̇.
     pub fn mass_matrix(&self, q: &[f64]) -> Mat5 {
-        let b = &self.body;
+        let b = &self.robot.body;
         let j2 = self.pendulum_jacobian(q);
         let mut m = b.m2 * j2.transpose() * j2;
         m[(X, X)] += b.m1;
@@ -143,7 +132,7 @@ impl Dynamic {
     /// −lp·(sin γ·cos θ·(γ̇² + θ̇²) + 2·cos γ·sin θ·γ̇·θ̇),
     /// −lp·(sin γ·sin θ·(γ̇² + θ̇²) − 2·cos γ·cos θ·γ̇·θ̇), lp·cos γ·γ̇².
     pub fn bias(&self, q: &[f64], qd: &[f64]) -> Vec5 {
-        let lp = self.body.lp;
+        let lp = self.robot.body.lp;
         let (sg, cg) = self.gamma(q).sin_cos();
         let (s, c) = q[THETA].sin_cos();
         let gd = self.gamma(qd);
@@ -153,12 +142,12 @@ impl Dynamic {
             -lp * (sg * s * (gd * gd + td * td) - 2.0 * cg * c * gd * td),
             lp * cg * gd * gd,
         );
-        self.body.m2 * self.pendulum_jacobian(q).transpose() * a
+        self.robot.body.m2 * self.pendulum_jacobian(q).transpose() * a
     }
 
     /// ∂V/∂q: only γ enters V.
     fn gravity(&self, q: &[f64]) -> Vec5 {
-        let b = &self.body;
+        let b = &self.robot.body;
         let torque = b.m2 * b.g * b.lp * self.gamma(q).sin();
         Vec5::new(0.0, 0.0, 0.0, self.sigma() * torque, torque)
     }
@@ -172,7 +161,7 @@ impl Dynamic {
 
     /// (T, V) at (q, q̇), V from z = 0.
     pub fn energy(&self, q: &[f64], qd: &[f64]) -> (f64, f64) {
-        let b = &self.body;
+        let b = &self.robot.body;
         let qd = Vec5::from_column_slice(qd);
         let t = 0.5 * qd.dot(&(self.mass_matrix(q) * qd));
         let v = b.m1 * b.g * b.r + b.m2 * b.g * (b.r - b.lp * self.gamma(q).cos());
@@ -195,8 +184,8 @@ impl Dynamic {
     ) -> (SMatrix<f64, 3, 5>, [f64; 3]) {
         let (d, d_rate) = carriage;
         let (s, c) = q[THETA].sin_cos();
-        let kappa = self.steering.heading_rate(d);
-        let rho = self.steering.speed(d);
+        let kappa = self.robot.steering.heading_rate(d);
+        let rho = self.robot.steering.speed(d);
         #[rustfmt::skip]
         let a = SMatrix::<f64, 3, 5>::new(
             s, -c, 0.0, 0.0, 0.0,
@@ -246,7 +235,11 @@ impl Dynamic {
     fn torque(&self, t: f64, q: &[f64], qd: &[f64], inputs: &Inputs) -> f64 {
         inputs
             .law
-            .gains(inputs.alpha.eval(t), self.gamma(q), &self.body.pendulum())
+            .gains(
+                inputs.alpha.eval(t),
+                self.gamma(q),
+                &self.robot.body.pendulum(),
+            )
             .torque(q[ALPHA], qd[ALPHA])
     }
 }
@@ -309,8 +302,9 @@ impl ReducedModel<N> for Dynamic {
         let tau = self.torque(t, q, qd, inputs);
         let (a, _) = self.constraints(q, qd, carriage);
         let mut state = self
+            .robot
             .kinetostatic
-            .linear_state(&self.steering.linear, carriage.0);
+            .linear_state(&self.robot.steering.linear, carriage.0);
         state.t = t;
         state.x = q[X];
         state.y = q[Y];

@@ -94,3 +94,35 @@ impl DiskPendulum {
         }
     }
 }
+
+/// What each reduced dynamic model is built from: the disk-pendulum's
+/// constants, the kinetostatics its radii come from, and the variant's
+/// steering formulas.
+#[derive(Debug, Clone, Copy)]
+pub struct ReducedRobot {
+    /// Masses, lengths and inertias.
+    pub body: DiskPendulum,
+    /// The kinetostatic model the radii come from.
+    pub kinetostatic: kinetostatic::Kinetostatic,
+    /// θ̇/φ̇ and ρ.
+    pub steering: steering::Steering,
+    /// Which formulas.
+    pub variant: Variant,
+}
+
+impl ReducedRobot {
+    /// The reduced robot of a description, in `variant`.
+    pub fn new(
+        description: &crate::robot::Description,
+        g: f64,
+        variant: Variant,
+    ) -> Result<Self, kinetostatic::NoEquilibrium> {
+        let kinetostatic = kinetostatic::Kinetostatic::from_description(description, g);
+        Ok(Self {
+            body: DiskPendulum::from_description(description, g),
+            steering: steering::Steering::new(&kinetostatic, variant)?,
+            kinetostatic,
+            variant,
+        })
+    }
+}

@@ -10,18 +10,17 @@
 //! | | `AsPrinted` | `Derived` |
 //! |---|---|---|
 //! | pendulum spin ω3 | α̇ + φ̇ | γ̇ = α̇ − φ̇ (absolute rate of the pendulum) |
-//! | rolling ρ in p1 | r | the cone's c2·cos²β ([`Steering::speed`]) |
+//! | rolling ρ in p1 | r | the cone's c2·cos²β ([`super::steering::Steering::speed`]) |
 //! | path speed v in x, y | r/2 | ρ (the same speed the dynamics roll at) |
-//! | heading rate κ | c1·d | sin β ([`Steering`]) |
+//! | heading rate κ | c1·d | sin β ([`super::steering::Steering`]) |
 //!
 //! Without the yaw terms of 4.1 (J1·θ̇², M2·lp²·sin²γ·θ̇²), `Derived` is the
 //! 4.1 `Derived` model with θ̇ = 0 in its inertia: at d = 0 the two are the
 //! same system, which a test checks.
 
-use super::kinetostatic::{Kinetostatic, NoEquilibrium};
+use super::kinetostatic::NoEquilibrium;
 use super::run::{Pose, ReducedModel};
-use super::steering::Steering;
-use super::{DiskPendulum, Variant};
+use super::{ReducedRobot, Variant};
 use crate::control::Inputs;
 use crate::robot::Description;
 use crate::state::State;
@@ -42,31 +41,21 @@ const PATH: usize = 8;
 /// The 5.2.2 model of one variant.
 #[derive(Debug, Clone, Copy)]
 pub struct Planar {
-    /// Masses, lengths and inertias.
-    pub body: DiskPendulum,
-    /// The kinetostatic model the radii come from.
-    pub kinetostatic: Kinetostatic,
-    /// θ̇/φ̇ and ρ.
-    pub steering: Steering,
-    /// Which formulas.
-    pub variant: Variant,
+    /// Its constants and formulas.
+    pub robot: ReducedRobot,
 }
 
 impl Planar {
     /// The model of a robot description.
     pub fn new(description: &Description, g: f64, variant: Variant) -> Result<Self, NoEquilibrium> {
-        let kinetostatic = Kinetostatic::from_description(description, g);
         Ok(Self {
-            body: DiskPendulum::from_description(description, g),
-            steering: Steering::new(&kinetostatic, variant)?,
-            kinetostatic,
-            variant,
+            robot: ReducedRobot::new(description, g, variant)?,
         })
     }
 
     /// ω3 = w·(φ̇, α̇).
     fn spin(&self) -> Vector2<f64> {
-        match self.variant {
+        match self.robot.variant {
             Variant::AsPrinted => Vector2::new(1.0, 1.0),
             Variant::Derived => Vector2::new(-1.0, 1.0),
         }
@@ -75,13 +64,13 @@ impl Planar {
     /// ∂v2/∂(φ̇, α̇), the pendulum COM's Jacobian, at rolling speed ρ.
     fn pendulum_jacobian(&self, gamma: f64, rho: f64) -> Matrix3x2<f64> {
         let (sg, cg) = gamma.sin_cos();
-        let lp = self.body.lp;
+        let lp = self.robot.body.lp;
         Matrix3x2::new(rho - lp * cg, lp * cg, 0.0, 0.0, -lp * sg, lp * sg)
     }
 
     /// M(q) over (φ̇, α̇).
     pub fn mass_matrix(&self, gamma: f64, rho: f64) -> Matrix2<f64> {
-        let b = &self.body;
+        let b = &self.robot.body;
         let j2 = self.pendulum_jacobian(gamma, rho);
         let w = self.spin();
         let mut m = b.m2 * j2.transpose() * j2 + b.j3 * w * w.transpose();
@@ -97,8 +86,8 @@ impl Planar {
         carriage: (f64, f64),
         tau: f64,
     ) -> Option<Vector2<f64>> {
-        let b = &self.body;
-        let rho = self.steering.speed(carriage.0);
+        let b = &self.robot.body;
+        let rho = self.robot.steering.speed(carriage.0);
         let m = self.mass_matrix(gamma, rho.value);
         let (sg, cg) = gamma.sin_cos();
         let gamma_rate = rates[1] - rates[0];
@@ -123,15 +112,19 @@ impl Planar {
     fn torque(&self, t: f64, y: &[f64; N], inputs: &Inputs) -> f64 {
         inputs
             .law
-            .gains(inputs.alpha.eval(t), Self::gamma(y), &self.body.pendulum())
+            .gains(
+                inputs.alpha.eval(t),
+                Self::gamma(y),
+                &self.robot.body.pendulum(),
+            )
             .torque(y[ALPHA], y[ALPHA_RATE])
     }
 
     /// v: the path speed per φ̇ that x and y are integrated with.
     fn path_speed(&self, d: f64) -> f64 {
-        match self.variant {
-            Variant::AsPrinted => self.body.r / 2.0,
-            Variant::Derived => self.steering.speed(d).value,
+        match self.robot.variant {
+            Variant::AsPrinted => self.robot.body.r / 2.0,
+            Variant::Derived => self.robot.steering.speed(d).value,
         }
     }
 }
@@ -158,7 +151,7 @@ impl ReducedModel<N> for Planar {
         dy[ALPHA] = y[ALPHA_RATE];
         dy[PHI_RATE] = acc[0];
         dy[ALPHA_RATE] = acc[1];
-        dy[THETA] = self.steering.heading_rate(carriage.0).value * y[PHI_RATE];
+        dy[THETA] = self.robot.steering.heading_rate(carriage.0).value * y[PHI_RATE];
         dy[X] = v * y[THETA].cos();
         dy[Y] = v * y[THETA].sin();
         dy[WORK] = tau * y[ALPHA_RATE];
@@ -175,14 +168,15 @@ impl ReducedModel<N> for Planar {
     }
 
     fn record(&self, t: f64, y: &[f64; N], carriage: (f64, f64), inputs: &Inputs) -> State {
-        let b = &self.body;
+        let b = &self.robot.body;
         let gamma = Self::gamma(y);
         let rates = Vector2::new(y[PHI_RATE], y[ALPHA_RATE]);
-        let rho = self.steering.speed(carriage.0).value;
+        let rho = self.robot.steering.speed(carriage.0).value;
         let kinetic = 0.5 * rates.dot(&(self.mass_matrix(gamma, rho) * rates));
         let mut state = self
+            .robot
             .kinetostatic
-            .linear_state(&self.steering.linear, carriage.0);
+            .linear_state(&self.robot.steering.linear, carriage.0);
         state.t = t;
         state.x = y[X];
         state.y = y[Y];
