@@ -83,11 +83,6 @@ impl Description {
             let b = &robot.world.bodies[robot.links[l].body];
             root_pose.inverse_transform_point(b.position().transform_point(robot.links[l].com))
         };
-        let (mut m1, mut m2, mut m2_com, mut carriage_mass) = (0.0, 0.0, Vector::ZERO, 0.0);
-        // J3, the pendulum's inertia about the shaft axis: Σ (I_yy + m·(x² + z²)) in the
-        // shaft frame (the generated frame and carriage links are aligned with the shaft).
-        let mut pendulum_inertia = 0.0;
-        let (mut rolling_inertia, mut yaw_inertia, mut foot_mass) = (0.0, 0.0, 0.0);
         // I_aa of link l about axis `a` of the shaft frame, through the link's COM.
         let central = |l: usize, a: Vector| -> f64 {
             let rel =
@@ -98,27 +93,24 @@ impl Description {
                 .map(|r| (0..3).map(|c| a[r] * i[r][c] * a[c]).sum::<f64>())
                 .sum()
         };
-        let is_foot = |name: &str| {
-            name.strip_prefix("foot_")
-                .is_some_and(|rest| rest.split('_').all(|n| n.parse::<u32>().is_ok()))
-        };
+        let (mut m1, mut m2, mut m2_com, mut carriage_mass) = (0.0, 0.0, Vector::ZERO, 0.0);
+        // Inertias about the shaft axis (y) and the vertical (z) through the shaft
+        // midpoint, summed link by link with the parallel-axis theorem.
+        let (mut pendulum_inertia, mut rolling_inertia, mut yaw_inertia) = (0.0, 0.0, 0.0);
         for (l, info) in robot.links.iter().enumerate() {
+            let c = local_com(l);
+            let about_shaft = central(l, Vector::Y) + info.mass * (c.x * c.x + c.z * c.z);
             if robot.in_subtree(l, motor.child) {
-                let c = local_com(l);
                 m2 += info.mass;
                 m2_com += info.mass * c;
-                pendulum_inertia += info.inertia[1][1] + info.mass * (c.x * c.x + c.z * c.z);
+                pendulum_inertia += about_shaft;
                 if robot.in_subtree(l, carriage.child) {
                     carriage_mass += info.mass;
                 }
             } else {
-                let c = local_com(l);
                 m1 += info.mass;
-                rolling_inertia += central(l, Vector::Y) + info.mass * (c.x * c.x + c.z * c.z);
+                rolling_inertia += about_shaft;
                 yaw_inertia += central(l, Vector::Z) + info.mass * (c.x * c.x + c.y * c.y);
-                if is_foot(&info.name) {
-                    foot_mass += info.mass;
-                }
             }
         }
         if m2 <= 0.0 {
@@ -151,6 +143,12 @@ impl Description {
             .count() as u32;
         if feet < 3 {
             return Err(missing("fewer than 3 feet on wheel 1"));
+        }
+        let mut foot_mass = 0.0;
+        for w in [1, 2] {
+            for i in 0..feet {
+                foot_mass += robot.links[link(&foot_link(w, i))?].mass;
+            }
         }
         let foot = link(&foot_link(1, 0))?;
         let foot_radius = robot.world.bodies[robot.links[foot].body]
