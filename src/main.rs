@@ -5,7 +5,7 @@ use monodrive::control::MotorLaw;
 use monodrive::multibody::{simulate, SimRequest};
 use monodrive::params::Params;
 use monodrive::planning::{carriage_profile, dubins, Transitions};
-use monodrive::reduced::kinetostatic::{Kinetostatic, Stance};
+use monodrive::reduced::kinetostatic::{self, Kinetostatic, Model};
 use monodrive::reduced::run::Pose;
 use monodrive::reduced::steering::Steering;
 use monodrive::reduced::Variant;
@@ -52,24 +52,12 @@ struct KinetostaticArgs {
     gamma: f64,
     /// Which solution to print (default: all).
     #[arg(long, value_enum)]
-    variant: Option<KinetostaticVariant>,
+    variant: Option<Model>,
     /// Print JSON.
     #[arg(long)]
     json: bool,
     #[command(flatten)]
     robot: RobotArgs,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum KinetostaticVariant {
-    /// Eq. 3.1–3.5 solved exactly, one foot under each hub.
-    Exact,
-    /// Eq. 3.1–3.5 for wheels resting on two feet at ±π/N.
-    TwoFeet,
-    /// r = c2 ± c1·d with the thesis' c1.
-    AsPrinted,
-    /// r = c2 ± c1·d with c1 derived from Hooke and the moment balance.
-    Derived,
 }
 
 #[derive(Args)]
@@ -81,32 +69,16 @@ struct PlanArgs {
     #[arg(long, value_parser = parse_pose, allow_hyphen_values = true)]
     to: Pose,
     /// Whose minimum turning radius and steering to plan with.
-    #[arg(long, value_enum, default_value_t = ModelVariant::Derived)]
-    variant: ModelVariant,
+    #[arg(long, value_enum, default_value_t = Variant::Derived)]
+    variant: Variant,
     /// Carriage transitions: steps or ramps at d_dot.
-    #[arg(long, value_enum, default_value_t = TransitionsArg::Real)]
-    transitions: TransitionsArg,
+    #[arg(long, value_enum, default_value_t = Transitions::Real)]
+    transitions: Transitions,
     /// Print JSON.
     #[arg(long)]
     json: bool,
     #[command(flatten)]
     robot: RobotArgs,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum ModelVariant {
-    /// The thesis' formulas.
-    AsPrinted,
-    /// Re-derived.
-    Derived,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum TransitionsArg {
-    /// d(t) steps.
-    Perfect,
-    /// d(t) ramps at the carriage's d_dot.
-    Real,
 }
 
 fn parse_pose(s: &str) -> Result<Pose, String> {
@@ -274,37 +246,9 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Kinetostatic(a) => {
             let p = params(&a.robot)?;
             let desc = Description::from_urdf(&generate_urdf(&p), "<generated>")?;
-            for (name, value) in [("--d", a.d), ("--gamma", a.gamma)] {
-                if !value.is_finite() {
-                    return Err(Error::Param {
-                        name,
-                        value,
-                        expected: "a finite number".into(),
-                    });
-                }
-            }
-            if a.d.abs() > desc.carriage_travel {
-                return Err(Error::Param {
-                    name: "--d",
-                    value: a.d,
-                    expected: format!("|d| ≤ the carriage travel {} m", desc.carriage_travel),
-                });
-            }
-            let kin = Kinetostatic::from_description(&desc, p.g);
-            let stance = Stance::TwoFeet {
-                feet: desc.feet,
-                foot_radius: desc.foot_radius,
-            };
-            let wanted = a.variant.map(|v| match v {
-                KinetostaticVariant::Exact => "exact",
-                KinetostaticVariant::TwoFeet => "two_feet",
-                KinetostaticVariant::AsPrinted => "as_printed",
-                KinetostaticVariant::Derived => "derived",
-            });
-            let rows: Vec<_> = kin
-                .solutions(a.d, a.gamma, stance)?
+            let rows: Vec<_> = kinetostatic::solutions(&desc, p.g, a.d, a.gamma)?
                 .into_iter()
-                .filter(|s| wanted.is_none_or(|w| w == s.model))
+                .filter(|s| a.variant.is_none_or(|m| m == s.model))
                 .collect();
             if a.json {
                 println!(
@@ -318,9 +262,16 @@ fn run(cli: Cli) -> Result<(), Error> {
                     "model", "r1 [m]", "r2 [m]", "beta [rad]", "R1 [N]", "R2 [N]", "height [m]"
                 );
                 for s in rows {
+                    let e = &s.equilibrium;
                     println!(
                         "{:<11} {:>9.6} {:>9.6} {:>10.6} {:>8.4} {:>8.4} {:>10.6}",
-                        s.model, s.r1, s.r2, s.beta, s.load1, s.load2, s.height
+                        s.model.to_possible_value().expect("named").get_name(),
+                        e.r1,
+                        e.r2,
+                        e.beta,
+                        e.load1,
+                        e.load2,
+                        s.height
                     );
                 }
             }
@@ -328,21 +279,21 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Plan(a) => {
             let p = params(&a.robot)?;
             let desc = Description::from_urdf(&generate_urdf(&p), "<generated>")?;
-            let variant = match a.variant {
-                ModelVariant::AsPrinted => Variant::AsPrinted,
-                ModelVariant::Derived => Variant::Derived,
-            };
-            let transitions = match a.transitions {
-                TransitionsArg::Perfect => Transitions::Perfect,
-                TransitionsArg::Real => Transitions::Real,
-            };
+            let (variant, transitions) = (a.variant, a.transitions);
             let kin = Kinetostatic::from_description(&desc, p.g);
             let radius = Steering::new(&kin, variant)?
                 .turning_radius(desc.carriage_travel)
                 .abs();
             let plan = dubins::shortest(a.from, a.to, radius)?;
-            let relative: Vec<_> = plan.commands.clone();
-            let profile = carriage_profile(&desc, p.g, &relative, transitions, variant, 1e5)?;
+            let profile = carriage_profile(
+                &desc,
+                p.g,
+                a.from,
+                &plan.commands,
+                transitions,
+                variant,
+                1e5,
+            )?;
             if a.json {
                 let out = serde_json::json!({ "plan": plan, "profile": profile });
                 println!(

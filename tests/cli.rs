@@ -108,12 +108,12 @@ fn kinetostatic_prints_the_solutions_as_json() {
 fn kinetostatic_rejects_bad_arguments_by_name() {
     let (ok, _, stderr) = monodrive(&["kinetostatic", "--d", "0.5"]);
     assert!(
-        !ok && stderr.contains("--d = 0.5") && stderr.contains("carriage travel"),
+        !ok && stderr.contains("parameter d = 0.5") && stderr.contains("carriage travel"),
         "{stderr}"
     );
     let (ok, _, stderr) = monodrive(&["kinetostatic", "--d", "0", "--gamma", "NaN"]);
     assert!(
-        !ok && stderr.contains("--gamma") && stderr.contains("finite"),
+        !ok && stderr.contains("parameter gamma") && stderr.contains("finite"),
         "{stderr}"
     );
     let (ok, _, stderr) = monodrive(&["kinetostatic", "--d", "0.1", "--set", "k=100"]);
@@ -155,4 +155,30 @@ fn plan_rejects_a_malformed_pose() {
             "{bad}: {stderr}"
         );
     }
+}
+
+#[test]
+fn plan_drives_from_the_start_pose_to_the_goal_with_perfect_steps() {
+    let (ok, stdout, stderr) = monodrive(&[
+        "plan",
+        "--from",
+        "1,1,0",
+        "--to",
+        "2,1.5,0",
+        "--transitions",
+        "perfect",
+        "--json",
+    ]);
+    assert!(ok, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let end = &v["profile"]["end"];
+    let (x, y, theta) = (
+        end["x"].as_f64().unwrap(),
+        end["y"].as_f64().unwrap(),
+        end["theta"].as_f64().unwrap(),
+    );
+    assert!(
+        (x - 2.0).abs() < 1e-6 && (y - 1.5).abs() < 1e-6 && theta.abs() < 1e-9,
+        "ends at {end}"
+    );
 }

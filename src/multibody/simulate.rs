@@ -50,16 +50,7 @@ impl SimRequest {
                 expected,
             })
         };
-        let travel = robot.carriage_travel;
-        if !(self.d.is_finite() && self.d.abs() <= travel) {
-            return bad(
-                "d",
-                self.d,
-                format!(
-                    "|d| ≤ the carriage travel {travel} m (from the URDF's carriage_slide limits)"
-                ),
-            );
-        }
+        robot.check_carriage_position(self.d)?;
         if !(self.duration.is_finite() && self.duration > 0.0) {
             return bad("duration", self.duration, "a finite number > 0 [s]".into());
         }

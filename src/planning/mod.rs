@@ -41,7 +41,7 @@ impl Command {
 }
 
 /// How the carriage moves between set points.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum Transitions {
     /// Steps: d jumps (Fig. 5.2a, solid).
@@ -75,10 +75,12 @@ pub struct Profile {
     pub end: crate::reduced::run::Pose,
 }
 
-/// Runs `commands` as [`Profile`] says, for at most `limit` simulated seconds.
+/// Runs `commands` from `start` as [`Profile`] says, for at most `limit`
+/// simulated seconds.
 pub fn carriage_profile(
     description: &crate::robot::Description,
     g: f64,
+    start: crate::reduced::run::Pose,
     commands: &[Command],
     transitions: Transitions,
     variant: crate::reduced::Variant,
@@ -101,7 +103,7 @@ pub fn carriage_profile(
             inputs: &inputs,
             commands,
             d_max: description.carriage_travel,
-            start: Pose::default(),
+            start,
             duration: limit,
             sample_every: limit,
             stepping: DEFAULT_STEPPING,

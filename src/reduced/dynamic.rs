@@ -301,10 +301,7 @@ impl ReducedModel<N> for Dynamic {
         let (kinetic, potential) = self.energy(q, qd);
         let tau = self.torque(t, q, qd, inputs);
         let (a, _) = self.constraints(q, qd, carriage);
-        let mut state = self
-            .robot
-            .kinetostatic
-            .linear_state(&self.robot.steering.linear, carriage.0);
+        let mut state = self.robot.wheel_state(carriage.0);
         state.t = t;
         state.x = q[X];
         state.y = q[Y];

@@ -102,6 +102,22 @@ pub struct Equilibrium {
 }
 
 impl Equilibrium {
+    /// The wheel fields of a [`State`] (tilt, shaft height, radii, spring
+    /// lengths, loads); the rest stay zero.
+    pub fn wheel_state(&self, ls: f64) -> State {
+        State {
+            beta: self.beta,
+            height: self.shaft_height(ls),
+            r1: self.r1,
+            r2: self.r2,
+            q1: self.q1,
+            q2: self.q2,
+            load1: self.load1,
+            load2: self.load2,
+            ..State::default()
+        }
+    }
+
     /// Height of the shaft centre above the ground, the curve of Fig. 3.5:
     /// hub 1 stands at r1·(sin β, cos β) from its contact and the centre is
     /// ls/2 further along the shaft, so h = r1·cos β − (ls/2)·sin β, which by
@@ -112,61 +128,71 @@ impl Equilibrium {
     }
 }
 
-/// One model's answer at (d, γ), as `monodrive kinetostatic` prints it.
+/// The four answers `monodrive kinetostatic` gives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum Model {
+    /// Eq. 3.1–3.5 solved exactly, one foot under each hub.
+    Exact,
+    /// Eq. 3.1–3.5 for wheels resting on two feet at ±π/N.
+    TwoFeet,
+    /// r = c2 ± c1·d with the thesis' c1.
+    AsPrinted,
+    /// r = c2 ± c1·d with c1 derived from Hooke and the moment balance.
+    Derived,
+}
+
+/// One model's answer at (d, γ).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Solution {
-    /// "exact" (eq. 3.1–3.5), "two_feet" (stance-aware), "as_printed" or "derived" (linearised).
-    pub model: &'static str,
-    /// Wheel 1's radius \[m\].
-    pub r1: f64,
-    /// Wheel 2's radius \[m\].
-    pub r2: f64,
-    /// Shaft tilt \[rad\].
-    pub beta: f64,
-    /// Load on wheel 1 \[N\].
-    pub load1: f64,
-    /// Load on wheel 2 \[N\].
-    pub load2: f64,
+    /// Which model.
+    pub model: Model,
+    /// Its radii, tilt and loads.
+    #[serde(flatten)]
+    pub equilibrium: Equilibrium,
     /// Shaft-centre height (Fig. 3.5) \[m\].
     pub height: f64,
 }
 
-impl Kinetostatic {
-    /// The exact one-foot and stance-aware solutions and both linearisations
-    /// at (d, γ); `feet`/`foot_radius` give the stance.
-    pub fn solutions(
-        &self,
-        d: f64,
-        gamma: f64,
-        stance: Stance,
-    ) -> Result<Vec<Solution>, NoEquilibrium> {
-        let solved = |model, e: Equilibrium| Solution {
-            model,
-            r1: e.r1,
-            r2: e.r2,
-            beta: e.beta,
-            load1: e.load1,
-            load2: e.load2,
-            height: e.shaft_height(self.ls),
-        };
-        let mut out = vec![
-            solved("exact", self.solve(d, gamma, Stance::OneFoot)?),
-            solved("two_feet", self.solve(d, gamma, stance)?),
-        ];
-        for variant in Variant::ALL {
-            let s = self.linear_state(&self.linear(variant)?, d);
-            out.push(Solution {
-                model: variant.as_str(),
-                r1: s.r1,
-                r2: s.r2,
-                beta: s.beta,
-                load1: s.load1,
-                load2: s.load2,
-                height: s.height,
-            });
-        }
-        Ok(out)
+/// Every [`Model`]'s answer for a robot at carriage position d and pendulum
+/// angle γ; d must lie within the carriage travel and γ be finite. The
+/// two-feet stance is the description's (N feet, ball radius).
+pub fn solutions(
+    description: &Description,
+    g: f64,
+    d: f64,
+    gamma: f64,
+) -> Result<Vec<Solution>, crate::Error> {
+    description.check_carriage_position(d)?;
+    if !gamma.is_finite() {
+        return Err(crate::Error::Param {
+            name: "gamma",
+            value: gamma,
+            expected: "a finite angle [rad]".into(),
+        });
     }
+    let kin = Kinetostatic::from_description(description, g);
+    let stance = Stance::TwoFeet {
+        feet: description.feet,
+        foot_radius: description.foot_radius,
+    };
+    let solution = |model, equilibrium: Equilibrium| Solution {
+        model,
+        height: equilibrium.shaft_height(kin.ls),
+        equilibrium,
+    };
+    Ok(vec![
+        solution(Model::Exact, kin.solve(d, gamma, Stance::OneFoot)?),
+        solution(Model::TwoFeet, kin.solve(d, gamma, stance)?),
+        solution(
+            Model::AsPrinted,
+            kin.linear_equilibrium(&kin.linear(Variant::AsPrinted)?, d),
+        ),
+        solution(
+            Model::Derived,
+            kin.linear_equilibrium(&kin.linear(Variant::Derived)?, d),
+        ),
+    ])
 }
 
 /// The linearised wheel radii r1 = c2 + c1·d, r2 = c2 − c1·d (thesis 3.2).
@@ -264,14 +290,14 @@ impl Kinetostatic {
         Ok(Linear { c1, c2: self.c2() })
     }
 
-    /// The wheel fields of a [`State`] at carriage position d for the radii of
-    /// `linear`: β from eq. 3.1, the shaft height of Fig. 3.5, and the loads
-    /// R_i = k·(r0 − r_i)/cos β of eq. 3.2–3.3 (one foot: q_i = r_i).
-    pub fn linear_state(&self, linear: &Linear, d: f64) -> State {
+    /// The equilibrium the radii of `linear` stand for at carriage position d:
+    /// β from eq. 3.1 and the loads R_i = k·(r0 − r_i)/cos β of eq. 3.2–3.3
+    /// (one foot: q_i = r_i).
+    pub fn linear_equilibrium(&self, linear: &Linear, d: f64) -> Equilibrium {
         let (r1, r2) = linear.radii(d);
         let beta = ((r1 - r2) / self.ls).atan();
         let load = |r: f64| self.k * (self.r0 - r) / beta.cos();
-        let e = Equilibrium {
+        Equilibrium {
             r1,
             r2,
             beta,
@@ -279,17 +305,6 @@ impl Kinetostatic {
             load2: load(r2),
             q1: r1,
             q2: r2,
-        };
-        State {
-            beta,
-            height: e.shaft_height(self.ls),
-            r1,
-            r2,
-            q1: r1,
-            q2: r2,
-            load1: e.load1,
-            load2: e.load2,
-            ..State::default()
         }
     }
 

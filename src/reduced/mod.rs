@@ -20,7 +20,7 @@ pub mod steering;
 use serde::{Deserialize, Serialize};
 
 /// Which reading of the thesis' formulas a reduced model uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum Variant {
     /// The thesis' formulas, literally.
@@ -68,11 +68,12 @@ pub struct DiskPendulum {
 }
 
 impl DiskPendulum {
-    /// The disk-pendulum of a robot description. The feet (all of the
-    /// description's foot mass) are placed on the disk's rim: at radius r for
-    /// J2, and spread round a vertical circle (mean x² = r²/2) for J1.
-    pub fn from_description(d: &crate::robot::Description, g: f64) -> Self {
-        let r = kinetostatic::Kinetostatic::from_description(d, g).c2();
+    /// The disk-pendulum of a robot description, of radius c2 from its
+    /// kinetostatics. The feet (all of the description's foot mass) are placed
+    /// on the disk's rim: at radius r for J2, and spread round a vertical
+    /// circle (mean x² = r²/2) for J1.
+    pub fn new(d: &crate::robot::Description, kinetostatic: &kinetostatic::Kinetostatic) -> Self {
+        let r = kinetostatic.c2();
         Self {
             m1: d.m1,
             m2: d.m2,
@@ -82,7 +83,7 @@ impl DiskPendulum {
             j2: d.rolling_inertia + d.foot_mass * r * r,
             j3: d.pendulum_inertia - d.m2 * d.lp * d.lp,
             j_shaft: d.pendulum_inertia,
-            g,
+            g: kinetostatic.g,
         }
     }
 
@@ -119,10 +120,18 @@ impl ReducedRobot {
     ) -> Result<Self, kinetostatic::NoEquilibrium> {
         let kinetostatic = kinetostatic::Kinetostatic::from_description(description, g);
         Ok(Self {
-            body: DiskPendulum::from_description(description, g),
+            body: DiskPendulum::new(description, &kinetostatic),
             steering: steering::Steering::new(&kinetostatic, variant)?,
             kinetostatic,
             variant,
         })
+    }
+
+    /// The wheel fields of the shared record at carriage position d, from
+    /// the variant's linearised radii.
+    pub fn wheel_state(&self, d: f64) -> crate::state::State {
+        self.kinetostatic
+            .linear_equilibrium(&self.steering.linear, d)
+            .wheel_state(self.kinetostatic.ls)
     }
 }

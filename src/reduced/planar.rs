@@ -173,10 +173,7 @@ impl ReducedModel<N> for Planar {
         let rates = Vector2::new(y[PHI_RATE], y[ALPHA_RATE]);
         let rho = self.robot.steering.speed(carriage.0).value;
         let kinetic = 0.5 * rates.dot(&(self.mass_matrix(gamma, rho) * rates));
-        let mut state = self
-            .robot
-            .kinetostatic
-            .linear_state(&self.robot.steering.linear, carriage.0);
+        let mut state = self.robot.wheel_state(carriage.0);
         state.t = t;
         state.x = y[X];
         state.y = y[Y];

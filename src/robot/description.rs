@@ -55,6 +55,21 @@ impl Description {
         Self::from_loaded(&robot, file)
     }
 
+    /// Checks a carriage position d against the carriage travel.
+    pub fn check_carriage_position(&self, d: f64) -> Result<(), Error> {
+        if d.is_finite() && d.abs() <= self.carriage_travel {
+            return Ok(());
+        }
+        Err(Error::Param {
+            name: "d",
+            value: d,
+            expected: format!(
+                "|d| ≤ the carriage travel {} m (from the URDF's carriage_slide limits)",
+                self.carriage_travel
+            ),
+        })
+    }
+
     /// Reads the description from a freshly loaded robot (bodies at the zero
     /// configuration). `file` names the URDF in errors.
     pub fn from_loaded(robot: &LoadedRobot, file: &str) -> Result<Self, Error> {
