@@ -117,8 +117,12 @@ impl Dynamic {
 
     /// M(q), the mass matrix of T = ½·q̇ᵀ·M·q̇.
     pub fn mass_matrix(&self, q: &[f64]) -> Mat5 {
+        self.mass_matrix_with(&self.pendulum_jacobian(q))
+    }
+
+    /// M from the pendulum Jacobian J2 = ∂p2/∂q.
+    fn mass_matrix_with(&self, j2: &SMatrix<f64, 3, 5>) -> Mat5 {
         let b = &self.robot.body;
-        let j2 = self.pendulum_jacobian(q);
         let mut m = b.m2 * j2.transpose() * j2;
         m[(X, X)] += b.m1;
         m[(Y, Y)] += b.m1;
@@ -132,6 +136,11 @@ impl Dynamic {
     /// −lp·(sin γ·cos θ·(γ̇² + θ̇²) + 2·cos γ·sin θ·γ̇·θ̇),
     /// −lp·(sin γ·sin θ·(γ̇² + θ̇²) − 2·cos γ·cos θ·γ̇·θ̇), lp·cos γ·γ̇².
     pub fn bias(&self, q: &[f64], qd: &[f64]) -> Vec5 {
+        self.bias_with(&self.pendulum_jacobian(q), q, qd)
+    }
+
+    /// h from the pendulum Jacobian J2 = ∂p2/∂q.
+    fn bias_with(&self, j2: &SMatrix<f64, 3, 5>, q: &[f64], qd: &[f64]) -> Vec5 {
         let lp = self.robot.body.lp;
         let (sg, cg) = self.gamma(q).sin_cos();
         let (s, c) = q[THETA].sin_cos();
@@ -142,7 +151,7 @@ impl Dynamic {
             -lp * (sg * s * (gd * gd + td * td) - 2.0 * cg * c * gd * td),
             lp * cg * gd * gd,
         );
-        self.robot.body.m2 * self.pendulum_jacobian(q).transpose() * a
+        self.robot.body.m2 * j2.transpose() * a
     }
 
     /// ∂V/∂q: only γ enters V.
@@ -209,11 +218,12 @@ impl Dynamic {
         carriage: (f64, f64),
         tau: f64,
     ) -> Option<([f64; 5], [f64; 3])> {
-        let m = self.mass_matrix(q);
+        // J2 once: the mass matrix and the bias both need it.
+        let j2 = self.pendulum_jacobian(q);
+        let m = self.mass_matrix_with(&j2);
         let (a, a_bias) = self.constraints(q, qd, carriage);
-        let qdv = Vec5::from_column_slice(qd);
-        let drift = a * qdv;
-        let mut force = -self.bias(q, qd) - self.gravity(q);
+        let drift = a * Vec5::from_column_slice(qd);
+        let mut force = -self.bias_with(&j2, q, qd) - self.gravity(q);
         force[ALPHA] += tau;
         let mut k = SMatrix::<f64, 8, 8>::zeros();
         k.fixed_view_mut::<5, 5>(0, 0).copy_from(&m);

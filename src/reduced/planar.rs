@@ -70,8 +70,12 @@ impl Planar {
 
     /// M(q) over (φ̇, α̇).
     pub fn mass_matrix(&self, gamma: f64, rho: f64) -> Matrix2<f64> {
+        self.mass_matrix_with(&self.pendulum_jacobian(gamma, rho), rho)
+    }
+
+    /// M from the pendulum Jacobian J2 at rolling speed ρ.
+    fn mass_matrix_with(&self, j2: &Matrix3x2<f64>, rho: f64) -> Matrix2<f64> {
         let b = &self.robot.body;
-        let j2 = self.pendulum_jacobian(gamma, rho);
         let w = self.spin();
         let mut m = b.m2 * j2.transpose() * j2 + b.j3 * w * w.transpose();
         m[(0, 0)] += b.m1 * rho * rho + b.j2;
@@ -88,7 +92,9 @@ impl Planar {
     ) -> Option<Vector2<f64>> {
         let b = &self.robot.body;
         let rho = self.robot.steering.speed(carriage.0);
-        let m = self.mass_matrix(gamma, rho.value);
+        // J2 once: the mass matrix and the bias both need it.
+        let j2 = self.pendulum_jacobian(gamma, rho.value);
+        let m = self.mass_matrix_with(&j2, rho.value);
         let (sg, cg) = gamma.sin_cos();
         let gamma_rate = rates[1] - rates[0];
         // Accelerations at zero (φ̈, α̈): ρ̇·φ̇ along x for both points, plus the swing's centripetal term.
@@ -98,8 +104,7 @@ impl Planar {
             0.0,
             b.lp * cg * gamma_rate * gamma_rate,
         );
-        let bias = Vector2::new(b.m1 * rho.value * roll, 0.0)
-            + b.m2 * self.pendulum_jacobian(gamma, rho.value).transpose() * a2;
+        let bias = Vector2::new(b.m1 * rho.value * roll, 0.0) + b.m2 * j2.transpose() * a2;
         let torque = b.m2 * b.g * b.lp * sg;
         let force = Vector2::new(torque, tau - torque) - bias;
         m.lu().solve(&force)
