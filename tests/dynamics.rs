@@ -8,7 +8,7 @@ use monodrive::params::Params;
 use monodrive::reduced::dynamic::Dynamic;
 use monodrive::reduced::ode::{integrate, Flow, Stepping};
 use monodrive::reduced::planar::{self, Planar};
-use monodrive::reduced::run::{run, Drive, Pose, ReducedModel, ReducedRun};
+use monodrive::reduced::run::{run, Drive, Pose, ReducedModel, ReducedRun, DEFAULT_STEPPING};
 use monodrive::reduced::Variant;
 use monodrive::robot::{generate_urdf, Description};
 use monodrive::state::State;
@@ -186,7 +186,7 @@ fn fig_4_2a_constant_d_traces_the_models_own_circle() {
     let inputs = inputs(0.3, f64::INFINITY, THESIS_LAW);
     for variant in Variant::ALL {
         let model = Dynamic::new(&desc, g, variant).unwrap();
-        let out = drive(&model, &inputs, Pose::default(), 150.0, run_default());
+        let out = drive(&model, &inputs, Pose::default(), 150.0, DEFAULT_STEPPING);
         let points: Vec<(f64, f64)> = out.samples.iter().map(|s| (s.x, s.y)).collect();
         let (cx, cy, radius) = fit_circle(&points).unwrap();
         let off = points
@@ -212,10 +212,6 @@ fn fig_4_2a_constant_d_traces_the_models_own_circle() {
     }
 }
 
-fn run_default() -> Stepping {
-    monodrive::reduced::run::DEFAULT_STEPPING
-}
-
 #[test]
 fn fig_4_2b_d_zero_from_45_degrees_is_a_straight_line_at_45_degrees() {
     let (desc, g) = description();
@@ -226,7 +222,7 @@ fn fig_4_2b_d_zero_from_45_degrees_is_a_straight_line_at_45_degrees() {
     };
     for variant in Variant::ALL {
         let model = Dynamic::new(&desc, g, variant).unwrap();
-        let out = drive(&model, &inputs, start, 20.0, run_default());
+        let out = drive(&model, &inputs, start, 20.0, DEFAULT_STEPPING);
         let last = out.samples.last().unwrap();
         let off_line = out
             .samples

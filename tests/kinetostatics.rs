@@ -106,6 +106,14 @@ fn fig_3_2_radii_are_nearly_linear_in_d_and_derived_c1_is_their_slope() {
     println!("derived linearisation: worst |r1 − (c2 + c1·d)| = {worst:.2e} m");
     // The tangent at d = 0 undershoots the small wheel at |d| = 0.3 by 1.7 mm (5 %).
     assert!(worst < 2e-3);
+    // Its error is the curvature of r1(d), second order: halving d quarters
+    // the even part of the error (the odd part starts at d³).
+    let error = |d: f64| exact(d).r1 - derived.radii(d).0 + exact(-d).r1 - derived.radii(-d).0;
+    let ratio = error(0.02) / error(0.01);
+    assert!(
+        (ratio - 4.0).abs() < 0.1,
+        "error ratio {ratio} for d halved"
+    );
     // As printed c1 is a length: r1(0.3) = c2 + 0.0333·0.3 = 0.0815 m, far from the 0.1117 solved.
     let printed = k.linear(Variant::AsPrinted).unwrap();
     assert!((printed.radii(0.3).0 - exact(0.3).r1).abs() > 0.02);

@@ -1,13 +1,12 @@
 //! Thesis ch. 5: Dubins plans executed through the carriage, perfect (steps)
 //! and real (d_dot ramps), on the reduced models.
 
-use monodrive::control::{AlphaProfile, CarriagePlan, Inputs, MotorLaw};
 use monodrive::params::Params;
 use monodrive::planning::dubins::shortest;
-use monodrive::planning::{Command, Transitions};
-use monodrive::reduced::planar::Planar;
-use monodrive::reduced::run::{run, Drive, Pose, ReducedRun, DEFAULT_STEPPING};
-use monodrive::reduced::Variant;
+use monodrive::planning::{carriage_profile, Command, Profile, Transitions};
+use monodrive::reduced::run::Pose;
+use monodrive::reduced::steering::Steering;
+use monodrive::reduced::{ReducedRobot, Variant};
 use monodrive::robot::{generate_urdf, Description};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, FRAC_PI_8, PI};
 
@@ -19,39 +18,31 @@ fn description() -> (Description, f64) {
     )
 }
 
-/// Runs `commands` on the planar model with the thesis' α_d = 0.1·t and motor law.
+/// Runs `commands` from the origin on the planar model of `variant`, with the
+/// thesis' α_d = 0.1·t and motor law; they must finish.
 fn execute(
-    model: &Planar,
     desc: &Description,
+    g: f64,
+    variant: Variant,
     commands: &[Command],
     transitions: Transitions,
-) -> ReducedRun {
-    let inputs = Inputs {
-        alpha: AlphaProfile::Ramp {
-            rate: 0.1,
-            start: 0.0,
-        },
-        law: MotorLaw::Thesis { w: 10.0 },
-        carriage: CarriagePlan::hold(0.0, transitions.d_dot(desc.d_dot)),
-    };
-    let out = run(
-        model,
-        &Drive {
-            inputs: &inputs,
-            commands,
-            d_max: desc.carriage_travel,
-            start: Pose::default(),
-            duration: 20_000.0,
-            sample_every: 1.0,
-            stepping: DEFAULT_STEPPING,
-        },
+) -> Profile {
+    let out = carriage_profile(
+        desc,
+        g,
+        Pose::default(),
+        commands,
+        transitions,
+        variant,
+        20_000.0,
     )
     .unwrap();
-    assert!(
-        out.commands_done_at.is_some(),
-        "the commands did not finish"
-    );
+    assert!(out.finished_at.is_some(), "the commands did not finish");
     out
+}
+
+fn steering(desc: &Description, g: f64, variant: Variant) -> Steering {
+    ReducedRobot::new(desc, g, variant).unwrap().steering
 }
 
 /// The pose after arcs of signed curvature k (0: straight) and length ℓ.
@@ -73,15 +64,14 @@ fn along(mut p: Pose, segments: &[(f64, f64)]) -> Pose {
 #[test]
 fn fig_5_2_perfect_dubins_curve_ends_level_on_the_planned_arcs() {
     let (desc, g) = description();
-    let model = Planar::new(&desc, g, Variant::Derived).unwrap();
     let commands = [
         Command::Turn { angle: FRAC_PI_4 },
         Command::Straight { length: 1.0 },
         Command::Turn { angle: -FRAC_PI_4 },
     ];
-    let out = execute(&model, &desc, &commands, Transitions::Perfect);
-    let end = out.samples.last().unwrap();
-    let r = model.robot.steering.turning_radius(desc.carriage_travel);
+    let out = execute(&desc, g, Variant::Derived, &commands, Transitions::Perfect);
+    let end = out.end;
+    let r = steering(&desc, g, Variant::Derived).turning_radius(desc.carriage_travel);
     let expected = along(
         Pose::default(),
         &[
@@ -95,7 +85,7 @@ fn fig_5_2_perfect_dubins_curve_ends_level_on_the_planned_arcs() {
         end.x,
         end.y,
         end.theta,
-        end.t,
+        out.finished_at.unwrap(),
         expected.x,
         expected.y
     );
@@ -106,16 +96,21 @@ fn fig_5_2_perfect_dubins_curve_ends_level_on_the_planned_arcs() {
 #[test]
 fn a_dubins_plan_driven_through_perfect_steps_reaches_its_goal() {
     let (desc, g) = description();
-    let model = Planar::new(&desc, g, Variant::Derived).unwrap();
-    let radius = model.robot.steering.turning_radius(desc.carriage_travel);
+    let radius = steering(&desc, g, Variant::Derived).turning_radius(desc.carriage_travel);
     let goal = Pose {
         x: 1.2,
         y: -0.8,
         theta: FRAC_PI_2,
     };
     let plan = shortest(Pose::default(), goal, radius).unwrap();
-    let out = execute(&model, &desc, &plan.commands, Transitions::Perfect);
-    let end = out.samples.last().unwrap();
+    let end = execute(
+        &desc,
+        g,
+        Variant::Derived,
+        &plan.commands,
+        Transitions::Perfect,
+    )
+    .end;
     println!(
         "{} of {:.4} m: ends at ({:.5}, {:.5}, {:.5})",
         plan.word, plan.length, end.x, end.y, end.theta
@@ -126,7 +121,6 @@ fn a_dubins_plan_driven_through_perfect_steps_reaches_its_goal() {
     );
     let turned = (end.theta - goal.theta).rem_euclid(2.0 * PI);
     assert!(turned.min(2.0 * PI - turned) < 1e-9);
-    assert!((out.samples.last().unwrap().t - out.commands_done_at.unwrap()).abs() < 1e-12);
 }
 
 #[test]
@@ -165,16 +159,20 @@ fn section_5_2_3_real_against_perfect_dubins_curves() {
     println!("| Fig. | variant | perfect end (x, y) [m] | real end (x, y, θ) | Δx % | Δy % | thesis Δx %, Δy % |");
     println!("|---|---|---|---|---|---|---|");
     for variant in Variant::ALL {
-        let model = Planar::new(&desc, g, variant).unwrap();
+        // The heading a turn's ramp-down adds after the turn has ended: over
+        // T = d_max/d_dot the carriage sweeps [0, d_max] evenly, so
+        // Δθ = φ̇·T·⟨κ⟩ with ⟨κ⟩ the mean of κ(d) over [0, d_max] and φ̇ ≈ α̇_d = 0.1 rad/s
+        // (the thesis law holds α to α_d; γ is steady between transients).
+        let s = steering(&desc, g, variant);
+        let d_max = desc.carriage_travel;
+        let mean_kappa = (0..1000)
+            .map(|i| s.heading_rate((f64::from(i) + 0.5) / 1000.0 * d_max).value)
+            .sum::<f64>()
+            / 1000.0;
+        let ramp_turn = 0.1 * d_max / desc.d_dot * mean_kappa;
         for (figure, commands, thesis) in &sets {
-            let perfect = *execute(&model, &desc, commands, Transitions::Perfect)
-                .samples
-                .last()
-                .unwrap();
-            let real = *execute(&model, &desc, commands, Transitions::Real)
-                .samples
-                .last()
-                .unwrap();
+            let perfect = execute(&desc, g, variant, commands, Transitions::Perfect).end;
+            let real = execute(&desc, g, variant, commands, Transitions::Real).end;
             let dx = 100.0 * (real.x - perfect.x).abs() / perfect.x.abs();
             let dy = 100.0 * (real.y - perfect.y).abs() / perfect.y.abs();
             println!(
@@ -209,21 +207,26 @@ fn section_5_2_3_real_against_perfect_dubins_curves() {
             let has_straight = commands
                 .iter()
                 .any(|c| matches!(c, Command::Straight { .. }));
-            let off = (real.theta - total).abs();
-            assert_eq!(
-                off > 1e-4,
-                has_straight,
-                "{figure} {variant:?}: real θ off by {off}"
-            );
-            // The ramps move the end point, by less than the distance the robot covers while
-            // the carriage crosses 2·d_max at d_dot, per transition.
+            let off = real.theta - total;
+            if has_straight {
+                // Only the first turn's ramp-down goes uncounted (in the straight);
+                // the last turn's lies after the run ends.
+                let predicted = ramp_turn * commands[0].carriage_target(1.0);
+                println!(
+                    "  {figure}: real θ off by {off:.5} rad, ramp-down predicts {predicted:.5}"
+                );
+                assert!(
+                    (off - predicted).abs() < 0.05 * predicted.abs(),
+                    "{figure} {variant:?}: θ off by {off}, predicted {predicted}"
+                );
+            } else {
+                assert!(
+                    off.abs() < 1e-9,
+                    "{figure} {variant:?}: real θ off by {off}"
+                );
+            }
             let gap = (real.x - perfect.x).hypot(real.y - perfect.y);
             assert!(gap > 1e-4, "{figure} {variant:?}: ramps changed nothing");
-            let path = real.x.hypot(real.y).max(perfect.x.hypot(perfect.y));
-            assert!(
-                gap < 0.2 * path.max(0.5),
-                "{figure} {variant:?}: ends {gap} m apart"
-            );
         }
     }
 }

@@ -4,7 +4,7 @@
 use monodrive::control::{AlphaProfile, CarriagePlan, Inputs, MotorLaw};
 use monodrive::params::Params;
 use monodrive::reduced::dynamic::Dynamic;
-use monodrive::reduced::kinetostatic::Kinetostatic;
+use monodrive::reduced::kinetostatic::{Kinetostatic, Stance};
 use monodrive::reduced::planar::Planar;
 use monodrive::reduced::run::{run, Drive, Pose, ReducedModel, DEFAULT_STEPPING};
 use monodrive::reduced::steering::Steering;
@@ -78,28 +78,57 @@ fn as_printed_and_derived_differ_where_the_table_says() {
     let flat = Variant::ALL.map(|v| x_after_20_s(&Planar::new(&desc, p.g, v).unwrap()));
     row("x after 20 s, d = 0, 4.1 model", full[0], full[1], "m");
     row("x after 20 s, d = 0, 5.2.2 model", flat[0], flat[1], "m");
-    // What the table claims:
+    // What the table claims, each in closed form.
+    let beta_d = (2.0 * c1d * d / desc.ls).atan();
     assert!(
-        c1p < c1d / 3.0,
-        "the printed c1 is a quarter of the derived one"
+        (rp / rd - c1d / (c1p * beta_d.cos())).abs() < 1e-12,
+        "stated radii: (ls/2)·c2/(c1·d) against the cone's"
     );
     assert!(
-        (rp / rd - 3.89).abs() < 0.1,
-        "stated R_min ratio {}",
-        rp / rd
-    );
-    assert!((circled / rp - 2.0 / desc.ls).abs() < 1e-9);
-    assert!(
-        (tp / td - 0.0746).abs() < 0.005,
-        "θ per revolution ratio {}",
-        tp / td
+        (circled / rp - 2.0 / desc.ls).abs() < 1e-9,
+        "as printed, θ̇ = c1·d·φ̇ drops 2/ls"
     );
     assert!(
-        (full[0] + full[1]).abs() < 0.02 * full[1],
-        "the printed 4.1 model rolls backwards as far"
+        (tp / td - c1p * d / beta_d.sin()).abs() < 1e-12,
+        "θ̇/φ̇: c1·d against sin β"
     );
+    // The derived c1 is the slope of eq. 3.1–3.5 at d = 0 for this robot too.
+    let h = 1e-4;
+    let r1 = |d: f64| kin.solve(d, 0.0, Stance::OneFoot).unwrap().r1;
+    let slope = (r1(h) - r1(-h)) / (2.0 * h);
     assert!(
-        (flat[0] / flat[1] - 0.5).abs() < 0.01,
-        "the printed x-integral has r/2"
+        (slope - c1d).abs() < 1e-4 * c1d,
+        "slope {slope} vs derived c1 {c1d}"
+    );
+    // The printed c1 is the formula of 3.2 with β at d = ls/2.
+    let beta_half = kin.solve(desc.ls / 2.0, 0.0, Stance::OneFoot).unwrap().beta;
+    assert!((c1p - (p.r0 - (p.m1 * p.g / 2.0 + p.m2 * p.g) * beta_half.cos() / p.k)).abs() < 1e-15);
+    // The stiff thesis law holds α = α_d and the pendulum hangs (γ ≈ 0), so the
+    // disk turns by φ ≈ α_d(20 s) = 2 rad the way its γ makes it: x ≈ r·2 for
+    // `derived` (γ = α − φ), x ≈ −r·2 for the printed 4.1 (γ = α + φ), and half
+    // of r·2 for the printed 5.2.2 (x = ∫ (r/2)·φ̇).
+    let r2 = 2.0 * kin.c2();
+    for (x, expected) in [
+        (full[0], -r2),
+        (full[1], r2),
+        (flat[0], r2 / 2.0),
+        (flat[1], r2),
+    ] {
+        assert!(
+            (x - expected).abs() < 0.01 * r2,
+            "x = {x}, expected ≈ {expected}"
+        );
+    }
+    // Without the pendulum's own spin (J3 = 0) the two planar models share their
+    // dynamics (γ = α − φ in both), so the printed x is exactly half.
+    let spinless = |variant| {
+        let mut flat = Planar::new(&desc, p.g, variant).unwrap();
+        flat.robot.body.j3 = 0.0;
+        x_after_20_s(&flat)
+    };
+    let (flat_p, flat_d) = (spinless(Variant::AsPrinted), spinless(Variant::Derived));
+    assert!(
+        (flat_p / flat_d - 0.5).abs() < 1e-9,
+        "5.2.2 x-integral: {flat_p} vs {flat_d}"
     );
 }
