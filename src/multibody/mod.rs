@@ -92,8 +92,11 @@ pub struct MultibodySim {
     theta_raw: f64,
     motor_work: f64,
     motor_torque: f64,
+    carriage_work: f64,
     /// The motor gains applied during the current step.
     applied: ServoGains,
+    /// The carriage servo's gains during the current step.
+    carriage_applied: ServoGains,
 }
 
 impl MultibodySim {
@@ -234,7 +237,9 @@ impl MultibodySim {
             theta_raw: 0.0,
             motor_work: 0.0,
             motor_torque: 0.0,
+            carriage_work: 0.0,
             applied: ServoGains::default(),
+            carriage_applied: ServoGains::default(),
         };
         sim.phi_raw = sim.raw_phi();
         sim.theta_raw = frames::heading(sim.shaft_axis());
@@ -264,6 +269,17 @@ impl MultibodySim {
         let effort = self.motor.effort;
         self.motor_torque = self.applied.torque(alpha, rate).clamp(-effort, effort);
         self.motor_work += self.motor_torque * rate * self.settings.dt;
+        let carriage = &self.robot.joints[self.carriage.index];
+        let (d, d_rate) = (
+            self.robot.joint_position(carriage),
+            self.robot.joint_velocity(carriage),
+        );
+        let effort = self.carriage.effort;
+        let force = self
+            .carriage_applied
+            .torque(d, d_rate)
+            .clamp(-effort, effort);
+        self.carriage_work += force * d_rate * self.settings.dt;
         let shaft = &self.robot.world.bodies[self.shaft];
         if !(shaft.translation().is_finite() && alpha.is_finite() && rate.is_finite()) {
             return Err(Error::Diverged {
@@ -304,6 +320,13 @@ impl MultibodySim {
         let mass = self.description.carriage_mass;
         let cw = self.settings.carriage_w;
         let gains = self.applied;
+        self.carriage_applied = ServoGains {
+            stiffness: mass * cw * cw,
+            damping: 2.0 * mass * cw,
+            target: d,
+            target_rate: d_rate,
+        };
+        let carriage = self.carriage_applied;
         let joints = &mut self.robot.world.multibody_joints;
         if let Some((mb, link)) = joints.get_mut(self.motor.handle) {
             let data = &mut mb.link_mut(link).expect("motor link").joint.data;
@@ -317,7 +340,13 @@ impl MultibodySim {
         }
         if let Some((mb, link)) = joints.get_mut(self.carriage.handle) {
             let data = &mut mb.link_mut(link).expect("carriage link").joint.data;
-            data.set_motor(JointAxis::LinX, d, d_rate, mass * cw * cw, 2.0 * mass * cw);
+            data.set_motor(
+                JointAxis::LinX,
+                carriage.target,
+                carriage.target_rate,
+                carriage.stiffness,
+                carriage.damping,
+            );
         }
     }
 
@@ -453,6 +482,7 @@ impl MultibodySim {
             potential,
             motor_torque: self.motor_torque,
             motor_work: self.motor_work,
+            carriage_work: self.carriage_work,
             coupling_error,
             constraint_error: 0.0,
         }
