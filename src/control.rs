@@ -23,7 +23,8 @@ pub enum AlphaProfile {
     Ramp {
         /// Slope \[rad/s\].
         rate: f64,
-        /// Start time \[s\].
+        /// Start time \[s\] (default 0).
+        #[serde(default)]
         start: f64,
     },
     /// α_d = value.

@@ -3,7 +3,7 @@
 
 use monodrive::params::Params;
 use monodrive::planning::dubins::shortest;
-use monodrive::planning::{carriage_profile, Command, Profile, Transitions};
+use monodrive::planning::{carriage_profile, Command, Profile, Transitions, THESIS_DRIVE};
 use monodrive::reduced::run::Pose;
 use monodrive::reduced::steering::Steering;
 use monodrive::reduced::{ReducedRobot, Variant};
@@ -34,6 +34,7 @@ fn execute(
         commands,
         transitions,
         variant,
+        (&THESIS_DRIVE.0, THESIS_DRIVE.1),
         20_000.0,
     )
     .unwrap();

@@ -12,6 +12,7 @@
 
 pub mod dubins;
 
+use crate::control::{AlphaProfile, MotorLaw};
 use serde::{Deserialize, Serialize};
 
 /// One open-loop command.
@@ -61,8 +62,7 @@ impl Transitions {
 }
 
 /// The d(t) that drives a command list, found by running the planar model
-/// of `variant` (5.2.2) on the thesis' inputs: α_d = 0.1·t, the thesis motor
-/// law at w = 10 rad/s.
+/// of `variant` (5.2.2) on a motor drive (the thesis': [`THESIS_DRIVE`]).
 #[derive(Debug, Clone, Serialize)]
 pub struct Profile {
     /// (t, d) set points and the speed d moves between them at.
@@ -75,8 +75,18 @@ pub struct Profile {
     pub end: crate::reduced::run::Pose,
 }
 
-/// Runs `commands` from `start` as [`Profile`] says, for at most `limit`
-/// simulated seconds.
+/// The thesis' motor drive of ch. 4–5: α_d = 0.1·t and its motor law at w = 10 rad/s.
+pub const THESIS_DRIVE: (AlphaProfile, MotorLaw) = (
+    AlphaProfile::Ramp {
+        rate: 0.1,
+        start: 0.0,
+    },
+    MotorLaw::Thesis { w: 10.0 },
+);
+
+/// Runs `commands` from `start` as [`Profile`] says, under the motor drive
+/// `(α_d, law)`, for at most `limit` simulated seconds.
+#[allow(clippy::too_many_arguments)]
 pub fn carriage_profile(
     description: &crate::robot::Description,
     g: f64,
@@ -84,17 +94,15 @@ pub fn carriage_profile(
     commands: &[Command],
     transitions: Transitions,
     variant: crate::reduced::Variant,
+    drive: (&AlphaProfile, MotorLaw),
     limit: f64,
 ) -> Result<Profile, crate::Error> {
-    use crate::control::{AlphaProfile, CarriagePlan, Inputs, MotorLaw};
+    use crate::control::{CarriagePlan, Inputs};
     use crate::reduced::run::{run, Drive, Pose, DEFAULT_STEPPING};
     let model = crate::reduced::planar::Planar::new(description, g, variant)?;
     let inputs = Inputs {
-        alpha: AlphaProfile::Ramp {
-            rate: 0.1,
-            start: 0.0,
-        },
-        law: MotorLaw::Thesis { w: 10.0 },
+        alpha: drive.0.clone(),
+        law: drive.1,
         carriage: CarriagePlan::hold(0.0, transitions.d_dot(description.d_dot)),
     };
     let out = run(
