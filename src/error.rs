@@ -39,6 +39,16 @@ pub enum Error {
         /// What is wrong with it.
         message: String,
     },
+    /// A command-line argument is malformed or matches nothing.
+    #[error("{flag} {value:?}: {message}")]
+    Argument {
+        /// The flag, e.g. `--scenarios`.
+        flag: &'static str,
+        /// Its value as given.
+        value: String,
+        /// What is wrong and what was expected.
+        message: String,
+    },
     /// A URDF is malformed or describes something the loader cannot simulate.
     #[error("{file}{}: {element}: {message}", line.map(|l| format!(":{l}")).unwrap_or_default())]
     Urdf {

@@ -1,4 +1,5 @@
-//! Metrics over sampled trajectories: whole-foot-cycle windows and circle fits.
+//! Metrics over sampled trajectories: whole-foot-cycle windows, circle fits,
+//! RMS and path length.
 
 use crate::state::State;
 
@@ -92,4 +93,31 @@ pub fn fit_circle(points: &[(f64, f64)]) -> Option<(f64, f64, f64)> {
     let (cx, cy) = (-dd / 2.0, -ee / 2.0);
     let r2 = cx * cx + cy * cy - ff;
     (r2 > 0.0).then(|| (cx + mx, cy + my, r2.sqrt()))
+}
+
+/// Root mean square of a series (0 for an empty one).
+pub fn rms(values: &[f64]) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    (values.iter().map(|v| v * v).sum::<f64>() / values.len() as f64).sqrt()
+}
+
+/// Length of the path through the samples' (x, y), measured between points
+/// at least `resolution` apart (and the last one), so that jitter below the
+/// resolution — the multibody's contact vibration, ~0.1 mm per sample — does
+/// not add up along the path.
+pub fn path_length(samples: &[State], resolution: f64) -> f64 {
+    let Some(first) = samples.first() else {
+        return 0.0;
+    };
+    let (mut length, mut at) = (0.0, (first.x, first.y));
+    for (k, s) in samples.iter().enumerate().skip(1) {
+        let step = (s.x - at.0).hypot(s.y - at.1);
+        if step >= resolution || k == samples.len() - 1 {
+            length += step;
+            at = (s.x, s.y);
+        }
+    }
+    length
 }
