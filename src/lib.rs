@@ -15,6 +15,8 @@ pub mod params;
 pub mod planning;
 pub mod reduced;
 pub mod robot;
+pub mod scenario;
 pub mod state;
+pub mod validate;
 
 pub use error::Error;

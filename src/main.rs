@@ -4,13 +4,13 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use monodrive::control::MotorLaw;
 use monodrive::multibody::{simulate, SimRequest};
 use monodrive::params::Params;
-use monodrive::planning::{carriage_profile, dubins, Transitions};
+use monodrive::planning::{carriage_profile, dubins, Transitions, THESIS_DRIVE};
 use monodrive::reduced::kinetostatic::{self, Kinetostatic, Model};
 use monodrive::reduced::run::Pose;
 use monodrive::reduced::steering::Steering;
 use monodrive::reduced::Variant;
 use monodrive::robot::{generate_urdf, load_urdf_file, CheckReport, Description, LoadOptions};
-use monodrive::Error;
+use monodrive::{scenario, validate, Error};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -40,6 +40,41 @@ enum Command {
     Kinetostatic(KinetostaticArgs),
     /// Plan the shortest Dubins path between two poses for the robot's minimum turning radius, and the d(t) that drives it.
     Plan(PlanArgs),
+    /// Run the scenario catalog on both models, compare, judge and write a report (the main job).
+    Validate(ValidateArgs),
+    /// Run one scenario file and write its report.
+    Run(RunArgs),
+}
+
+#[derive(Args)]
+struct ValidateArgs {
+    /// Which scenarios: a glob of files (`scenarios/fig-4*.toml`) or of the
+    /// embedded catalog's names (`fig-3.*`); default: the whole embedded catalog.
+    #[arg(long, value_name = "GLOB")]
+    scenarios: Option<String>,
+    #[command(flatten)]
+    output: OutputArgs,
+}
+
+#[derive(Args)]
+struct RunArgs {
+    /// The scenario file.
+    scenario: PathBuf,
+    #[command(flatten)]
+    output: OutputArgs,
+}
+
+#[derive(Args)]
+struct OutputArgs {
+    /// Directory for report.md, report.json and the plots.
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    out: PathBuf,
+    /// Worker threads (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    jobs: usize,
+    /// No progress bars.
+    #[arg(long)]
+    quiet: bool,
 }
 
 #[derive(Args)]
@@ -172,8 +207,13 @@ fn params(args: &RobotArgs) -> Result<Params, Error> {
     Ok(p)
 }
 
-fn run(cli: Cli) -> Result<(), Error> {
+/// Runs the command; false when a validation's verdicts were not as expected.
+fn run(cli: Cli) -> Result<bool, Error> {
     match cli.command {
+        Command::Validate(a) => {
+            return validate(scenario::select(a.scenarios.as_deref())?, &a.output)
+        }
+        Command::Run(a) => return validate(scenario::load_files(&[a.scenario])?, &a.output),
         Command::Urdf { check: None, robot } => print!("{}", generate_urdf(&params(&robot)?)),
         Command::Urdf {
             check: Some(UrdfCommand::Check { file, json }),
@@ -292,6 +332,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 &plan.commands,
                 transitions,
                 variant,
+                (&THESIS_DRIVE.0, THESIS_DRIVE.1),
                 1e5,
             )?;
             if a.json {
@@ -328,12 +369,30 @@ fn run(cli: Cli) -> Result<(), Error> {
             }
         }
     }
-    Ok(())
+    Ok(true)
+}
+
+/// Runs `jobs`, prints the summary, writes the report; false when a verdict
+/// is not the expected one.
+fn validate(jobs: Vec<scenario::Job>, output: &OutputArgs) -> Result<bool, Error> {
+    let clock = std::time::Instant::now();
+    let outputs = validate::validate(&jobs, output.jobs, !output.quiet)?;
+    let wall = clock.elapsed().as_secs_f64();
+    print!("{}", validate::report::summary_table(&outputs));
+    validate::report::write(&output.out, &outputs, wall)?;
+    let (pass, fail, diverged, unexpected) = validate::tally(&outputs);
+    println!(
+        "{} scenarios, {pass} PASS, {fail} FAIL, {diverged} DIVERGED; {unexpected} not as expected; {wall:.1} s; report in {}",
+        outputs.len(),
+        output.out.join("report.md").display()
+    );
+    Ok(validate::all_as_expected(&outputs))
 }
 
 fn main() -> ExitCode {
     match run(Cli::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(2),
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::FAILURE

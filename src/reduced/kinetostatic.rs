@@ -129,7 +129,7 @@ impl Equilibrium {
 }
 
 /// The four answers `monodrive kinetostatic` gives.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum Model {
     /// Eq. 3.1–3.5 solved exactly, one foot under each hub.

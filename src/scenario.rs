@@ -1,0 +1,909 @@
+//! Scenario files (`scenarios/*.toml`): one thesis simulation each — the
+//! robot, the inputs, which models run, and what the harness claims about
+//! them as tolerances with expected verdicts.
+//!
+//! A file is parsed strictly (unknown fields are errors that name the line and
+//! the field), then checked for values serde cannot check (positive durations,
+//! carriage positions within the travel, runs that compare something). A file
+//! may hold `[[case]]` tables: each is merged over the file's own tables and
+//! becomes one job, so a parameter study is one scenario (thesis Figs. 3.7–3.12).
+
+use crate::control::{AlphaProfile, MotorLaw};
+use crate::error::Error;
+use crate::params::Params;
+use crate::planning::{Command, Transitions};
+use crate::reduced::kinetostatic::Model as StaticModel;
+use crate::reduced::run::Pose;
+use crate::reduced::Variant;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::fmt;
+
+/// One scenario as written in its file.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short unique name, e.g. `fig-4.2a`.
+    pub name: String,
+    /// What in the thesis it reproduces, e.g. "Fig. 4.2a: d = 0.3, circle".
+    pub thesis: String,
+    /// Why the inputs or duration differ from the thesis, if they do.
+    #[serde(default)]
+    pub note: String,
+    /// Robot parameters (absent ones keep their defaults).
+    #[serde(default)]
+    pub robot: Params,
+    /// A kinetostatic scenario: static equilibria at (d, γ).
+    pub kinetostatic: Option<StaticSpec>,
+    /// A dynamic scenario: trajectories under α_d(t) and d(t).
+    pub dynamic: Option<DynamicSpec>,
+    /// What is compared, with tolerances and expected verdicts.
+    #[serde(default)]
+    pub compare: Vec<Comparison>,
+    /// Variations of this scenario, each run as its own job; each table
+    /// needs a `name` and overrides any of the scenario's tables.
+    #[serde(default, skip_serializing)]
+    pub case: Vec<toml::Table>,
+}
+
+/// Static equilibria: the multibody holds each (d, γ) in turn — the carriage
+/// servo at d, the motor at α = γ — and is measured at the end of each hold.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StaticSpec {
+    /// Carriage positions \[m\] (outer loop).
+    pub d: Vec<f64>,
+    /// Pendulum angles \[rad\] (inner loop).
+    #[serde(default = "zero_list")]
+    pub gamma: Vec<f64>,
+    /// Time the multibody holds each point before it is measured \[s\].
+    #[serde(default = "default_hold")]
+    pub hold: f64,
+    /// γ range \[rad\] over which the reduced models' curves are drawn and
+    /// the thesis' ranges checked (default: the thesis' −π/2 … π/2).
+    #[serde(default = "default_gamma_range")]
+    pub gamma_range: [f64; 2],
+    /// Ranges read off the thesis' figures, checked against the exact model.
+    #[serde(default)]
+    pub reference: Vec<ThesisRange>,
+    /// Time step of the multibody \[s\].
+    #[serde(default = "default_dt")]
+    pub dt: f64,
+}
+
+/// A range a thesis figure shows: `quantity` over the γ range at the carriage positions `d`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThesisRange {
+    /// Which curve.
+    pub quantity: Quantity,
+    /// Carriage positions \[m\] the figure's curves are drawn for.
+    pub d: Vec<f64>,
+    /// Lowest value on the thesis' curve.
+    pub min: f64,
+    /// Highest value on the thesis' curve.
+    pub max: f64,
+}
+
+/// A quantity of a static equilibrium.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Quantity {
+    /// Wheel 1's radius \[m\].
+    R1,
+    /// Wheel 2's radius \[m\].
+    R2,
+    /// Shaft-centre height \[m\] (Fig. 3.5).
+    Height,
+    /// Ground reaction on wheel 1 \[N\].
+    Load1,
+    /// Ground reaction on wheel 2 \[N\].
+    Load2,
+}
+
+/// A trajectory run.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DynamicSpec {
+    /// α_d(t).
+    pub alpha: AlphaProfile,
+    /// The motor law (default: the thesis', w = 10 rad/s).
+    #[serde(default = "thesis_law")]
+    pub law: MotorLaw,
+    /// d(t).
+    pub carriage: CarriageSpec,
+    /// Initial pose (the robot starts at rest).
+    #[serde(default)]
+    pub start: Pose,
+    /// Simulated time of the reduced models \[s\].
+    pub duration: f64,
+    /// Simulated time of the multibody, when shorter (it runs ~0.6 simulated
+    /// seconds per second) \[s\].
+    pub multibody_duration: Option<f64>,
+    /// Time step of the multibody \[s\].
+    #[serde(default = "default_dt")]
+    pub dt: f64,
+    /// Samples per simulated second, both models.
+    #[serde(default = "default_log_rate")]
+    pub log_rate: f64,
+    /// Which reduced model runs the variants.
+    #[serde(default)]
+    pub reduced: ReducedKind,
+}
+
+/// The reduced dynamic model of a scenario.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReducedKind {
+    /// Thesis 4.1: the disk with pendulum, x, y, θ, φ, α.
+    #[default]
+    Full,
+    /// Thesis 5.2.2: φ and α, with x, y, θ integrated alongside.
+    Planar,
+}
+
+/// d(t) as a scenario gives it.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum CarriageSpec {
+    /// Head for d from t = 0 at the carriage's d_dot, then hold it.
+    Hold {
+        /// \[m\].
+        d: f64,
+    },
+    /// From each time t on, head for d (at d_dot, or jump with `perfect`).
+    Steps {
+        /// (t \[s\], d \[m\]) with increasing t.
+        points: Vec<(f64, f64)>,
+        /// Jumps or ramps (default: ramps at d_dot).
+        #[serde(default = "real")]
+        transitions: Transitions,
+    },
+    /// A command list (turn by A, straight by L), turned into d(t) by the
+    /// planar `derived` model (thesis 5.2); every model then follows that d(t).
+    Commands {
+        /// The commands, in order.
+        commands: Vec<Command>,
+        /// Jumps or ramps (default: ramps at d_dot).
+        #[serde(default = "real")]
+        transitions: Transitions,
+    },
+    /// The shortest Dubins path from the start to a goal pose, for the
+    /// `derived` model's minimum turning radius, as commands.
+    Goal {
+        /// The goal pose.
+        to: Pose,
+        /// Jumps or ramps (default: ramps at d_dot).
+        #[serde(default = "real")]
+        transitions: Transitions,
+    },
+}
+
+/// A run in a scenario: the multibody, a reduced variant (with `/perfect`,
+/// the same variant on perfect carriage steps), or a kinetostatic solution.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum RunId {
+    /// The Rapier multibody.
+    Multibody,
+    /// A reduced dynamic model; `perfect` replaces the carriage's ramps by steps.
+    Reduced {
+        /// Which variant.
+        variant: Variant,
+        /// On perfect steps.
+        perfect: bool,
+    },
+    /// A kinetostatic solution (eq. 3.1–3.5 or a linearisation).
+    Static(StaticModel),
+}
+
+impl RunId {
+    /// The name used in files and reports.
+    pub fn name(&self) -> String {
+        match self {
+            RunId::Multibody => "multibody".into(),
+            RunId::Reduced { variant, perfect } => {
+                format!(
+                    "{}{}",
+                    variant.as_str(),
+                    if *perfect { "/perfect" } else { "" }
+                )
+            }
+            RunId::Static(m) => match m {
+                StaticModel::Exact => "exact".into(),
+                StaticModel::TwoFeet => "two_feet".into(),
+                StaticModel::AsPrinted => "as_printed".into(),
+                StaticModel::Derived => "derived".into(),
+            },
+        }
+    }
+
+    /// Parses a name for a scenario of the given kind.
+    fn parse(s: &str, kinetostatic: bool) -> Option<Self> {
+        let variant = |v: &str| Variant::ALL.into_iter().find(|x| x.as_str() == v);
+        if s == "multibody" {
+            return Some(RunId::Multibody);
+        }
+        if kinetostatic {
+            return [
+                StaticModel::Exact,
+                StaticModel::TwoFeet,
+                StaticModel::AsPrinted,
+                StaticModel::Derived,
+            ]
+            .into_iter()
+            .map(RunId::Static)
+            .find(|r| r.name() == s);
+        }
+        match s.split_once('/') {
+            Some((v, "perfect")) => variant(v).map(|variant| RunId::Reduced {
+                variant,
+                perfect: true,
+            }),
+            Some(_) => None,
+            None => variant(s).map(|variant| RunId::Reduced {
+                variant,
+                perfect: false,
+            }),
+        }
+    }
+}
+
+impl fmt::Display for RunId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.name())
+    }
+}
+
+/// A claim: `model` agrees with `against` within `tolerances`, or (with
+/// `expect = "fail"`) it is known not to — a finding, not a bug.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Comparison {
+    /// The run judged (`derived`, `as_printed`, `derived/perfect`, `exact`,
+    /// `two_feet`, or `thesis` for a kinetostatic scenario's thesis ranges).
+    pub model: String,
+    /// The run it is judged against (default `multibody`).
+    #[serde(default = "multibody")]
+    pub against: String,
+    /// The verdict the harness expects.
+    pub expect: Expected,
+    /// Upper bounds per metric.
+    pub tolerances: BTreeMap<Metric, f64>,
+    /// Why this is expected.
+    #[serde(default)]
+    pub why: String,
+}
+
+/// An expected verdict.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Expected {
+    /// Every metric within its tolerance.
+    Pass,
+    /// At least one metric beyond its tolerance.
+    Fail,
+    /// A run it depends on is known to diverge.
+    Diverged,
+}
+
+/// A metric a tolerance can bound. Errors are absolute unless named relative.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Metric {
+    /// RMS over time of the distance between the shaft centres \[m\].
+    PositionRms,
+    /// Largest distance \[m\].
+    PositionMax,
+    /// Distance at the end of the common window \[m\].
+    PositionFinal,
+    /// Final distance over the reference's path length \[-\].
+    PositionFinalRelative,
+    /// RMS heading error \[rad\].
+    HeadingRms,
+    /// Largest heading error \[rad\].
+    HeadingMax,
+    /// Heading error at the end \[rad\].
+    HeadingFinal,
+    /// Heading change relative to the reference's \[-\].
+    HeadingChangeRelative,
+    /// RMS wheel-angle error \[rad\].
+    PhiRms,
+    /// RMS pendulum-angle error \[rad\].
+    GammaRms,
+    /// RMS error of wheel 1's radius \[m\].
+    R1Rms,
+    /// RMS error of wheel 2's radius \[m\].
+    R2Rms,
+    /// Path length relative to the reference's \[-\].
+    PathLengthRelative,
+    /// Turning radius relative to the reference's (Δs/Δθ) \[-\].
+    TurningRadiusRelative,
+    /// Static: largest |Δr1| over the points \[m\].
+    R1Max,
+    /// Static: largest |Δr2| \[m\].
+    R2Max,
+    /// Static: largest |Δh| of the shaft centre \[m\].
+    HeightMax,
+    /// Static: largest |Δβ| \[rad\].
+    BetaMax,
+    /// Static: largest relative load error |ΔR|/R \[-\].
+    LoadRelativeMax,
+    /// Thesis ranges: largest distance of an end of the model's range from the thesis' \[quantity's unit\].
+    ThesisRangeMax,
+}
+
+impl Metric {
+    /// The metric's name in files.
+    pub fn name(self) -> String {
+        serde_json::to_value(self)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_string))
+            .expect("metrics serialise to their names")
+    }
+
+    /// Whether it applies to kinetostatic scenarios (else to dynamic ones).
+    pub fn is_static(self) -> bool {
+        matches!(
+            self,
+            Metric::R1Max
+                | Metric::R2Max
+                | Metric::HeightMax
+                | Metric::BetaMax
+                | Metric::LoadRelativeMax
+                | Metric::ThesisRangeMax
+        )
+    }
+}
+
+/// The model named `thesis` in a kinetostatic comparison: the figures' ranges.
+pub const THESIS: &str = "thesis";
+
+fn zero_list() -> Vec<f64> {
+    vec![0.0]
+}
+fn default_hold() -> f64 {
+    1.0
+}
+fn default_gamma_range() -> [f64; 2] {
+    [-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2]
+}
+fn default_dt() -> f64 {
+    1e-3
+}
+fn default_log_rate() -> f64 {
+    100.0
+}
+fn thesis_law() -> MotorLaw {
+    MotorLaw::Thesis { w: 10.0 }
+}
+fn real() -> Transitions {
+    Transitions::Real
+}
+fn multibody() -> String {
+    "multibody".into()
+}
+
+/// A scenario ready to run: one file, or one case of a file.
+#[derive(Debug, Clone)]
+pub struct Job {
+    /// `name` or `name[case]`.
+    pub name: String,
+    /// The file it came from.
+    pub file: String,
+    /// The scenario with the case merged in.
+    pub scenario: Scenario,
+    /// The file's text (logged with the run).
+    pub source: String,
+    /// The case's name, if any.
+    pub case: Option<String>,
+}
+
+/// A checked comparison.
+#[derive(Debug, Clone)]
+pub struct Claim {
+    /// The run judged.
+    pub model: RunId,
+    /// The run it is judged against; None for the thesis' ranges.
+    pub against: Option<RunId>,
+    /// The expected verdict.
+    pub expect: Expected,
+    /// Upper bounds per metric.
+    pub tolerances: BTreeMap<Metric, f64>,
+    /// Why.
+    pub why: String,
+}
+
+impl Scenario {
+    /// Parses a scenario file's text (`file` names it in errors) into its jobs:
+    /// one, or one per `[[case]]`.
+    pub fn parse(text: &str, file: &str) -> Result<Vec<Job>, Error> {
+        let toml_error = |message: String| Error::Toml {
+            file: file.to_string(),
+            message,
+        };
+        let base: Scenario = toml::from_str(text).map_err(|e| toml_error(e.to_string()))?;
+        base.check().map_err(|m| toml_error(m.to_string()))?;
+        if base.case.is_empty() {
+            return Ok(vec![Job {
+                name: base.name.clone(),
+                file: file.to_string(),
+                scenario: base,
+                source: text.to_string(),
+                case: None,
+            }]);
+        }
+        let table: toml::Table = toml::from_str(text).map_err(|e| toml_error(e.to_string()))?;
+        let mut jobs = Vec::new();
+        for (i, case) in base.case.iter().enumerate() {
+            let case_name = match case.get("name") {
+                Some(toml::Value::String(s)) => s.clone(),
+                _ => {
+                    return Err(toml_error(format!(
+                        "case {}: expected a `name` (a string) in every [[case]]",
+                        i + 1
+                    )))
+                }
+            };
+            let mut merged = table.clone();
+            merged.remove("case");
+            let mut overrides = case.clone();
+            overrides.remove("name");
+            merge(&mut merged, overrides);
+            let in_case = |m: String| toml_error(format!("case {case_name:?}: {m}"));
+            let scenario: Scenario = merged
+                .try_into()
+                .map_err(|e: toml::de::Error| in_case(e.message().to_string()))?;
+            scenario.check().map_err(|m| in_case(m.to_string()))?;
+            let name = format!("{}[{case_name}]", base.name);
+            if jobs.iter().any(|j: &Job| j.name == name) {
+                return Err(toml_error(format!("two cases are named {case_name:?}")));
+            }
+            jobs.push(Job {
+                name,
+                file: file.to_string(),
+                scenario,
+                source: text.to_string(),
+                case: Some(case_name),
+            });
+        }
+        Ok(jobs)
+    }
+
+    /// Checks what serde cannot: exactly one of `kinetostatic`/`dynamic`,
+    /// finite positive times, carriage positions within the travel, known
+    /// run names, tolerances that fit the kind, commands that end.
+    fn check(&self) -> Result<(), CheckError> {
+        let bad = |field: &str, expected: &str| {
+            Err(CheckError {
+                field: field.to_string(),
+                expected: expected.to_string(),
+            })
+        };
+        if self.name.is_empty() || self.name.contains(char::is_whitespace) {
+            return bad("name", "a non-empty name without spaces");
+        }
+        self.robot.validate().map_err(|e| CheckError {
+            field: "robot".into(),
+            expected: e.to_string(),
+        })?;
+        let travel = self.robot.carriage_travel;
+        let within = |d: f64| d.is_finite() && d.abs() <= travel + 1e-12;
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        let travel_text = format!("carriage positions within ±{travel} m (robot.carriage_travel)");
+        let kinetostatic = match (&self.kinetostatic, &self.dynamic) {
+            (Some(s), None) => {
+                if s.d.is_empty() || !s.d.iter().all(|&d| within(d)) {
+                    return bad("kinetostatic.d", &travel_text);
+                }
+                if s.gamma.is_empty() || !s.gamma.iter().all(|g| g.is_finite()) {
+                    return bad(
+                        "kinetostatic.gamma",
+                        "a non-empty list of finite angles [rad]",
+                    );
+                }
+                if !positive(s.hold) {
+                    return bad("kinetostatic.hold", "a finite time > 0 [s]");
+                }
+                if !(positive(s.dt) && s.dt <= 0.01) {
+                    return bad("kinetostatic.dt", "a time step in (0, 0.01] s");
+                }
+                let [lo, hi] = s.gamma_range;
+                if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                    return bad(
+                        "kinetostatic.gamma_range",
+                        "[low, high] with low < high [rad]",
+                    );
+                }
+                for r in &s.reference {
+                    if r.d.is_empty() || !r.d.iter().all(|&d| within(d)) {
+                        return bad("kinetostatic.reference.d", &travel_text);
+                    }
+                    if !(r.min.is_finite() && r.max.is_finite() && r.min <= r.max) {
+                        return bad("kinetostatic.reference", "finite min ≤ max");
+                    }
+                }
+                true
+            }
+            (None, Some(s)) => {
+                check_dynamic(s, travel).map_err(|(field, expected)| CheckError {
+                    field: format!("dynamic.{field}"),
+                    expected,
+                })?;
+                false
+            }
+            _ => {
+                return bad(
+                    "kinetostatic/dynamic",
+                    "exactly one of [kinetostatic] and [dynamic]",
+                )
+            }
+        };
+        if self.compare.is_empty() {
+            return bad("compare", "at least one [[compare]] table");
+        }
+        for (i, c) in self.compare.iter().enumerate() {
+            let field = |f: &str| format!("compare[{}].{f}", i + 1);
+            let names = if kinetostatic {
+                "multibody, exact, two_feet, as_printed, derived, or thesis"
+            } else {
+                "multibody, as_printed, derived, as_printed/perfect or derived/perfect"
+            };
+            let thesis = kinetostatic && c.model == THESIS;
+            if !thesis && RunId::parse(&c.model, kinetostatic).is_none() {
+                return bad(&field("model"), names);
+            }
+            if !thesis && RunId::parse(&c.against, kinetostatic).is_none() {
+                return bad(&field("against"), names);
+            }
+            if !thesis && c.model == c.against {
+                return bad(&field("against"), "a run other than `model`");
+            }
+            if c.tolerances.is_empty() {
+                return bad(&field("tolerances"), "at least one metric bound");
+            }
+            for (m, &v) in &c.tolerances {
+                if m.is_static() != kinetostatic || (thesis != (*m == Metric::ThesisRangeMax)) {
+                    let expected = if thesis {
+                        "thesis_range_max only (a `thesis` comparison)".to_string()
+                    } else if kinetostatic {
+                        "a kinetostatic metric (r1_max, r2_max, height_max, beta_max, load_relative_max)".to_string()
+                    } else {
+                        "a trajectory metric (position_*, heading_*, phi_rms, gamma_rms, r1_rms, r2_rms, path_length_relative, turning_radius_relative)".to_string()
+                    };
+                    return bad(&field(&format!("tolerances.{}", m.name())), &expected);
+                }
+                if !(v.is_finite() && v >= 0.0) {
+                    return bad(
+                        &field(&format!("tolerances.{}", m.name())),
+                        "a finite bound ≥ 0",
+                    );
+                }
+            }
+            if thesis
+                && self
+                    .kinetostatic
+                    .as_ref()
+                    .is_some_and(|s| s.reference.is_empty())
+            {
+                return bad(
+                    "kinetostatic.reference",
+                    "thesis ranges for a `thesis` comparison",
+                );
+            }
+        }
+        Ok(())
+    }
+
+    /// The comparisons, with run names resolved.
+    pub fn claims(&self) -> Vec<Claim> {
+        let kinetostatic = self.kinetostatic.is_some();
+        self.compare
+            .iter()
+            .map(|c| {
+                let thesis = kinetostatic && c.model == THESIS;
+                Claim {
+                    model: if thesis {
+                        RunId::Static(StaticModel::Exact)
+                    } else {
+                        RunId::parse(&c.model, kinetostatic).expect("checked")
+                    },
+                    against: (!thesis)
+                        .then(|| RunId::parse(&c.against, kinetostatic).expect("checked")),
+                    expect: c.expect,
+                    tolerances: c.tolerances.clone(),
+                    why: c.why.clone(),
+                }
+            })
+            .collect()
+    }
+
+    /// Every run the comparisons need, in a fixed order.
+    pub fn runs(&self) -> Vec<RunId> {
+        let mut runs: Vec<RunId> = self
+            .claims()
+            .iter()
+            .flat_map(|c| std::iter::once(c.model).chain(c.against))
+            .collect();
+        runs.sort();
+        runs.dedup();
+        runs
+    }
+}
+
+fn check_dynamic(s: &DynamicSpec, travel: f64) -> Result<(), (&'static str, String)> {
+    let positive = |x: f64| x.is_finite() && x > 0.0;
+    let within = |d: f64| d.is_finite() && d.abs() <= travel + 1e-12;
+    let travel_text = || format!("carriage positions within ±{travel} m (robot.carriage_travel)");
+    if !positive(s.duration) {
+        return Err(("duration", "a finite time > 0 [s]".into()));
+    }
+    if let Some(m) = s.multibody_duration {
+        if !(positive(m) && m <= s.duration) {
+            return Err((
+                "multibody_duration",
+                format!("a time in (0, duration = {}] s", s.duration),
+            ));
+        }
+    }
+    if !(positive(s.dt) && s.dt <= 0.01) {
+        return Err(("dt", "a time step in (0, 0.01] s".into()));
+    }
+    if !(positive(s.log_rate) && s.log_rate * s.dt <= 1.0 + 1e-12) {
+        return Err((
+            "log_rate",
+            format!("a rate in (0, 1/dt = {}] Hz", 1.0 / s.dt),
+        ));
+    }
+    let steps = 1.0 / (s.log_rate * s.dt);
+    if (steps - steps.round()).abs() > 1e-9 {
+        return Err((
+            "log_rate",
+            format!("1/(log_rate·dt) a whole number of steps (dt = {})", s.dt),
+        ));
+    }
+    if !(s.start.x.is_finite() && s.start.y.is_finite() && s.start.theta.is_finite()) {
+        return Err(("start", "a pose of finite numbers".into()));
+    }
+    let w = s.law.w();
+    if !positive(w) {
+        return Err(("law.w", "a finite gain > 0 [rad/s]".into()));
+    }
+    match &s.alpha {
+        AlphaProfile::Ramp { rate, start } => {
+            if !(rate.is_finite() && start.is_finite()) {
+                return Err(("alpha", "a finite rate and start".into()));
+            }
+        }
+        AlphaProfile::Constant { value } => {
+            if !value.is_finite() {
+                return Err(("alpha.value", "a finite angle [rad]".into()));
+            }
+        }
+        AlphaProfile::Piecewise { points } => {
+            if points.is_empty() || !increasing(points) {
+                return Err((
+                    "alpha.points",
+                    "[t, alpha] pairs, finite, with increasing t".into(),
+                ));
+            }
+        }
+    }
+    match &s.carriage {
+        CarriageSpec::Hold { d } => {
+            if !within(*d) {
+                return Err(("carriage.d", travel_text()));
+            }
+        }
+        CarriageSpec::Steps { points, .. } => {
+            if points.is_empty() || !increasing(points) || points.iter().any(|p| p.0 < 0.0) {
+                return Err((
+                    "carriage.points",
+                    "[t, d] pairs with increasing t ≥ 0".into(),
+                ));
+            }
+            if !points.iter().all(|p| within(p.1)) {
+                return Err(("carriage.points", travel_text()));
+            }
+        }
+        CarriageSpec::Commands { commands, .. } => {
+            if commands.is_empty() {
+                return Err(("carriage.commands", "at least one command".into()));
+            }
+            for c in commands {
+                let ok = match *c {
+                    Command::Turn { angle } => angle.is_finite() && angle != 0.0,
+                    Command::Straight { length } => length.is_finite() && length > 0.0,
+                };
+                if !ok {
+                    return Err((
+                        "carriage.commands",
+                        "turns by a finite non-zero angle and straights of finite length > 0 (others never end)".into(),
+                    ));
+                }
+            }
+        }
+        CarriageSpec::Goal { to, .. } => {
+            if !(to.x.is_finite() && to.y.is_finite() && to.theta.is_finite()) {
+                return Err(("carriage.to", "a pose of finite numbers".into()));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn increasing(points: &[(f64, f64)]) -> bool {
+    points.iter().all(|p| p.0.is_finite() && p.1.is_finite())
+        && points.windows(2).all(|w| w[1].0 > w[0].0)
+}
+
+/// Merges `over` into `base`: tables recursively, anything else replaced.
+fn merge(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+/// A value the schema allows but the harness cannot run.
+#[derive(Debug)]
+struct CheckError {
+    field: String,
+    expected: String,
+}
+
+impl fmt::Display for CheckError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "field `{}`: expected {}", self.field, self.expected)
+    }
+}
+
+/// The scenarios embedded in the binary (the repository's `scenarios/`).
+pub const CATALOG: &[(&str, &str)] = &[
+    (
+        "scenarios/fig-3.2.toml",
+        include_str!("../scenarios/fig-3.2.toml"),
+    ),
+    (
+        "scenarios/fig-3.3.toml",
+        include_str!("../scenarios/fig-3.3.toml"),
+    ),
+    (
+        "scenarios/fig-3.4.toml",
+        include_str!("../scenarios/fig-3.4.toml"),
+    ),
+    (
+        "scenarios/fig-3.5.toml",
+        include_str!("../scenarios/fig-3.5.toml"),
+    ),
+    (
+        "scenarios/fig-3.7.toml",
+        include_str!("../scenarios/fig-3.7.toml"),
+    ),
+    (
+        "scenarios/fig-3.9.toml",
+        include_str!("../scenarios/fig-3.9.toml"),
+    ),
+    (
+        "scenarios/fig-3.11.toml",
+        include_str!("../scenarios/fig-3.11.toml"),
+    ),
+    (
+        "scenarios/fig-4.2a.toml",
+        include_str!("../scenarios/fig-4.2a.toml"),
+    ),
+    (
+        "scenarios/fig-4.2b.toml",
+        include_str!("../scenarios/fig-4.2b.toml"),
+    ),
+    (
+        "scenarios/fig-5.2.toml",
+        include_str!("../scenarios/fig-5.2.toml"),
+    ),
+    (
+        "scenarios/fig-5.5.toml",
+        include_str!("../scenarios/fig-5.5.toml"),
+    ),
+    (
+        "scenarios/fig-5.7.toml",
+        include_str!("../scenarios/fig-5.7.toml"),
+    ),
+    (
+        "scenarios/fig-5.9.toml",
+        include_str!("../scenarios/fig-5.9.toml"),
+    ),
+    (
+        "scenarios/fig-5.11.toml",
+        include_str!("../scenarios/fig-5.11.toml"),
+    ),
+    (
+        "scenarios/fig-5.13.toml",
+        include_str!("../scenarios/fig-5.13.toml"),
+    ),
+    (
+        "scenarios/validity-speed.toml",
+        include_str!("../scenarios/validity-speed.toml"),
+    ),
+    (
+        "scenarios/validity-feet.toml",
+        include_str!("../scenarios/validity-feet.toml"),
+    ),
+];
+
+/// The jobs of every embedded scenario whose name (or `name[case]`, or
+/// file) matches the glob `pattern`, in catalog order; all without one.
+pub fn catalog(pattern: Option<&str>) -> Result<Vec<Job>, Error> {
+    let pattern = pattern.map(glob_pattern).transpose()?;
+    let mut jobs = Vec::new();
+    for (file, text) in CATALOG {
+        for job in Scenario::parse(text, file)? {
+            if pattern.as_ref().is_none_or(|p| {
+                p.matches(&job.scenario.name) || p.matches(&job.name) || p.matches(file)
+            }) {
+                jobs.push(job);
+            }
+        }
+    }
+    Ok(jobs)
+}
+
+fn glob_pattern(p: &str) -> Result<glob::Pattern, Error> {
+    glob::Pattern::new(p).map_err(|e| Error::Argument {
+        flag: "--scenarios",
+        value: p.to_string(),
+        message: format!("not a glob pattern: {e}"),
+    })
+}
+
+/// What `--scenarios GLOB` selects: the scenario files the glob matches on
+/// disk, or else the embedded scenarios whose names it matches; the whole
+/// embedded catalog without a glob. Matching nothing is an error.
+pub fn select(pattern: Option<&str>) -> Result<Vec<Job>, Error> {
+    let Some(p) = pattern else {
+        return catalog(None);
+    };
+    glob_pattern(p)?;
+    let files: Vec<std::path::PathBuf> = glob::glob(p)
+        .map_err(|e| Error::Argument {
+            flag: "--scenarios",
+            value: p.to_string(),
+            message: format!("not a glob pattern: {e}"),
+        })?
+        .filter_map(Result::ok)
+        .filter(|f| f.is_file())
+        .collect();
+    if !files.is_empty() {
+        return load_files(&files);
+    }
+    let jobs = catalog(Some(p))?;
+    if jobs.is_empty() {
+        let names: Vec<String> = catalog(None)?
+            .into_iter()
+            .map(|j| j.scenario.name)
+            .collect::<std::collections::BTreeSet<_>>()
+            .into_iter()
+            .collect();
+        return Err(Error::Argument {
+            flag: "--scenarios",
+            value: p.to_string(),
+            message: format!(
+                "matches no scenario file and no embedded scenario; embedded: {}",
+                names.join(", ")
+            ),
+        });
+    }
+    Ok(jobs)
+}
+
+/// The jobs of scenario files on disk.
+pub fn load_files(paths: &[std::path::PathBuf]) -> Result<Vec<Job>, Error> {
+    let mut jobs = Vec::new();
+    for path in paths {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        jobs.extend(Scenario::parse(&text, &path.display().to_string())?);
+    }
+    Ok(jobs)
+}

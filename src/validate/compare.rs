@@ -1,0 +1,240 @@
+//! Metrics between two runs of a scenario, and the verdicts they give
+//! against the scenario's tolerances.
+
+use super::runs::{Outcome, StaticPoint, Trajectory};
+use crate::metrics::{fit_circle, path_length, rms};
+use crate::scenario::{Claim, Expected, Metric};
+use crate::state::State;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// A verdict.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "SCREAMING_SNAKE_CASE")]
+pub enum Verdict {
+    /// Every toleranced metric within its bound.
+    Pass,
+    /// Some metric beyond its bound (or undefined).
+    Fail,
+    /// A run it depends on diverged.
+    Diverged,
+}
+
+impl Verdict {
+    /// Whether this is what was expected.
+    pub fn is_expected(self, expected: Expected) -> bool {
+        matches!(
+            (self, expected),
+            (Verdict::Pass, Expected::Pass)
+                | (Verdict::Fail, Expected::Fail)
+                | (Verdict::Diverged, Expected::Diverged)
+        )
+    }
+
+    /// The report's spelling.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Verdict::Pass => "PASS",
+            Verdict::Fail => "FAIL",
+            Verdict::Diverged => "DIVERGED",
+        }
+    }
+}
+
+/// One comparison's outcome.
+#[derive(Debug, Clone, Serialize)]
+pub struct Judgement {
+    /// The run judged.
+    pub model: String,
+    /// The run it was judged against (`thesis` for the figures' ranges).
+    pub against: String,
+    /// Every metric computed (NaN where undefined, e.g. a straight path's radius).
+    pub metrics: BTreeMap<Metric, f64>,
+    /// The bounds.
+    pub tolerances: BTreeMap<Metric, f64>,
+    /// Metrics beyond their bound.
+    pub exceeded: Vec<Metric>,
+    /// The verdict.
+    pub verdict: Verdict,
+    /// The expected verdict.
+    pub expected: Expected,
+    /// Why it is expected.
+    pub why: String,
+}
+
+impl Judgement {
+    /// Judges `metrics` against `claim`; `diverged` forces DIVERGED.
+    pub fn new(claim: &Claim, metrics: BTreeMap<Metric, f64>, diverged: bool) -> Self {
+        let exceeded: Vec<Metric> = claim
+            .tolerances
+            .iter()
+            .filter(|(m, &bound)| metrics.get(m).is_none_or(|v| v.is_nan() || v.abs() > bound))
+            .map(|(m, _)| *m)
+            .collect();
+        let verdict = if diverged {
+            Verdict::Diverged
+        } else if exceeded.is_empty() {
+            Verdict::Pass
+        } else {
+            Verdict::Fail
+        };
+        Self {
+            model: claim.model.name(),
+            against: claim.against.map_or("thesis".into(), |a| a.name()),
+            metrics,
+            tolerances: claim.tolerances.clone(),
+            exceeded,
+            verdict,
+            expected: claim.expect,
+            why: claim.why.clone(),
+        }
+    }
+}
+
+/// The spacing of the points path lengths are measured between \[m\]: above
+/// the multibody's rocking (±1.5 mm as it tips over a foot at α_d = 0.1·t), far
+/// below a foot cycle (2.8 cm) and the turning radius.
+pub const PATH_RESOLUTION: f64 = 0.01;
+
+/// The samples of `a` and `b` at common times (both are sampled at the same
+/// rate from t = 0; the shorter one sets the window).
+fn aligned<'a>(a: &'a [State], b: &'a [State]) -> Vec<(&'a State, &'a State)> {
+    a.iter()
+        .zip(b)
+        .take_while(|(x, y)| (x.t - y.t).abs() < 1e-6)
+        .collect()
+}
+
+/// Per-run figures of a trajectory over `[0, until]`.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct RunFigures {
+    /// Path length of the shaft centre \[m\].
+    pub path_length: f64,
+    /// θ(end) − θ(0) \[rad\].
+    pub heading_change: f64,
+    /// Δs/Δθ over the window after `turn_from` \[m\] (None when |Δθ| < 1 mrad).
+    pub turning_radius: Option<f64>,
+    /// Radius of the circle fitted to the path after `turn_from` \[m\].
+    pub fitted_radius: Option<f64>,
+}
+
+impl RunFigures {
+    /// Figures of `samples` up to `until`, the turning radius from `turn_from` on.
+    pub fn new(samples: &[State], until: f64, turn_from: f64) -> Self {
+        let window: Vec<State> = samples
+            .iter()
+            .filter(|s| s.t <= until + 1e-9)
+            .copied()
+            .collect();
+        let Some((first, last)) = window.first().zip(window.last()) else {
+            return Self::default();
+        };
+        let turning: Vec<State> = window
+            .iter()
+            .filter(|s| s.t >= turn_from - 1e-9)
+            .copied()
+            .collect();
+        let (turning_radius, fitted_radius) = match (turning.first(), turning.last()) {
+            (Some(a), Some(b)) if (b.theta - a.theta).abs() > 1e-3 => {
+                let points: Vec<(f64, f64)> = turning.iter().map(|s| (s.x, s.y)).collect();
+                (
+                    Some(path_length(&turning, PATH_RESOLUTION) / (b.theta - a.theta).abs()),
+                    fit_circle(&points).map(|c| c.2),
+                )
+            }
+            _ => (None, None),
+        };
+        Self {
+            path_length: path_length(&window, PATH_RESOLUTION),
+            heading_change: last.theta - first.theta,
+            turning_radius,
+            fitted_radius,
+        }
+    }
+}
+
+/// Trajectory metrics of `a` against `b` over their common window; the
+/// turning radius counts from `turn_from` on.
+pub fn trajectory_metrics(a: &Trajectory, b: &Trajectory, turn_from: f64) -> BTreeMap<Metric, f64> {
+    let pairs = aligned(&a.samples, &b.samples);
+    let mut m = BTreeMap::new();
+    let Some(&(last_a, _)) = pairs.last() else {
+        return m;
+    };
+    let until = last_a.t;
+    let errors =
+        |f: fn(&State) -> f64| -> Vec<f64> { pairs.iter().map(|(x, y)| f(x) - f(y)).collect() };
+    let distance: Vec<f64> = pairs
+        .iter()
+        .map(|(x, y)| (x.x - y.x).hypot(x.y - y.y))
+        .collect();
+    let heading = errors(|s| s.theta);
+    let max_abs = |v: &[f64]| v.iter().fold(0.0f64, |acc, e| acc.max(e.abs()));
+    let (fa, fb) = (
+        RunFigures::new(&a.samples, until, turn_from),
+        RunFigures::new(&b.samples, until, turn_from),
+    );
+    let last = |v: &[f64]| v.last().copied().unwrap_or(0.0).abs();
+    m.insert(Metric::PositionRms, rms(&distance));
+    m.insert(Metric::PositionMax, max_abs(&distance));
+    m.insert(Metric::PositionFinal, last(&distance));
+    m.insert(
+        Metric::PositionFinalRelative,
+        last(&distance) / fb.path_length,
+    );
+    m.insert(Metric::HeadingRms, rms(&heading));
+    m.insert(Metric::HeadingMax, max_abs(&heading));
+    m.insert(Metric::HeadingFinal, last(&heading));
+    m.insert(
+        Metric::HeadingChangeRelative,
+        if fb.heading_change.abs() > 1e-3 {
+            (fa.heading_change - fb.heading_change).abs() / fb.heading_change.abs()
+        } else {
+            f64::NAN
+        },
+    );
+    m.insert(Metric::PhiRms, rms(&errors(|s| s.phi)));
+    m.insert(Metric::GammaRms, rms(&errors(|s| s.gamma)));
+    m.insert(Metric::R1Rms, rms(&errors(|s| s.r1)));
+    m.insert(Metric::R2Rms, rms(&errors(|s| s.r2)));
+    m.insert(
+        Metric::PathLengthRelative,
+        (fa.path_length - fb.path_length).abs() / fb.path_length,
+    );
+    m.insert(
+        Metric::TurningRadiusRelative,
+        match (fa.turning_radius, fb.turning_radius) {
+            (Some(ra), Some(rb)) => (ra - rb).abs() / rb,
+            _ => f64::NAN,
+        },
+    );
+    m
+}
+
+/// Static metrics of `a` against `b`, point by point.
+pub fn static_metrics(a: &[StaticPoint], b: &[StaticPoint]) -> BTreeMap<Metric, f64> {
+    let max = |f: &dyn Fn(&StaticPoint, &StaticPoint) -> f64| {
+        a.iter()
+            .zip(b)
+            .fold(0.0f64, |acc, (x, y)| acc.max(f(x, y).abs()))
+    };
+    BTreeMap::from([
+        (Metric::R1Max, max(&|x, y| x.r1 - y.r1)),
+        (Metric::R2Max, max(&|x, y| x.r2 - y.r2)),
+        (Metric::HeightMax, max(&|x, y| x.height - y.height)),
+        (Metric::BetaMax, max(&|x, y| x.beta - y.beta)),
+        (
+            Metric::LoadRelativeMax,
+            max(&|x, y| {
+                ((x.load1 - y.load1) / y.load1)
+                    .abs()
+                    .max(((x.load2 - y.load2) / y.load2).abs())
+            }),
+        ),
+    ])
+}
+
+/// Whether a trajectory diverged.
+pub fn diverged(t: &Trajectory) -> bool {
+    matches!(t.outcome, Outcome::Diverged { .. })
+}

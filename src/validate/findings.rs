@@ -1,0 +1,297 @@
+//! The report's opening: what the runs show — which reduced variant the
+//! multibody supports and by how much, and where the simplification stops
+//! holding (validity maps over motor speed × d and over feet per wheel).
+//! Every row names the scenario and metric it rests on.
+
+use super::compare::{Judgement, Verdict};
+use super::report::number;
+use super::JobOutput;
+use crate::control::AlphaProfile;
+use crate::scenario::{CarriageSpec, Metric};
+use serde::Serialize;
+use std::fmt::Write as _;
+
+/// The scenario (without case) whose cases form the speed × d map.
+pub const SPEED_MAP: &str = "validity-speed";
+/// The scenario whose cases form the feet map.
+pub const FEET_MAP: &str = "validity-feet";
+
+/// One row: a model's error against the multibody next to the other's.
+#[derive(Debug, Clone, Serialize)]
+pub struct Finding {
+    /// The scenario (job) it rests on.
+    pub scenario: String,
+    /// The metric.
+    pub metric: Metric,
+    /// `derived`'s value.
+    pub derived: f64,
+    /// `as_printed`'s value.
+    pub as_printed: f64,
+    /// `derived`'s verdict and `as_printed`'s.
+    pub verdicts: (Verdict, Verdict),
+}
+
+/// A map of `derived`'s error against the multibody over two inputs.
+#[derive(Debug, Clone, Serialize)]
+pub struct ValidityMap {
+    /// The scenario whose cases fill it.
+    pub scenario: &'static str,
+    /// The metric in the cells.
+    pub metric: Metric,
+    /// Row label and values.
+    pub rows: (&'static str, Vec<f64>),
+    /// Column label and values.
+    pub columns: (&'static str, Vec<f64>),
+    /// cells\[row\]\[column\]: (value, verdict) where a case ran.
+    pub cells: Vec<Vec<Option<(f64, Verdict)>>>,
+}
+
+/// Everything the opening says.
+#[derive(Debug, Clone, Serialize)]
+pub struct Findings {
+    /// Per scenario: the headline metric of both variants against the multibody.
+    pub variants: Vec<Finding>,
+    /// In how many rows `derived` is closer to the multibody than `as_printed`.
+    pub derived_closer: (usize, usize),
+    /// Median of as_printed / derived over the rows.
+    pub median_ratio: f64,
+    /// Error over motor speed × d.
+    pub speed: Option<ValidityMap>,
+    /// Error over feet per wheel × d.
+    pub feet: Option<ValidityMap>,
+}
+
+fn judgement<'a>(o: &'a JobOutput, model: &str) -> Option<&'a Judgement> {
+    o.report
+        .judgements
+        .iter()
+        .find(|j| j.model == model && j.against == "multibody")
+}
+
+/// The headline metric of a scenario kind.
+fn headline(o: &JobOutput) -> Vec<Metric> {
+    if o.report.kind == "kinetostatic" {
+        vec![Metric::R1Max, Metric::R2Max]
+    } else {
+        vec![Metric::HeadingChangeRelative, Metric::PositionFinalRelative]
+    }
+}
+
+/// Computes the findings from the outputs.
+pub fn findings(outputs: &[JobOutput]) -> Findings {
+    let mut variants = Vec::new();
+    for o in outputs {
+        let (Some(d), Some(p)) = (judgement(o, "derived"), judgement(o, "as_printed")) else {
+            continue;
+        };
+        for metric in headline(o) {
+            let (Some(&dv), Some(&pv)) = (d.metrics.get(&metric), p.metrics.get(&metric)) else {
+                continue;
+            };
+            if dv.is_nan() || pv.is_nan() {
+                continue;
+            }
+            variants.push(Finding {
+                scenario: o.report.name.clone(),
+                metric,
+                derived: dv,
+                as_printed: pv,
+                verdicts: (d.verdict, p.verdict),
+            });
+        }
+    }
+    let closer = variants.iter().filter(|f| f.derived < f.as_printed).count();
+    let mut ratios: Vec<f64> = variants
+        .iter()
+        .filter(|f| f.derived > 0.0)
+        .map(|f| f.as_printed / f.derived)
+        .collect();
+    ratios.sort_by(f64::total_cmp);
+    let median_ratio = ratios.get(ratios.len() / 2).copied().unwrap_or(f64::NAN);
+    Findings {
+        derived_closer: (closer, variants.len()),
+        median_ratio,
+        variants,
+        speed: map(
+            outputs,
+            SPEED_MAP,
+            ("α_d slope [rad/s]", alpha_rate),
+            ("d [m]", hold_d),
+        ),
+        feet: map(
+            outputs,
+            FEET_MAP,
+            ("feet per wheel", |o| {
+                Some(f64::from(o.job.scenario.robot.feet))
+            }),
+            ("d [m]", hold_d),
+        ),
+    }
+}
+
+fn alpha_rate(o: &JobOutput) -> Option<f64> {
+    match o.job.scenario.dynamic.as_ref()?.alpha {
+        AlphaProfile::Ramp { rate, .. } => Some(rate),
+        _ => None,
+    }
+}
+
+fn hold_d(o: &JobOutput) -> Option<f64> {
+    match o.job.scenario.dynamic.as_ref()?.carriage {
+        CarriageSpec::Hold { d } => Some(d),
+        _ => None,
+    }
+}
+
+type Key = fn(&JobOutput) -> Option<f64>;
+
+fn map(
+    outputs: &[JobOutput],
+    scenario: &'static str,
+    rows: (&'static str, Key),
+    columns: (&'static str, Key),
+) -> Option<ValidityMap> {
+    let metric = Metric::HeadingChangeRelative;
+    let cases: Vec<(f64, f64, f64, Verdict)> = outputs
+        .iter()
+        .filter(|o| o.job.scenario.name == scenario)
+        .filter_map(|o| {
+            let j = judgement(o, "derived")?;
+            let value = if o.job.scenario.dynamic.as_ref().and_then(|_| hold_d(o)) == Some(0.0) {
+                *j.metrics.get(&Metric::PositionFinalRelative)?
+            } else {
+                *j.metrics.get(&metric)?
+            };
+            Some((rows.1(o)?, columns.1(o)?, value, j.verdict))
+        })
+        .collect();
+    if cases.is_empty() {
+        return None;
+    }
+    let sorted = |f: fn(&(f64, f64, f64, Verdict)) -> f64| {
+        let mut v: Vec<f64> = cases.iter().map(f).collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    let (row_values, column_values) = (sorted(|c| c.0), sorted(|c| c.1));
+    let cells = row_values
+        .iter()
+        .map(|&r| {
+            column_values
+                .iter()
+                .map(|&c| {
+                    cases
+                        .iter()
+                        .find(|x| x.0 == r && x.1 == c)
+                        .map(|x| (x.2, x.3))
+                })
+                .collect()
+        })
+        .collect();
+    Some(ValidityMap {
+        scenario,
+        metric,
+        rows: (rows.0, row_values),
+        columns: (columns.0, column_values),
+        cells,
+    })
+}
+
+fn percent(x: f64) -> String {
+    if x.is_nan() {
+        "–".into()
+    } else {
+        format!("{:.2} %", 100.0 * x)
+    }
+}
+
+fn value(metric: Metric, x: f64) -> String {
+    match metric {
+        Metric::R1Max | Metric::R2Max | Metric::HeightMax => format!("{:.2} mm", 1000.0 * x),
+        Metric::HeadingChangeRelative
+        | Metric::PositionFinalRelative
+        | Metric::PathLengthRelative
+        | Metric::TurningRadiusRelative
+        | Metric::LoadRelativeMax => percent(x),
+        _ => number(x),
+    }
+}
+
+/// The findings as the report's first section.
+pub fn markdown(f: &Findings) -> String {
+    let mut md = String::new();
+    let _ = writeln!(md, "## Findings\n");
+    let (closer, of) = f.derived_closer;
+    let _ = writeln!(
+        md,
+        "The multibody supports **`derived`**: its error is the smaller of the two variants' in {closer} of {of} comparisons, by a median factor of {:.1} (as_printed / derived).\n",
+        f.median_ratio
+    );
+    let _ = writeln!(md, "| scenario | metric (against the multibody) | derived | as_printed | verdicts (derived, as_printed) |");
+    let _ = writeln!(md, "|---|---|---|---|---|");
+    for r in &f.variants {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {}, {} |",
+            r.scenario,
+            r.metric.name(),
+            value(r.metric, r.derived),
+            value(r.metric, r.as_printed),
+            r.verdicts.0.as_str(),
+            r.verdicts.1.as_str()
+        );
+    }
+    md.push('\n');
+    for m in [&f.speed, &f.feet].into_iter().flatten() {
+        map_markdown(&mut md, m);
+    }
+    md
+}
+
+fn map_markdown(md: &mut String, m: &ValidityMap) {
+    let _ = writeln!(
+        md,
+        "### Validity map: `derived` against the multibody over {} × {} (`{}`)\n",
+        m.rows.0, m.columns.0, m.scenario
+    );
+    let _ = writeln!(
+        md,
+        "Cells: {} (position_final_relative where d = 0, the path being straight), with the case's verdict.\n",
+        m.metric.name()
+    );
+    let _ = write!(md, "| {} \\ {} |", m.rows.0, m.columns.0);
+    for c in &m.columns.1 {
+        let _ = write!(md, " {c} |");
+    }
+    let _ = writeln!(md, "\n|---|{}", "---|".repeat(m.columns.1.len()));
+    for (r, row) in m.rows.1.iter().zip(&m.cells) {
+        let _ = write!(md, "| {r} |");
+        for cell in row {
+            let _ = match cell {
+                Some((v, verdict)) => write!(md, " {} {} |", percent(*v), verdict.as_str()),
+                None => write!(md, " – |"),
+            };
+        }
+        md.push('\n');
+    }
+    let failing: Vec<String> = m
+        .rows
+        .1
+        .iter()
+        .zip(&m.cells)
+        .filter(|(_, row)| row.iter().flatten().any(|c| c.1 != Verdict::Pass))
+        .map(|(r, _)| r.to_string())
+        .collect();
+    let _ = writeln!(
+        md,
+        "\n{}\n",
+        match failing.first() {
+            Some(r) => format!(
+                "The simplification stops holding (a case beyond its tolerance) from {} = {r} on.",
+                m.rows.0
+            ),
+            None => "Every case is within its tolerance.".into(),
+        }
+    );
+}

@@ -1,0 +1,457 @@
+//! `monodrive validate`: every scenario's models run on identical inputs
+//! (in parallel, [`rayon`]), compared by the scenario's metrics, judged against
+//! its tolerances, and reported ([`report`], [`plots`], [`findings`]).
+
+pub mod compare;
+pub mod findings;
+pub mod plots;
+pub mod report;
+pub mod runs;
+
+use crate::error::Error;
+use crate::reduced::kinetostatic::Model as StaticModel;
+use crate::reduced::run::Pose;
+use crate::scenario::{CarriageSpec, Claim, Job, Metric, RunId, StaticSpec};
+use compare::{diverged, static_metrics, trajectory_metrics, Judgement, RunFigures, Verdict};
+use rayon::prelude::*;
+use runs::{Outcome, Robot, StaticPoint, Trajectory};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// What one run of a job produced, for the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunReport {
+    /// Which run.
+    pub run: String,
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Simulated time reached \[s\].
+    pub simulated: f64,
+    /// Samples logged.
+    pub samples: usize,
+    /// Final pose (dynamic scenarios).
+    pub final_pose: Option<Pose>,
+    /// Path, heading change and turning radius (dynamic scenarios).
+    pub figures: Option<RunFigures>,
+    /// The multibody's energy audit.
+    pub energy: Option<EnergyAudit>,
+    /// Largest coupling error (multibody, m) or constraint violation (reduced).
+    pub constraint_drift: f64,
+    /// Largest and mean contact slip speed \[m/s\] (multibody).
+    pub slip: Option<(f64, f64)>,
+    /// Wall time \[s\]; reported, never compared.
+    pub wall_seconds: f64,
+}
+
+/// Where the multibody's energy went: motor and carriage work against the
+/// change of kinetic + potential energy; the rest was dissipated (foot
+/// damping, contact, friction).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct EnergyAudit {
+    /// Motor work \[J\].
+    pub motor_work: f64,
+    /// Carriage servo work \[J\].
+    pub carriage_work: f64,
+    /// Δ(T + V) \[J\].
+    pub energy_change: f64,
+    /// motor + carriage work − Δ(T + V) \[J\] (≥ 0 for a passive system).
+    pub dissipated: f64,
+}
+
+/// A thesis range against the exact model's.
+#[derive(Debug, Clone, Serialize)]
+pub struct RangeCheck {
+    /// What.
+    pub quantity: crate::scenario::Quantity,
+    /// Over the carriage positions d \[m\].
+    pub d: Vec<f64>,
+    /// The thesis' (min, max).
+    pub thesis: (f64, f64),
+    /// The exact model's (min, max) over the scenario's γ range.
+    pub model: (f64, f64),
+}
+
+/// A job's outcome as the report states it.
+#[derive(Debug, Clone, Serialize)]
+pub struct JobReport {
+    /// `name` or `name[case]`.
+    pub name: String,
+    /// The scenario file.
+    pub file: String,
+    /// The thesis reference.
+    pub thesis: String,
+    /// The file's note.
+    pub note: String,
+    /// `kinetostatic` or `dynamic`.
+    pub kind: &'static str,
+    /// Each run.
+    pub runs: Vec<RunReport>,
+    /// Each comparison.
+    pub judgements: Vec<Judgement>,
+    /// Kinetostatic: each model's equilibria at the multibody's measured (d, γ).
+    pub points: BTreeMap<String, Vec<StaticPoint>>,
+    /// Kinetostatic: the thesis' ranges against the exact model's.
+    pub ranges: Vec<RangeCheck>,
+    /// An error that stopped the job (bad robot, no path, …).
+    pub error: Option<String>,
+}
+
+/// Dense kinetostatic curves for the plots: each model over d at γ = 0, and
+/// over γ at each of the scenario's d.
+#[derive(Debug, Clone, Default)]
+pub struct Curves {
+    /// (model, points over d).
+    pub over_d: Vec<(String, Vec<StaticPoint>)>,
+    /// (d, model, points over γ).
+    pub over_gamma: Vec<(f64, String, Vec<StaticPoint>)>,
+}
+
+/// Everything a job produced.
+#[derive(Debug, Clone)]
+pub struct JobOutput {
+    /// The job.
+    pub job: Job,
+    /// Its report.
+    pub report: JobReport,
+    /// Trajectories (dynamic: each run; kinetostatic: the multibody's).
+    pub trajectories: Vec<Trajectory>,
+    /// Kinetostatic curves.
+    pub curves: Curves,
+}
+
+impl JobOutput {
+    /// Whether every verdict is the expected one and the job ran.
+    pub fn as_expected(&self) -> bool {
+        self.report.error.is_none()
+            && self
+                .report
+                .judgements
+                .iter()
+                .all(|j| j.verdict.is_expected(j.expected))
+    }
+}
+
+/// Runs one job; `progress` receives the fraction of its multibody run done.
+pub fn run_job(job: &Job, progress: &(dyn Fn(f64) + Sync)) -> JobOutput {
+    let s = &job.scenario;
+    let mut report = JobReport {
+        name: job.name.clone(),
+        file: job.file.clone(),
+        thesis: s.thesis.clone(),
+        note: s.note.clone(),
+        kind: if s.kinetostatic.is_some() {
+            "kinetostatic"
+        } else {
+            "dynamic"
+        },
+        runs: Vec::new(),
+        judgements: Vec::new(),
+        points: BTreeMap::new(),
+        ranges: Vec::new(),
+        error: None,
+    };
+    let mut output = JobOutput {
+        job: job.clone(),
+        report: report.clone(),
+        trajectories: Vec::new(),
+        curves: Curves::default(),
+    };
+    let result = Robot::new(&s.robot).and_then(|robot| {
+        if let Some(spec) = &s.kinetostatic {
+            run_static_job(&robot, spec, &s.claims(), &s.runs(), &mut report, progress)
+        } else {
+            let spec = s.dynamic.as_ref().expect("checked: one kind");
+            run_dynamic_job(&robot, spec, &s.claims(), &s.runs(), &mut report, progress)
+        }
+    });
+    match result {
+        Ok((trajectories, curves)) => {
+            output.trajectories = trajectories;
+            output.curves = curves;
+        }
+        Err(e) => report.error = Some(format!("{}: {e}", job.file)),
+    }
+    output.report = report;
+    output
+}
+
+fn run_report(t: &Trajectory, figures: Option<RunFigures>) -> RunReport {
+    let last = t.samples.last().copied().unwrap_or_default();
+    let first = t.samples.first().copied().unwrap_or_default();
+    let multibody = t.run == RunId::Multibody;
+    let slips: Vec<f64> = t.samples.iter().map(|s| s.slip1.max(s.slip2)).collect();
+    RunReport {
+        run: t.run.name(),
+        outcome: t.outcome.clone(),
+        simulated: last.t,
+        samples: t.samples.len(),
+        final_pose: figures.as_ref().map(|_| Pose {
+            x: last.x,
+            y: last.y,
+            theta: last.theta,
+        }),
+        figures,
+        energy: multibody.then(|| {
+            let change = last.kinetic + last.potential - first.kinetic - first.potential;
+            EnergyAudit {
+                motor_work: last.motor_work,
+                carriage_work: last.carriage_work,
+                energy_change: change,
+                dissipated: last.motor_work + last.carriage_work - change,
+            }
+        }),
+        constraint_drift: t
+            .samples
+            .iter()
+            .fold(0.0, |m, s| m.max(s.coupling_error).max(s.constraint_error)),
+        slip: multibody.then(|| {
+            (
+                slips.iter().fold(0.0, |a: f64, &b| a.max(b)),
+                slips.iter().sum::<f64>() / slips.len().max(1) as f64,
+            )
+        }),
+        wall_seconds: t.wall_seconds,
+    }
+}
+
+fn run_dynamic_job(
+    robot: &Robot,
+    spec: &crate::scenario::DynamicSpec,
+    claims: &[Claim],
+    ids: &[RunId],
+    report: &mut JobReport,
+    progress: &(dyn Fn(f64) + Sync),
+) -> Result<(Vec<Trajectory>, Curves), Error> {
+    let trajectories: Vec<Trajectory> = ids
+        .par_iter()
+        .map(|&id| runs::run_dynamic(robot, spec, id, progress))
+        .collect::<Result<_, _>>()?;
+    let turn_from = match spec.carriage {
+        CarriageSpec::Hold { d } => d.abs() / robot.description.d_dot,
+        _ => 0.0,
+    };
+    let by_id = |id: RunId| {
+        trajectories
+            .iter()
+            .find(|t| t.run == id)
+            .expect("every run ran")
+    };
+    for claim in claims {
+        let (a, b) = (
+            by_id(claim.model),
+            by_id(claim.against.expect("dynamic claims name a run")),
+        );
+        report.judgements.push(Judgement::new(
+            claim,
+            trajectory_metrics(a, b, turn_from),
+            diverged(a) || diverged(b),
+        ));
+    }
+    for t in &trajectories {
+        let end = t.samples.last().map_or(0.0, |s| s.t);
+        report.runs.push(run_report(
+            t,
+            Some(RunFigures::new(&t.samples, end, turn_from)),
+        ));
+    }
+    Ok((trajectories, Curves::default()))
+}
+
+/// Points on a dense grid for curves and thesis ranges.
+const CURVE_POINTS: usize = 91;
+
+fn grid(lo: f64, hi: f64) -> impl Iterator<Item = f64> {
+    (0..CURVE_POINTS).map(move |i| lo + (hi - lo) * i as f64 / (CURVE_POINTS - 1) as f64)
+}
+
+const STATIC_MODELS: [StaticModel; 4] = [
+    StaticModel::Exact,
+    StaticModel::TwoFeet,
+    StaticModel::AsPrinted,
+    StaticModel::Derived,
+];
+
+fn run_static_job(
+    robot: &Robot,
+    spec: &StaticSpec,
+    claims: &[Claim],
+    ids: &[RunId],
+    report: &mut JobReport,
+    progress: &(dyn Fn(f64) + Sync),
+) -> Result<(Vec<Trajectory>, Curves), Error> {
+    let mut trajectories = Vec::new();
+    let mut points: BTreeMap<RunId, Vec<StaticPoint>> = BTreeMap::new();
+    let nominal: Vec<(f64, f64)> = spec
+        .d
+        .iter()
+        .flat_map(|&d| spec.gamma.iter().map(move |&g| (d, g)))
+        .collect();
+    let mut at = nominal.clone();
+    let mut multibody_diverged = false;
+    if ids.contains(&RunId::Multibody) {
+        let (measured, trajectory) = runs::run_static_multibody(robot, spec, progress)?;
+        at = measured.iter().map(|p| (p.d, p.gamma)).collect();
+        multibody_diverged = diverged(&trajectory);
+        report.runs.push(run_report(&trajectory, None));
+        trajectories.push(trajectory);
+        points.insert(RunId::Multibody, measured);
+    }
+    for model in STATIC_MODELS {
+        points.insert(RunId::Static(model), runs::solve_static(robot, model, &at)?);
+    }
+    let travel = robot.description.carriage_travel;
+    let mut curves = Curves::default();
+    for model in STATIC_MODELS {
+        let over_d: Vec<(f64, f64)> = grid(-travel, travel).map(|d| (d, 0.0)).collect();
+        curves.over_d.push((
+            RunId::Static(model).name(),
+            runs::solve_static(robot, model, &over_d)?,
+        ));
+        let mut ds = spec.d.clone();
+        ds.dedup();
+        for &d in &ds {
+            let over_gamma: Vec<(f64, f64)> = grid(spec.gamma_range[0], spec.gamma_range[1])
+                .map(|g| (d, g))
+                .collect();
+            curves.over_gamma.push((
+                d,
+                RunId::Static(model).name(),
+                runs::solve_static(robot, model, &over_gamma)?,
+            ));
+        }
+    }
+    for r in &spec.reference {
+        let over_gamma: Vec<(f64, f64)> =
+            r.d.iter()
+                .flat_map(|&d| grid(spec.gamma_range[0], spec.gamma_range[1]).map(move |g| (d, g)))
+                .collect();
+        let values: Vec<f64> = runs::solve_static(robot, StaticModel::Exact, &over_gamma)?
+            .iter()
+            .map(|p| p.get(r.quantity))
+            .collect();
+        let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        report.ranges.push(RangeCheck {
+            quantity: r.quantity,
+            d: r.d.clone(),
+            thesis: (r.min, r.max),
+            model: (lo, hi),
+        });
+    }
+    for claim in claims {
+        let metrics = match claim.against {
+            Some(against) => {
+                let (a, b) = (&points[&claim.model], &points[&against]);
+                let n = a.len().min(b.len());
+                static_metrics(&a[..n], &b[..n])
+            }
+            None => BTreeMap::from([(
+                Metric::ThesisRangeMax,
+                report.ranges.iter().fold(0.0f64, |m, r| {
+                    m.max((r.model.0 - r.thesis.0).abs())
+                        .max((r.model.1 - r.thesis.1).abs())
+                }),
+            )]),
+        };
+        let involves_multibody =
+            claim.model == RunId::Multibody || claim.against == Some(RunId::Multibody);
+        report.judgements.push(Judgement::new(
+            claim,
+            metrics,
+            involves_multibody && multibody_diverged,
+        ));
+    }
+    report.points = points.into_iter().map(|(k, v)| (k.name(), v)).collect();
+    Ok((trajectories, curves))
+}
+
+/// Runs `jobs` on `threads` worker threads (0: one per core), showing
+/// progress bars when `progress` is set. The results are in the jobs' order
+/// and do not depend on the thread count.
+pub fn validate(jobs: &[Job], threads: usize, progress: bool) -> Result<Vec<JobOutput>, Error> {
+    use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Override {
+            assignment: format!("--jobs {threads}"),
+            message: e.to_string(),
+        })?;
+    let bars = MultiProgress::with_draw_target(if progress {
+        ProgressDrawTarget::stderr()
+    } else {
+        ProgressDrawTarget::hidden()
+    });
+    let overall = bars.add(ProgressBar::new(jobs.len() as u64));
+    overall.set_style(
+        ProgressStyle::with_template("{prefix:>12} [{bar:30}] {pos}/{len} scenarios, {elapsed}")
+            .expect("template")
+            .progress_chars("=> "),
+    );
+    overall.set_prefix("validate");
+    let style = ProgressStyle::with_template("{prefix:>12} [{bar:30}] {msg}")
+        .expect("template")
+        .progress_chars("=> ");
+    // Longest first, one job per task: the catalog's cost is dominated by a
+    // few long multibody runs, which must not start last.
+    let mut order: Vec<usize> = (0..jobs.len()).collect();
+    order.sort_by(|&a, &b| estimated_cost(&jobs[b]).total_cmp(&estimated_cost(&jobs[a])));
+    let mut outputs = pool.install(|| {
+        order
+            .par_iter()
+            .with_max_len(1)
+            .map(|&i| {
+                let job = &jobs[i];
+                let bar = bars.insert_before(&overall, ProgressBar::new(1000));
+                bar.set_style(style.clone());
+                bar.set_prefix("running");
+                bar.set_message(job.name.clone());
+                let out = run_job(job, &|f| bar.set_position((f * 1000.0) as u64));
+                bar.finish_and_clear();
+                bars.remove(&bar);
+                overall.inc(1);
+                (i, out)
+            })
+            .collect::<Vec<_>>()
+    });
+    overall.finish_and_clear();
+    outputs.sort_by_key(|(i, _)| *i);
+    Ok(outputs.into_iter().map(|(_, o)| o).collect())
+}
+
+/// A job's expected wall time, for scheduling only: the multibody's
+/// simulated seconds, its step cost growing with the square of the feet
+/// (Rapier's dense multibody mass matrix).
+fn estimated_cost(job: &Job) -> f64 {
+    let s = &job.scenario;
+    if !s.runs().contains(&RunId::Multibody) {
+        return 0.0;
+    }
+    let simulated = match (&s.kinetostatic, &s.dynamic) {
+        (Some(k), _) => (k.d.len() * k.gamma.len()) as f64 * (k.hold + 1.0),
+        (_, Some(d)) => d.multibody_duration.unwrap_or(d.duration),
+        _ => 0.0,
+    };
+    simulated * (f64::from(s.robot.feet) / 16.0).powi(2)
+}
+
+/// Whether every output's verdicts are as expected.
+pub fn all_as_expected(outputs: &[JobOutput]) -> bool {
+    outputs.iter().all(JobOutput::as_expected)
+}
+
+/// A verdict count: (PASS, FAIL, DIVERGED, unexpected).
+pub fn tally(outputs: &[JobOutput]) -> (usize, usize, usize, usize) {
+    let mut t = (0, 0, 0, 0);
+    for j in outputs.iter().flat_map(|o| &o.report.judgements) {
+        match j.verdict {
+            Verdict::Pass => t.0 += 1,
+            Verdict::Fail => t.1 += 1,
+            Verdict::Diverged => t.2 += 1,
+        }
+        if !j.verdict.is_expected(j.expected) {
+            t.3 += 1;
+        }
+    }
+    t
+}

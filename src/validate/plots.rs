@@ -1,0 +1,327 @@
+//! SVG plots of a scenario (plotters, pure Rust): paths of every run
+//! overlaid, errors against the multibody over time, headings; for
+//! kinetostatic scenarios r1/r2 against d and against γ, each model's curve
+//! with the multibody's measured points.
+
+use super::JobOutput;
+use crate::error::Error;
+use crate::state::State;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// A run's colour, the same in every plot.
+fn colour(run: &str) -> RGBColor {
+    match run {
+        "multibody" => RGBColor(0x1f, 0x1f, 0x1f),
+        "derived" => RGBColor(0x1f, 0x77, 0xb4),
+        "as_printed" => RGBColor(0xd6, 0x27, 0x28),
+        "derived/perfect" => RGBColor(0x2c, 0xa0, 0x2c),
+        "as_printed/perfect" => RGBColor(0xff, 0x7f, 0x0e),
+        "exact" => RGBColor(0x94, 0x67, 0xbd),
+        "two_feet" => RGBColor(0x8c, 0x56, 0x4b),
+        _ => RGBColor(0x7f, 0x7f, 0x7f),
+    }
+}
+
+/// A file name from a job name.
+fn stem(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// One line of a chart.
+struct Line {
+    label: String,
+    colour: RGBColor,
+    points: Vec<(f64, f64)>,
+    /// Draw markers instead of a line.
+    markers: bool,
+}
+
+fn bounds(lines: &[Line], equal: bool) -> ((f64, f64), (f64, f64)) {
+    let all = lines
+        .iter()
+        .flat_map(|l| &l.points)
+        .filter(|p| p.0.is_finite() && p.1.is_finite());
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for &(x, y) in all {
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+    }
+    if !x0.is_finite() {
+        return ((0.0, 1.0), (0.0, 1.0));
+    }
+    let pad = |a: f64, b: f64| {
+        let span = (b - a).max(1e-9 * a.abs().max(1.0)).max(1e-12);
+        (a - 0.05 * span, b + 0.05 * span)
+    };
+    let ((mut x0, mut x1), (mut y0, mut y1)) = (pad(x0, x1), pad(y0, y1));
+    if equal {
+        let span = (x1 - x0).max(y1 - y0);
+        let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+        (x0, x1, y0, y1) = (
+            cx - span / 2.0,
+            cx + span / 2.0,
+            cy - span / 2.0,
+            cy + span / 2.0,
+        );
+    }
+    ((x0, x1), (y0, y1))
+}
+
+fn chart(
+    path: &Path,
+    title: &str,
+    axes: (&str, &str),
+    lines: &[Line],
+    equal: bool,
+) -> Result<(), Error> {
+    let err = |e: String| Error::Io {
+        file: path.display().to_string(),
+        message: format!("plot: {e}"),
+    };
+    let size = if equal { (720, 720) } else { (900, 520) };
+    let root = SVGBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let ((x0, x1), (y0, y1)) = bounds(lines, equal);
+    let mut c = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|e| err(e.to_string()))?;
+    c.configure_mesh()
+        .x_desc(axes.0)
+        .y_desc(axes.1)
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
+    for l in lines {
+        let style = ShapeStyle::from(l.colour).stroke_width(2);
+        let pts = l
+            .points
+            .iter()
+            .copied()
+            .filter(|p| p.0.is_finite() && p.1.is_finite());
+        let colour = l.colour;
+        if l.markers {
+            c.draw_series(pts.map(|p| Circle::new(p, 4, style)))
+                .map_err(|e| err(e.to_string()))?
+                .label(l.label.clone())
+                .legend(move |(x, y)| {
+                    Circle::new((x + 10, y), 4, ShapeStyle::from(colour).stroke_width(2))
+                });
+        } else {
+            c.draw_series(LineSeries::new(pts, style))
+                .map_err(|e| err(e.to_string()))?
+                .label(l.label.clone())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                });
+        }
+    }
+    c.configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
+    root.present().map_err(|e| err(e.to_string()))?;
+    Ok(())
+}
+
+fn series(samples: &[State], f: impl Fn(&State) -> (f64, f64)) -> Vec<(f64, f64)> {
+    samples.iter().map(f).collect()
+}
+
+/// Writes the plots of one job into `dir`; returns their file names.
+pub fn scenario_plots(dir: &Path, o: &JobOutput) -> Result<Vec<String>, Error> {
+    let name = stem(&o.report.name);
+    let mut files = Vec::new();
+    let mut emit =
+        |suffix: &str, title: String, axes: (&str, &str), lines: Vec<Line>, equal: bool| {
+            if lines.iter().all(|l| l.points.is_empty()) {
+                return Ok::<_, Error>(());
+            }
+            let file = format!("{name}-{suffix}.svg");
+            chart(&dir.join(&file), &title, axes, &lines, equal)?;
+            files.push(file);
+            Ok(())
+        };
+    if o.report.kind == "dynamic" {
+        let line = |t: &super::Trajectory, f: &dyn Fn(&State) -> (f64, f64)| Line {
+            label: t.run.name(),
+            colour: colour(&t.run.name()),
+            points: series(&t.samples, f),
+            markers: false,
+        };
+        let paths = o
+            .trajectories
+            .iter()
+            .map(|t| line(t, &|s| (s.x, s.y)))
+            .collect();
+        emit(
+            "path",
+            format!("{}: paths of the shaft centre", o.report.name),
+            ("x [m]", "y [m]"),
+            paths,
+            true,
+        )?;
+        let headings = o
+            .trajectories
+            .iter()
+            .map(|t| line(t, &|s| (s.t, s.theta)))
+            .collect();
+        emit(
+            "heading",
+            format!("{}: heading θ", o.report.name),
+            ("t [s]", "θ [rad]"),
+            headings,
+            false,
+        )?;
+        if let Some(mb) = o.trajectories.iter().find(|t| t.run.name() == "multibody") {
+            let errors = o
+                .trajectories
+                .iter()
+                .filter(|t| t.run.name() != "multibody")
+                .map(|t| Line {
+                    label: format!("{} − multibody", t.run.name()),
+                    colour: colour(&t.run.name()),
+                    points: t
+                        .samples
+                        .iter()
+                        .zip(&mb.samples)
+                        .map(|(a, b)| (b.t, (a.x - b.x).hypot(a.y - b.y)))
+                        .collect(),
+                    markers: false,
+                })
+                .collect();
+            emit(
+                "error",
+                format!("{}: position error against the multibody", o.report.name),
+                ("t [s]", "|Δp| [m]"),
+                errors,
+                false,
+            )?;
+            let mut radii = Vec::new();
+            for t in &o.trajectories {
+                for (wheel, f) in [
+                    ("r1", (|s: &State| s.r1) as fn(&State) -> f64),
+                    ("r2", |s: &State| s.r2),
+                ] {
+                    radii.push(Line {
+                        label: format!("{} {wheel}", t.run.name()),
+                        colour: colour(&t.run.name()),
+                        points: series(&t.samples, |s| (s.t, f(s))),
+                        markers: false,
+                    });
+                }
+            }
+            emit(
+                "radii",
+                format!("{}: wheel radii", o.report.name),
+                ("t [s]", "r [m]"),
+                radii,
+                false,
+            )?;
+        }
+    } else {
+        let measured = o.report.points.get("multibody");
+        for (wheel, f) in [
+            (
+                "r1",
+                (|p: &super::StaticPoint| p.r1) as fn(&super::StaticPoint) -> f64,
+            ),
+            ("r2", |p| p.r2),
+        ] {
+            let mut lines: Vec<Line> = o
+                .curves
+                .over_d
+                .iter()
+                .map(|(model, pts)| Line {
+                    label: model.clone(),
+                    colour: colour(model),
+                    points: pts.iter().map(|p| (p.d, f(p))).collect(),
+                    markers: false,
+                })
+                .collect();
+            if let Some(m) = measured {
+                lines.push(Line {
+                    label: "multibody".into(),
+                    colour: colour("multibody"),
+                    points: m
+                        .iter()
+                        .filter(|p| p.gamma.abs() < 0.02)
+                        .map(|p| (p.d, f(p)))
+                        .collect(),
+                    markers: true,
+                });
+            }
+            emit(
+                &format!("{wheel}-d"),
+                format!("{}: {wheel} against d at γ = 0", o.report.name),
+                ("d [m]", &format!("{wheel} [m]")),
+                lines,
+                false,
+            )?;
+        }
+        let mut ds: Vec<f64> = o.curves.over_gamma.iter().map(|c| c.0).collect();
+        ds.dedup();
+        if ds.len() <= 3 {
+            for &d in &ds {
+                for (wheel, f) in [
+                    (
+                        "r1",
+                        (|p: &super::StaticPoint| p.r1) as fn(&super::StaticPoint) -> f64,
+                    ),
+                    ("r2", |p| p.r2),
+                    ("height", |p| p.height),
+                ] {
+                    let mut lines: Vec<Line> = o
+                        .curves
+                        .over_gamma
+                        .iter()
+                        .filter(|c| c.0 == d)
+                        .map(|(_, model, pts)| Line {
+                            label: model.clone(),
+                            colour: colour(model),
+                            points: pts.iter().map(|p| (p.gamma, f(p))).collect(),
+                            markers: false,
+                        })
+                        .collect();
+                    if let Some(m) = measured {
+                        lines.push(Line {
+                            label: "multibody".into(),
+                            colour: colour("multibody"),
+                            points: m
+                                .iter()
+                                .filter(|p| (p.d - d).abs() < 0.02)
+                                .map(|p| (p.gamma, f(p)))
+                                .collect(),
+                            markers: true,
+                        });
+                    }
+                    emit(
+                        &format!("{wheel}-gamma-d{}", stem(&format!("{d:+}"))),
+                        format!("{}: {wheel} against γ at d = {d}", o.report.name),
+                        ("γ [rad]", wheel),
+                        lines,
+                        false,
+                    )?;
+                }
+            }
+        }
+    }
+    Ok(files)
+}

@@ -1,0 +1,292 @@
+//! The validation report: a summary table for the terminal, `report.json`
+//! (every number) and `report.md` (findings first, then each scenario with
+//! its plots).
+
+use super::findings::{self, Findings};
+use super::{plots, JobOutput};
+use crate::error::Error;
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// A number for a table: four decimals, or three significant digits when small.
+pub fn number(x: f64) -> String {
+    if x.is_nan() {
+        "–".into()
+    } else if x == 0.0 || (x.abs() >= 0.01 && x.abs() < 1e5) {
+        format!("{x:.4}")
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// The verdict table printed at the end of a run.
+pub fn summary_table(outputs: &[JobOutput]) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{:<28} {:<30} {:<6} {:<9} worst metric (value / bound)",
+        "scenario", "model vs against", "expect", "verdict"
+    );
+    for o in outputs {
+        if let Some(e) = &o.report.error {
+            let _ = writeln!(out, "{:<28} ERROR: {e}", o.report.name);
+        }
+        for j in &o.report.judgements {
+            let worst = j
+                .tolerances
+                .iter()
+                .map(|(m, b)| (m, j.metrics.get(m).copied().unwrap_or(f64::NAN), b))
+                .max_by(|a, b| (a.1 / a.2).total_cmp(&(b.1 / b.2)))
+                .map(|(m, v, b)| format!("{} {} / {}", m.name(), number(v), number(*b)))
+                .unwrap_or_default();
+            let mark = if j.verdict.is_expected(j.expected) {
+                ""
+            } else {
+                "  <-- not as expected"
+            };
+            let _ = writeln!(
+                out,
+                "{:<28} {:<30} {:<6} {:<9} {worst}{mark}",
+                o.report.name,
+                format!("{} vs {}", j.model, j.against),
+                format!("{:?}", j.expected).to_lowercase(),
+                j.verdict.as_str(),
+            );
+        }
+    }
+    out
+}
+
+#[derive(Serialize)]
+struct ReportJson<'a> {
+    version: &'static str,
+    wall_seconds: f64,
+    findings: &'a Findings,
+    scenarios: Vec<&'a super::JobReport>,
+}
+
+/// Writes `dir/report.json`, `dir/report.md` and `dir/plots/*.svg`.
+pub fn write(dir: &Path, outputs: &[JobOutput], wall_seconds: f64) -> Result<(), Error> {
+    let io = |p: &Path| {
+        let p = p.to_path_buf();
+        move |e| Error::io(&p, e)
+    };
+    let plot_dir = dir.join("plots");
+    std::fs::create_dir_all(&plot_dir).map_err(io(&plot_dir))?;
+    let findings = findings::findings(outputs);
+    let json = ReportJson {
+        version: env!("CARGO_PKG_VERSION"),
+        wall_seconds,
+        findings: &findings,
+        scenarios: outputs.iter().map(|o| &o.report).collect(),
+    };
+    let path = dir.join("report.json");
+    let text = serde_json::to_string_pretty(&json).expect("reports serialise");
+    std::fs::write(&path, text).map_err(io(&path))?;
+    let mut plots_of = Vec::new();
+    for o in outputs {
+        plots_of.push(plots::scenario_plots(&plot_dir, o)?);
+    }
+    let path = dir.join("report.md");
+    std::fs::write(&path, markdown(outputs, &findings, &plots_of, wall_seconds))
+        .map_err(io(&path))?;
+    Ok(())
+}
+
+fn markdown(
+    outputs: &[JobOutput],
+    findings: &Findings,
+    plots_of: &[Vec<String>],
+    wall: f64,
+) -> String {
+    let mut md = String::new();
+    let (pass, fail, diverged, unexpected) = super::tally(outputs);
+    let _ = writeln!(md, "# monodrive validation report\n");
+    let _ = writeln!(
+        md,
+        "monodrive {}; {} scenario runs; {pass} PASS, {fail} FAIL, {diverged} DIVERGED, {unexpected} not as expected; wall time {wall:.1} s.\n",
+        env!("CARGO_PKG_VERSION"),
+        outputs.len()
+    );
+    md.push_str(&findings::markdown(findings));
+    let _ = writeln!(md, "## Verdicts\n");
+    let _ = writeln!(
+        md,
+        "| scenario | model | against | expected | verdict | metrics beyond bound |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|---|");
+    for o in outputs {
+        if let Some(e) = &o.report.error {
+            let _ = writeln!(md, "| {} | – | – | – | ERROR | {e} |", o.report.name);
+        }
+        for j in &o.report.judgements {
+            let beyond: Vec<String> = j
+                .exceeded
+                .iter()
+                .map(|m| {
+                    format!(
+                        "{} {} > {}",
+                        m.name(),
+                        number(j.metrics.get(m).copied().unwrap_or(f64::NAN)),
+                        number(j.tolerances[m])
+                    )
+                })
+                .collect();
+            let flag = if j.verdict.is_expected(j.expected) {
+                ""
+            } else {
+                " ⚠"
+            };
+            let _ = writeln!(
+                md,
+                "| [{}](#{}) | {} | {} | {:?} | {}{flag} | {} |",
+                o.report.name,
+                anchor(&o.report.name),
+                j.model,
+                j.against,
+                j.expected,
+                j.verdict.as_str(),
+                beyond.join("; ")
+            );
+        }
+    }
+    let _ = writeln!(md, "\n## Scenarios\n");
+    for (o, plots) in outputs.iter().zip(plots_of) {
+        scenario_section(&mut md, o, plots);
+    }
+    md
+}
+
+/// The anchor GitHub gives a heading.
+fn anchor(name: &str) -> String {
+    name.chars()
+        .filter_map(|c| match c {
+            'a'..='z' | '0'..='9' | '-' | '_' => Some(c),
+            'A'..='Z' => Some(c.to_ascii_lowercase()),
+            ' ' => Some('-'),
+            _ => None,
+        })
+        .collect()
+}
+
+fn scenario_section(md: &mut String, o: &JobOutput, plots: &[String]) {
+    let r = &o.report;
+    let _ = writeln!(md, "### {}\n", r.name);
+    let _ = writeln!(md, "{} (`{}`)\n", r.thesis, r.file);
+    if !r.note.is_empty() {
+        let _ = writeln!(md, "{}\n", r.note);
+    }
+    if let Some(e) = &r.error {
+        let _ = writeln!(md, "**Error:** {e}\n");
+        return;
+    }
+    if !r.runs.is_empty() {
+        let _ = writeln!(
+            md,
+            "| run | outcome | simulated [s] | path [m] | Δθ [rad] | R = Δs/Δθ [m] | end (x, y, θ) | energy in / Δ(T+V) / dissipated [J] | drift | slip max / mean [m/s] | wall [s] |"
+        );
+        let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|");
+        for run in &r.runs {
+            let outcome = match &run.outcome {
+                super::Outcome::Finished => "finished".to_string(),
+                super::Outcome::Diverged { time, message } => {
+                    format!("DIVERGED at {time:.3} s: {message}")
+                }
+            };
+            let f = run.figures.as_ref();
+            let _ = writeln!(
+                md,
+                "| {} | {outcome} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {:.2} |",
+                run.run,
+                run.simulated,
+                f.map_or("–".into(), |f| number(f.path_length)),
+                f.map_or("–".into(), |f| number(f.heading_change)),
+                f.and_then(|f| f.turning_radius).map_or("–".into(), number),
+                run.final_pose.map_or("–".into(), |p| format!(
+                    "({}, {}, {})",
+                    number(p.x),
+                    number(p.y),
+                    number(p.theta)
+                )),
+                run.energy.map_or("–".into(), |e| format!(
+                    "{} / {} / {}",
+                    number(e.motor_work + e.carriage_work),
+                    number(e.energy_change),
+                    number(e.dissipated)
+                )),
+                number(run.constraint_drift),
+                run.slip.map_or("–".into(), |(m, a)| format!(
+                    "{} / {}",
+                    number(m),
+                    number(a)
+                )),
+                run.wall_seconds
+            );
+        }
+        md.push('\n');
+    }
+    for j in &r.judgements {
+        let _ = writeln!(
+            md,
+            "**{} vs {}**: {} (expected {:?}){}\n",
+            j.model,
+            j.against,
+            j.verdict.as_str(),
+            j.expected,
+            if j.why.is_empty() {
+                String::new()
+            } else {
+                format!(" — {}", j.why)
+            }
+        );
+        let _ = writeln!(md, "| metric | value | bound |\n|---|---|---|");
+        for (m, v) in &j.metrics {
+            let bound = j.tolerances.get(m).map_or(String::new(), |b| number(*b));
+            let _ = writeln!(md, "| {} | {} | {bound} |", m.name(), number(*v));
+        }
+        md.push('\n');
+    }
+    if !r.ranges.is_empty() {
+        let _ = writeln!(
+            md,
+            "| thesis range | d [m] | thesis | exact model |\n|---|---|---|---|"
+        );
+        for g in &r.ranges {
+            let _ = writeln!(
+                md,
+                "| {:?} | {:?} | {:.6} … {:.6} | {:.6} … {:.6} |",
+                g.quantity, g.d, g.thesis.0, g.thesis.1, g.model.0, g.model.1
+            );
+        }
+        md.push('\n');
+    }
+    if let Some(points) = r.points.get("multibody") {
+        let _ = writeln!(md, "| d | γ | multibody r1 | r2 | h | two_feet r1 | r2 | exact r1 | r2 | derived r1 | r2 |");
+        let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|");
+        let col = |name: &str, i: usize| r.points.get(name).and_then(|p| p.get(i)).copied();
+        for (i, p) in points.iter().enumerate() {
+            let pair = |name: &str| {
+                col(name, i).map_or("– | –".into(), |q| {
+                    format!("{} | {}", number(q.r1), number(q.r2))
+                })
+            };
+            let _ = writeln!(
+                md,
+                "| {:.3} | {:.3} | {} | {} | {} | {} | {} | {} |",
+                p.d,
+                p.gamma,
+                number(p.r1),
+                number(p.r2),
+                number(p.height),
+                pair("two_feet"),
+                pair("exact"),
+                pair("derived")
+            );
+        }
+        md.push('\n');
+    }
+    for p in plots {
+        let _ = writeln!(md, "![{p}](plots/{p})\n");
+    }
+}

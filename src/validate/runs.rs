@@ -1,0 +1,421 @@
+//! Running the models a scenario names on identical inputs: trajectories for
+//! dynamic scenarios, measured equilibria for kinetostatic ones.
+
+use crate::control::{AlphaProfile, CarriagePlan, Inputs};
+use crate::error::Error;
+use crate::multibody::{MultibodySim, Settings};
+use crate::planning::{carriage_profile, dubins, Transitions};
+use crate::reduced::kinetostatic::{self, Kinetostatic, Model as StaticModel};
+use crate::reduced::run::{run, Drive, Pose, DEFAULT_STEPPING};
+use crate::reduced::steering::Steering;
+use crate::reduced::{dynamic::Dynamic, planar::Planar, Variant};
+use crate::robot::{generate_urdf, load_urdf_str, Description, LoadOptions};
+use crate::scenario::{CarriageSpec, DynamicSpec, ReducedKind, RunId, StaticSpec};
+use crate::state::State;
+use serde::Serialize;
+use std::time::Instant;
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum Outcome {
+    /// It reached its duration.
+    Finished,
+    /// Its state became non-finite, or it created energy: stopped at `time`.
+    Diverged {
+        /// Simulated time \[s\].
+        time: f64,
+        /// What happened.
+        message: String,
+    },
+}
+
+/// One model's samples.
+#[derive(Debug, Clone)]
+pub struct Trajectory {
+    /// Which run.
+    pub run: RunId,
+    /// Samples at the scenario's log rate.
+    pub samples: Vec<State>,
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Wall time \[s\] (reported, never compared).
+    pub wall_seconds: f64,
+}
+
+/// Energy the multibody may create before it counts as diverged: a floor
+/// plus a fraction of the gross work through the servos. The audit books each
+/// servo's force once per step while Rapier applies it per substep, an error
+/// that grows with the power through the motor (measured: 0.55 J of 1.2 J
+/// gross at α̇_d = 10 rad/s); a blow-up creates energy without bound.
+const ENERGY_CREATED_LIMIT: (f64, f64) = (0.5, 0.5);
+
+/// The robot of a scenario: its URDF (generated from the scenario's
+/// parameters) and the description both models read from it.
+#[derive(Debug, Clone)]
+pub struct Robot {
+    /// The URDF text.
+    pub urdf: String,
+    /// What it describes.
+    pub description: Description,
+    /// Gravity \[m/s²\].
+    pub g: f64,
+}
+
+impl Robot {
+    /// Generates and loads the robot of `params`.
+    pub fn new(params: &crate::params::Params) -> Result<Self, Error> {
+        let urdf = generate_urdf(params);
+        let description = Description::from_urdf(&urdf, "<generated>")?;
+        Ok(Self {
+            urdf,
+            description,
+            g: params.g,
+        })
+    }
+}
+
+/// The carriage plan of a run: d(t) as the scenario gives it, or as the
+/// planar model of `planner` turns its commands into set points (thesis 5.2).
+pub fn carriage_plan(
+    robot: &Robot,
+    spec: &DynamicSpec,
+    perfect: bool,
+    planner: Variant,
+) -> Result<CarriagePlan, Error> {
+    let d_dot = |t: Transitions| {
+        if perfect {
+            f64::INFINITY
+        } else {
+            t.d_dot(robot.description.d_dot)
+        }
+    };
+    let from_commands = |commands: &[crate::planning::Command], t: Transitions| {
+        let profile = carriage_profile(
+            &robot.description,
+            robot.g,
+            spec.start,
+            commands,
+            if perfect { Transitions::Perfect } else { t },
+            planner,
+            (&spec.alpha, spec.law),
+            spec.duration,
+        )?;
+        Ok::<_, Error>(CarriagePlan {
+            targets: profile.targets,
+            d_dot: profile.d_dot,
+        })
+    };
+    match &spec.carriage {
+        CarriageSpec::Hold { d } => Ok(CarriagePlan::hold(*d, d_dot(Transitions::Real))),
+        CarriageSpec::Steps {
+            points,
+            transitions,
+        } => Ok(CarriagePlan {
+            targets: points.clone(),
+            d_dot: d_dot(*transitions),
+        }),
+        CarriageSpec::Commands {
+            commands,
+            transitions,
+        } => from_commands(commands, *transitions),
+        CarriageSpec::Goal { to, transitions } => {
+            let plan = goal_plan(robot, spec.start, *to)?;
+            from_commands(&plan.commands, *transitions)
+        }
+    }
+}
+
+/// The shortest Dubins path to `to` for the `derived` minimum turning radius.
+pub fn goal_plan(robot: &Robot, from: Pose, to: Pose) -> Result<dubins::DubinsPlan, Error> {
+    let kin = Kinetostatic::from_description(&robot.description, robot.g);
+    let radius = Steering::new(&kin, Variant::Derived)?
+        .turning_radius(robot.description.carriage_travel)
+        .abs();
+    Ok(dubins::shortest(from, to, radius)?)
+}
+
+/// Runs one model of a dynamic scenario. `progress` receives the fraction done.
+pub fn run_dynamic(
+    robot: &Robot,
+    spec: &DynamicSpec,
+    id: RunId,
+    progress: &(dyn Fn(f64) + Sync),
+) -> Result<Trajectory, Error> {
+    let clock = Instant::now();
+    // Each reduced variant executes commands with its own planar model; the
+    // multibody follows the `derived` plan, as the robot would be commanded.
+    let (perfect, planner) = match id {
+        RunId::Reduced { variant, perfect } => (perfect, variant),
+        _ => (false, Variant::Derived),
+    };
+    let inputs = Inputs {
+        alpha: spec.alpha.clone(),
+        law: spec.law,
+        carriage: carriage_plan(robot, spec, perfect, planner)?,
+    };
+    let every = 1.0 / spec.log_rate;
+    let (samples, outcome) = match id {
+        RunId::Multibody => {
+            let settings = Settings {
+                dt: spec.dt,
+                g: robot.g,
+                ..Settings::default()
+            };
+            let duration = spec.multibody_duration.unwrap_or(spec.duration);
+            let (mut samples, outcome) =
+                run_multibody(robot, settings, inputs, duration, every, progress)?;
+            for s in &mut samples {
+                place(s, spec.start);
+            }
+            (samples, outcome)
+        }
+        RunId::Reduced { variant, .. } => {
+            let drive = Drive {
+                inputs: &inputs,
+                commands: &[],
+                d_max: robot.description.carriage_travel,
+                start: spec.start,
+                duration: spec.duration,
+                sample_every: every,
+                stepping: DEFAULT_STEPPING,
+            };
+            let d = &robot.description;
+            let result = match spec.reduced {
+                ReducedKind::Full => run(&Dynamic::new(d, robot.g, variant)?, &drive),
+                ReducedKind::Planar => run(&Planar::new(d, robot.g, variant)?, &drive),
+            };
+            progress(1.0);
+            match result {
+                Ok(out) => (out.samples, Outcome::Finished),
+                Err(e) => (
+                    Vec::new(),
+                    Outcome::Diverged {
+                        time: match e {
+                            crate::reduced::ode::OdeError::StepTooSmall { t, .. }
+                            | crate::reduced::ode::OdeError::NonFinite { t } => t,
+                        },
+                        message: e.to_string(),
+                    },
+                ),
+            }
+        }
+        RunId::Static(_) => unreachable!("static models do not run trajectories"),
+    };
+    Ok(Trajectory {
+        run: id,
+        samples,
+        outcome,
+        wall_seconds: clock.elapsed().as_secs_f64(),
+    })
+}
+
+/// Moves a sample of a run started at the origin, heading 0, to `start`
+/// (the ground is flat and isotropic, so this is the run started there).
+fn place(s: &mut State, start: Pose) {
+    let (sn, cs) = start.theta.sin_cos();
+    let (x, y) = (s.x, s.y);
+    s.x = start.x + cs * x - sn * y;
+    s.y = start.y + sn * x + cs * y;
+    s.theta += start.theta;
+}
+
+/// Steps the multibody to `duration`, sampling every `every` seconds, and
+/// stops it as diverged when its state turns non-finite or it creates more
+/// energy than [`ENERGY_CREATED_LIMIT`] allows beyond the servos' work.
+fn run_multibody(
+    robot: &Robot,
+    settings: Settings,
+    inputs: Inputs,
+    duration: f64,
+    every: f64,
+    progress: &(dyn Fn(f64) + Sync),
+) -> Result<(Vec<State>, Outcome), Error> {
+    let loaded = load_urdf_str(&robot.urdf, "<generated>", &LoadOptions::default())?;
+    let dt = settings.dt;
+    let mut sim = MultibodySim::from_loaded(loaded, robot.description.clone(), settings, inputs)?;
+    let steps = (duration / dt).round() as usize;
+    let stride = ((every / dt).round() as usize).max(1);
+    let first = sim.state();
+    let energy0 = first.kinetic + first.potential;
+    let (mut gross, mut booked) = (0.0, 0.0);
+    let mut samples = vec![first];
+    for k in 1..=steps {
+        if let Err(e) = sim.step() {
+            let (time, message) = match e {
+                Error::Diverged { time, message } => (time, message),
+                other => (k as f64 * dt, other.to_string()),
+            };
+            return Ok((samples, Outcome::Diverged { time, message }));
+        }
+        if k % stride == 0 {
+            let s = sim.state();
+            let work = s.motor_work + s.carriage_work;
+            gross += (work - booked).abs();
+            booked = work;
+            let created = s.kinetic + s.potential - energy0 - work;
+            samples.push(s);
+            if created > ENERGY_CREATED_LIMIT.0 + ENERGY_CREATED_LIMIT.1 * gross {
+                return Ok((
+                    samples,
+                    Outcome::Diverged {
+                        time: s.t,
+                        message: format!(
+                            "energy grew by {created:.3} J more than the motor and carriage put in"
+                        ),
+                    },
+                ));
+            }
+            if k % (stride * 100) == 0 {
+                progress(k as f64 / steps as f64);
+            }
+        }
+    }
+    progress(1.0);
+    Ok((samples, Outcome::Finished))
+}
+
+/// A static equilibrium as measured or solved.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StaticPoint {
+    /// Carriage position \[m\] (measured, for the multibody).
+    pub d: f64,
+    /// Pendulum angle \[rad\] (measured, for the multibody).
+    pub gamma: f64,
+    /// Wheel 1's radius \[m\].
+    pub r1: f64,
+    /// Wheel 2's radius \[m\].
+    pub r2: f64,
+    /// Shaft-centre height \[m\].
+    pub height: f64,
+    /// Shaft tilt \[rad\].
+    pub beta: f64,
+    /// Ground reaction on wheel 1 \[N\].
+    pub load1: f64,
+    /// Ground reaction on wheel 2 \[N\].
+    pub load2: f64,
+}
+
+impl StaticPoint {
+    fn of(d: f64, gamma: f64, s: &kinetostatic::Solution) -> Self {
+        let e = &s.equilibrium;
+        Self {
+            d,
+            gamma,
+            r1: e.r1,
+            r2: e.r2,
+            height: s.height,
+            beta: e.beta,
+            load1: e.load1,
+            load2: e.load2,
+        }
+    }
+
+    /// The value of a quantity.
+    pub fn get(&self, q: crate::scenario::Quantity) -> f64 {
+        use crate::scenario::Quantity::*;
+        match q {
+            R1 => self.r1,
+            R2 => self.r2,
+            Height => self.height,
+            Load1 => self.load1,
+            Load2 => self.load2,
+        }
+    }
+}
+
+/// Rate at which the motor moves the pendulum between held angles \[rad/s\].
+const GAMMA_RATE: f64 = 0.5;
+
+/// The multibody's equilibria at each (d, γ) of `spec`, in order: the
+/// carriage heads for d at d_dot and the motor for α = γ at [`GAMMA_RATE`],
+/// then both hold for `spec.hold`; the last quarter of each hold is averaged.
+/// Also returns the whole trajectory.
+pub fn run_static_multibody(
+    robot: &Robot,
+    spec: &StaticSpec,
+    progress: &(dyn Fn(f64) + Sync),
+) -> Result<(Vec<StaticPoint>, Trajectory), Error> {
+    let clock = Instant::now();
+    let d_dot = robot.description.d_dot;
+    let (mut t, mut d, mut gamma) = (0.0, 0.0, 0.0);
+    let mut targets = Vec::new();
+    let mut alpha = vec![(0.0, 0.0)];
+    let mut windows = Vec::new();
+    for &dn in &spec.d {
+        for &gn in &spec.gamma {
+            let swing = (gn - gamma).abs() / GAMMA_RATE;
+            let slide = (dn - d).abs() / d_dot;
+            targets.push((t, dn));
+            alpha.push((t, gamma));
+            alpha.push((t + swing.max(1e-3), gn));
+            let end = t + swing.max(slide) + spec.hold;
+            windows.push((end - spec.hold / 4.0, end));
+            (t, d, gamma) = (end, dn, gn);
+        }
+    }
+    let inputs = Inputs {
+        alpha: AlphaProfile::Piecewise { points: alpha },
+        law: crate::control::MotorLaw::Thesis { w: 10.0 },
+        carriage: CarriagePlan { targets, d_dot },
+    };
+    let settings = Settings {
+        dt: spec.dt,
+        g: robot.g,
+        ..Settings::default()
+    };
+    let (samples, outcome) = run_multibody(robot, settings, inputs, t, 0.01, progress)?;
+    let mut points = Vec::new();
+    for &(a, b) in &windows {
+        let window: Vec<&State> = samples
+            .iter()
+            .filter(|s| s.t >= a - 1e-9 && s.t <= b + 1e-9)
+            .collect();
+        if window.is_empty() {
+            break;
+        }
+        let mean =
+            |f: fn(&State) -> f64| window.iter().map(|s| f(s)).sum::<f64>() / window.len() as f64;
+        points.push(StaticPoint {
+            d: mean(|s| s.d),
+            gamma: mean(|s| s.gamma),
+            r1: mean(|s| s.r1),
+            r2: mean(|s| s.r2),
+            height: mean(|s| s.height),
+            beta: mean(|s| s.beta),
+            load1: mean(|s| s.load1),
+            load2: mean(|s| s.load2),
+        });
+    }
+    Ok((
+        points,
+        Trajectory {
+            run: RunId::Multibody,
+            samples,
+            outcome,
+            wall_seconds: clock.elapsed().as_secs_f64(),
+        },
+    ))
+}
+
+/// A kinetostatic model's equilibria at the given (d, γ).
+pub fn solve_static(
+    robot: &Robot,
+    model: StaticModel,
+    at: &[(f64, f64)],
+) -> Result<Vec<StaticPoint>, Error> {
+    at.iter()
+        .map(|&(d, gamma)| {
+            let d = d.clamp(
+                -robot.description.carriage_travel,
+                robot.description.carriage_travel,
+            );
+            let all = kinetostatic::solutions(&robot.description, robot.g, d, gamma)?;
+            let s = all
+                .iter()
+                .find(|s| s.model == model)
+                .expect("solutions gives every model");
+            Ok(StaticPoint::of(d, gamma, s))
+        })
+        .collect()
+}
