@@ -541,6 +541,24 @@ impl Scenario {
         if self.compare.is_empty() {
             return bad("compare", "at least one [[compare]] table");
         }
+        let perfect_steps = matches!(
+            self.dynamic.as_ref().map(|d| &d.carriage),
+            Some(CarriageSpec::Steps {
+                transitions: Transitions::Perfect,
+                ..
+            })
+        );
+        if perfect_steps
+            && self
+                .compare
+                .iter()
+                .any(|c| c.model == "multibody" || c.against == "multibody")
+        {
+            return bad(
+                "dynamic.carriage.transitions",
+                "\"real\" when the multibody runs: the multibody's carriage cannot jump (compare `derived/perfect` against `derived` instead)",
+            );
+        }
         for (i, c) in self.compare.iter().enumerate() {
             let field = |f: &str| format!("compare[{}].{f}", i + 1);
             let names = if kinetostatic {
@@ -836,13 +854,15 @@ pub const CATALOG: &[(&str, &str)] = &[
 /// The jobs of every embedded scenario whose name (or `name[case]`, or
 /// file) matches the glob `pattern`, in catalog order; all without one.
 pub fn catalog(pattern: Option<&str>) -> Result<Vec<Job>, Error> {
-    let pattern = pattern.map(glob_pattern).transpose()?;
+    let glob = pattern.map(glob_pattern).transpose()?;
     let mut jobs = Vec::new();
     for (file, text) in CATALOG {
         for job in Scenario::parse(text, file)? {
-            if pattern.as_ref().is_none_or(|p| {
+            // A job's own name matches literally too: `[case]` is a glob class.
+            if glob.as_ref().is_none_or(|p| {
                 p.matches(&job.scenario.name) || p.matches(&job.name) || p.matches(file)
-            }) {
+            }) || pattern == Some(job.name.as_str())
+            {
                 jobs.push(job);
             }
         }

@@ -182,3 +182,47 @@ fn plan_drives_from_the_start_pose_to_the_goal_with_perfect_steps() {
         "ends at {end}"
     );
 }
+
+#[test]
+fn validate_exits_2_when_a_verdict_is_not_the_expected_one() {
+    let out = std::env::temp_dir().join(format!("monodrive-cli-{}", std::process::id()));
+    let out_arg = out.to_str().unwrap();
+    let status = Command::new(env!("CARGO_BIN_EXE_monodrive"))
+        .args([
+            "run",
+            "tests/data/scenarios/good/unexpected.toml",
+            "--quiet",
+            "--out",
+            out_arg,
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&status.stdout);
+    assert_eq!(status.status.code(), Some(2), "{stdout}");
+    assert!(
+        stdout.contains("not as expected") && stdout.contains("heading_final"),
+        "{stdout}"
+    );
+    assert!(out.join("report.md").is_file() && out.join("report.json").is_file());
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+#[test]
+fn validate_and_run_name_what_is_wrong_with_their_arguments() {
+    let (ok, _, stderr) = monodrive(&["validate", "--scenarios", "fig-9.*", "--quiet"]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("--scenarios \"fig-9.*\"") && stderr.contains("fig-4.2a"),
+        "{stderr}"
+    );
+    let (ok, _, stderr) = monodrive(&["validate", "--scenarios", "fig-[", "--quiet"]);
+    assert!(!ok && stderr.contains("not a glob pattern"), "{stderr}");
+    let (ok, _, stderr) = monodrive(&["run", "no/such.toml"]);
+    assert!(!ok && stderr.contains("no/such.toml"), "{stderr}");
+    let (ok, _, stderr) = monodrive(&["run", "tests/data/scenarios/bad/unknown_metric.toml"]);
+    assert!(
+        !ok && stderr.contains("unknown_metric.toml") && stderr.contains("speed"),
+        "{stderr}"
+    );
+}

@@ -275,23 +275,30 @@ fn map_markdown(md: &mut String, m: &ValidityMap) {
         }
         md.push('\n');
     }
-    let failing: Vec<String> = m
-        .rows
-        .1
-        .iter()
-        .zip(&m.cells)
-        .filter(|(_, row)| row.iter().flatten().any(|c| c.1 != Verdict::Pass))
-        .map(|(r, _)| r.to_string())
-        .collect();
+    let first = |verdict: Verdict| {
+        m.rows
+            .1
+            .iter()
+            .zip(&m.cells)
+            .find(|(_, row)| row.iter().flatten().any(|c| c.1 == verdict))
+            .map(|(r, _)| r.to_string())
+    };
     let _ = writeln!(
         md,
-        "\n{}\n",
-        match failing.first() {
+        "\n{} {}\n",
+        match first(Verdict::Fail) {
             Some(r) => format!(
-                "The simplification stops holding (a case beyond its tolerance) from {} = {r} on.",
+                "`derived` leaves its tolerance from {} = {r} on.",
                 m.rows.0
             ),
-            None => "Every case is within its tolerance.".into(),
+            None => "`derived` is within its tolerance wherever the multibody ran.".into(),
+        },
+        match first(Verdict::Diverged) {
+            Some(r) => format!(
+                "The multibody itself diverges from {} = {r} on, so the map ends there: beyond it the harness cannot judge the reduced model.",
+                m.rows.0
+            ),
+            None => String::new(),
         }
     );
 }

@@ -276,51 +276,53 @@ pub fn scenario_plots(dir: &Path, o: &JobOutput) -> Result<Vec<String>, Error> {
                 false,
             )?;
         }
+        // Over γ (Figs. 3.3–3.12): the exact solution at every d of the
+        // scenario, the other models at its first d, the multibody's points.
         let mut ds: Vec<f64> = o.curves.over_gamma.iter().map(|c| c.0).collect();
         ds.dedup();
-        if ds.len() <= 3 {
-            for &d in &ds {
-                for (wheel, f) in [
-                    (
-                        "r1",
-                        (|p: &super::StaticPoint| p.r1) as fn(&super::StaticPoint) -> f64,
-                    ),
-                    ("r2", |p| p.r2),
-                    ("height", |p| p.height),
-                ] {
-                    let mut lines: Vec<Line> = o
-                        .curves
-                        .over_gamma
-                        .iter()
-                        .filter(|c| c.0 == d)
-                        .map(|(_, model, pts)| Line {
-                            label: model.clone(),
-                            colour: colour(model),
-                            points: pts.iter().map(|p| (p.gamma, f(p))).collect(),
-                            markers: false,
-                        })
-                        .collect();
-                    if let Some(m) = measured {
-                        lines.push(Line {
-                            label: "multibody".into(),
-                            colour: colour("multibody"),
-                            points: m
-                                .iter()
-                                .filter(|p| (p.d - d).abs() < 0.02)
-                                .map(|p| (p.gamma, f(p)))
-                                .collect(),
-                            markers: true,
-                        });
-                    }
-                    emit(
-                        &format!("{wheel}-gamma-d{}", stem(&format!("{d:+}"))),
-                        format!("{}: {wheel} against γ at d = {d}", o.report.name),
-                        ("γ [rad]", wheel),
-                        lines,
-                        false,
-                    )?;
+        type Of = fn(&super::StaticPoint) -> f64;
+        let quantities: [(&str, Of); 3] =
+            [("r1", |p| p.r1), ("r2", |p| p.r2), ("height", |p| p.height)];
+        for (quantity, f) in quantities {
+            let mut lines: Vec<Line> = Vec::new();
+            for (k, (d, model, pts)) in o.curves.over_gamma.iter().enumerate() {
+                let exact = model == "exact";
+                if !exact && *d != ds[0] {
+                    continue;
                 }
+                lines.push(Line {
+                    label: if exact {
+                        format!("exact, d = {d}")
+                    } else {
+                        format!("{model}, d = {d}")
+                    },
+                    colour: if exact && ds.len() > 1 {
+                        {
+                            let (r, g, b) = Palette99::pick(k).to_rgba().rgb();
+                            RGBColor(r, g, b)
+                        }
+                    } else {
+                        colour(model)
+                    },
+                    points: pts.iter().map(|p| (p.gamma, f(p))).collect(),
+                    markers: false,
+                });
             }
+            if let Some(m) = measured {
+                lines.push(Line {
+                    label: "multibody".into(),
+                    colour: colour("multibody"),
+                    points: m.iter().map(|p| (p.gamma, f(p))).collect(),
+                    markers: true,
+                });
+            }
+            emit(
+                &format!("{quantity}-gamma"),
+                format!("{}: {quantity} against γ", o.report.name),
+                ("γ [rad]", &format!("{quantity} [m]")),
+                lines,
+                false,
+            )?;
         }
     }
     Ok(files)

@@ -73,6 +73,10 @@ pub fn write(dir: &Path, outputs: &[JobOutput], wall_seconds: f64) -> Result<(),
         move |e| Error::io(&p, e)
     };
     let plot_dir = dir.join("plots");
+    if plot_dir.is_dir() {
+        // Plots of an earlier run must not pass for this one's.
+        std::fs::remove_dir_all(&plot_dir).map_err(io(&plot_dir))?;
+    }
     std::fs::create_dir_all(&plot_dir).map_err(io(&plot_dir))?;
     let findings = findings::findings(outputs);
     let json = ReportJson {

@@ -1,0 +1,345 @@
+//! `monodrive validate` (issue 4): scenario files good and bad, metric
+//! functions on hand-computed cases, a small end-to-end run with its report,
+//! divergence, and determinism across runs and thread counts.
+
+use monodrive::metrics::{fit_circle, path_length, rms};
+use monodrive::scenario::{catalog, load_files, Job, Metric, RunId};
+use monodrive::state::State;
+use monodrive::validate::compare::{trajectory_metrics, RunFigures, Verdict};
+use monodrive::validate::runs::{Outcome, Trajectory};
+use monodrive::validate::{run_job, validate};
+use std::path::{Path, PathBuf};
+
+fn data(path: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/scenarios")
+        .join(path)
+}
+
+fn fixture(name: &str) -> Vec<Job> {
+    load_files(&[data(name)]).unwrap()
+}
+
+#[test]
+fn the_embedded_catalog_parses_with_one_scenario_per_thesis_simulation() {
+    let jobs = catalog(None).unwrap();
+    let names: std::collections::BTreeSet<_> =
+        jobs.iter().map(|j| j.scenario.name.as_str()).collect();
+    for fig in [
+        "fig-3.2", "fig-3.3", "fig-3.4", "fig-3.5", "fig-3.7", "fig-3.9", "fig-3.11", "fig-4.2a",
+        "fig-4.2b", "fig-5.2", "fig-5.5", "fig-5.7", "fig-5.9", "fig-5.11", "fig-5.13",
+    ] {
+        assert!(names.contains(fig), "{fig} missing from the catalog");
+    }
+    let mut job_names: Vec<_> = jobs.iter().map(|j| j.name.clone()).collect();
+    job_names.sort();
+    job_names.dedup();
+    assert_eq!(job_names.len(), jobs.len(), "job names are unique");
+    // The committed files are what the binary embeds.
+    for job in &jobs {
+        let on_disk =
+            std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(&job.file)).unwrap();
+        assert_eq!(
+            on_disk, job.source,
+            "{} differs from its embedded copy",
+            job.file
+        );
+    }
+    let on_disk = std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios"))
+        .unwrap()
+        .count();
+    let files: std::collections::BTreeSet<_> = jobs.iter().map(|j| j.file.as_str()).collect();
+    assert_eq!(files.len(), on_disk, "every file in scenarios/ is embedded");
+}
+
+#[test]
+fn cases_merge_over_the_scenario_tables() {
+    let jobs = catalog(Some("validity-speed")).unwrap();
+    let job = jobs
+        .iter()
+        .find(|j| j.name == "validity-speed[rate-3-d-0.15]")
+        .unwrap();
+    let spec = job.scenario.dynamic.as_ref().unwrap();
+    assert_eq!(spec.duration, 3.0);
+    assert!(matches!(
+        spec.alpha,
+        monodrive::control::AlphaProfile::Ramp { rate, .. } if rate == 3.0
+    ));
+    assert!(matches!(
+        spec.carriage,
+        monodrive::scenario::CarriageSpec::Hold { d } if d == 0.15
+    ));
+    // Untouched fields keep the file's values.
+    assert_eq!(spec.log_rate, 100.0);
+    let friction = catalog(Some("fig-3.2[friction]")).unwrap();
+    assert_eq!(friction.len(), 1);
+    assert_eq!(friction[0].scenario.robot.friction, 1.0);
+    assert_eq!(
+        friction[0].scenario.kinetostatic.as_ref().unwrap().d,
+        vec![0.0, 0.3]
+    );
+}
+
+#[test]
+fn bad_scenarios_name_the_file_the_field_and_what_was_expected() {
+    let dir = data("bad");
+    let mut checked = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let expect = text
+            .lines()
+            .next()
+            .and_then(|l| l.strip_prefix("# expect: "))
+            .unwrap_or_else(|| panic!("{} lacks its `# expect:` line", path.display()));
+        let err = load_files(std::slice::from_ref(&path))
+            .err()
+            .unwrap_or_else(|| panic!("{} was accepted", path.display()))
+            .to_string();
+        let file = path.file_name().unwrap().to_string_lossy();
+        assert!(
+            err.contains(file.as_ref()),
+            "{file}: the error does not name the file: {err}"
+        );
+        for part in expect.split('|') {
+            assert!(err.contains(part), "{file}: expected {part:?} in: {err}");
+        }
+        checked += 1;
+    }
+    assert!(checked >= 15, "only {checked} bad fixtures");
+}
+
+#[test]
+fn rms_path_length_and_circle_fit_on_hand_computed_cases() {
+    assert!((rms(&[3.0, 4.0]) - 12.5f64.sqrt()).abs() < 1e-15);
+    assert_eq!(rms(&[]), 0.0);
+    assert!((rms(&[-2.0; 7]) - 2.0).abs() < 1e-15);
+    // A unit square walked at 1 mm steps: 4 m, whatever the resolution below a side.
+    let mut square = Vec::new();
+    for (x0, y0, dx, dy) in [
+        (0.0, 0.0, 1.0, 0.0),
+        (1.0, 0.0, 0.0, 1.0),
+        (1.0, 1.0, -1.0, 0.0),
+        (0.0, 1.0, 0.0, -1.0),
+    ] {
+        for k in 0..1000 {
+            let s = f64::from(k) / 1000.0;
+            square.push(State {
+                x: x0 + dx * s,
+                y: y0 + dy * s,
+                ..State::default()
+            });
+        }
+    }
+    square.push(State::default());
+    // At full resolution the length is exact; coarser, each corner is cut by a
+    // chord no shorter than (1 − 1/√2) of the resolution's two legs.
+    assert!((path_length(&square, 0.0) - 4.0).abs() < 1e-9);
+    for resolution in [0.01, 0.5] {
+        let l = path_length(&square, resolution);
+        let cut = 4.0 * 2.0 * resolution * (1.0 - std::f64::consts::FRAC_1_SQRT_2);
+        assert!(l <= 4.0 + 1e-9 && l >= 4.0 - cut, "{resolution}: {l}");
+    }
+    // Jitter of ±0.1 mm about a straight 1 m line adds 20 % at full resolution, nothing at 1 cm.
+    let jittery: Vec<State> = (0..=1000)
+        .map(|k| State {
+            x: f64::from(k) / 1000.0,
+            y: if k % 2 == 0 { 1e-4 } else { -1e-4 },
+            ..State::default()
+        })
+        .collect();
+    assert!(path_length(&jittery, 0.0) > 1.01);
+    assert!((path_length(&jittery, 0.01) - 1.0).abs() < 1e-3);
+    // An exact circle: centre and radius to round-off.
+    let points: Vec<(f64, f64)> = (0..50)
+        .map(|k| {
+            let a = 0.1 * f64::from(k);
+            (2.0 + 0.7 * a.cos(), -1.0 + 0.7 * a.sin())
+        })
+        .collect();
+    let (cx, cy, r) = fit_circle(&points).unwrap();
+    assert!((cx - 2.0).abs() < 1e-12 && (cy + 1.0).abs() < 1e-12 && (r - 0.7).abs() < 1e-12);
+    assert!(
+        fit_circle(&[(0.0, 0.0), (1.0, 1.0), (2.0, 2.0)]).is_none(),
+        "collinear"
+    );
+}
+
+/// Samples of a robot on a circle of radius `radius` about (0, radius) at
+/// path speed `v`, heading along the path, every 0.01 s for `duration`.
+fn on_circle(run: RunId, radius: f64, v: f64, duration: f64, offset: (f64, f64)) -> Trajectory {
+    let samples = (0..=(duration * 100.0).round() as usize)
+        .map(|k| {
+            let t = k as f64 * 0.01;
+            let theta = v * t / radius;
+            State {
+                t,
+                x: radius * theta.sin() + offset.0,
+                y: radius * (1.0 - theta.cos()) + offset.1,
+                theta,
+                ..State::default()
+            }
+        })
+        .collect();
+    Trajectory {
+        run,
+        samples,
+        outcome: Outcome::Finished,
+        wall_seconds: 0.0,
+    }
+}
+
+#[test]
+fn trajectory_metrics_on_hand_computed_cases() {
+    let reference = on_circle(RunId::Multibody, 0.5, 0.1, 10.0, (0.0, 0.0));
+    let derived = RunId::Reduced {
+        variant: monodrive::reduced::Variant::Derived,
+        perfect: false,
+    };
+    // The same circle shifted by (3, 4) mm: every distance is 5 mm, headings equal.
+    let shifted = on_circle(derived, 0.5, 0.1, 10.0, (0.003, 0.004));
+    let m = trajectory_metrics(&shifted, &reference, 0.0);
+    for metric in [
+        Metric::PositionRms,
+        Metric::PositionMax,
+        Metric::PositionFinal,
+    ] {
+        assert!(
+            (m[&metric] - 0.005).abs() < 1e-12,
+            "{metric:?} = {}",
+            m[&metric]
+        );
+    }
+    assert!(m[&Metric::HeadingMax] < 1e-12);
+    // Path 1 m, so the final error relative to it is 0.5 %.
+    assert!((m[&Metric::PositionFinalRelative] - 0.005).abs() < 1e-4);
+    // A circle of twice the radius at the same speed: half the heading change,
+    // radius +100 %; heading error grows linearly, so its RMS is final/√3.
+    let wide = on_circle(derived, 1.0, 0.1, 10.0, (0.0, 0.0));
+    let m = trajectory_metrics(&wide, &reference, 0.0);
+    assert!((m[&Metric::HeadingChangeRelative] - 0.5).abs() < 1e-9);
+    assert!((m[&Metric::TurningRadiusRelative] - 1.0).abs() < 1e-3);
+    assert!((m[&Metric::PathLengthRelative]).abs() < 1e-3);
+    let final_heading = 2.0 - 1.0;
+    assert!((m[&Metric::HeadingFinal] - final_heading).abs() < 1e-12);
+    assert!((m[&Metric::HeadingRms] - final_heading / 3f64.sqrt()).abs() < 3e-3);
+    let figures = RunFigures::new(&reference.samples, 10.0, 0.0);
+    assert!((figures.turning_radius.unwrap() - 0.5).abs() < 1e-3);
+    assert!((figures.fitted_radius.unwrap() - 0.5).abs() < 1e-9);
+}
+
+#[test]
+fn a_small_scenario_runs_end_to_end_and_writes_its_report() {
+    let jobs = fixture("good/small.toml");
+    let out = std::env::temp_dir().join(format!("monodrive-validate-{}", std::process::id()));
+    let outputs = validate(&jobs, 2, false).unwrap();
+    monodrive::validate::report::write(&out, &outputs, 0.0).unwrap();
+    let report = &outputs[0].report;
+    assert!(report.error.is_none(), "{:?}", report.error);
+    assert_eq!(report.judgements.len(), 2);
+    for j in &report.judgements {
+        assert!(
+            j.verdict.is_expected(j.expected),
+            "{} vs {}: {:?}",
+            j.model,
+            j.against,
+            j.verdict
+        );
+    }
+    // Both models sampled at 100 Hz over 1.5 s; the multibody's energy books balance
+    // to what it dissipates (≥ 0: it is passive but for its servos).
+    for run in &report.runs {
+        assert_eq!(run.samples, 151, "{}", run.run);
+        assert!((run.simulated - 1.5).abs() < 1e-9);
+    }
+    let mb = report.runs.iter().find(|r| r.run == "multibody").unwrap();
+    let energy = mb.energy.unwrap();
+    assert!(
+        energy.dissipated > -0.05,
+        "the multibody created {} J",
+        -energy.dissipated
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(json["scenarios"][0]["name"], "small");
+    assert_eq!(json["scenarios"][0]["judgements"][0]["verdict"], "PASS");
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.starts_with("# monodrive validation report"));
+    assert!(md.contains("## Findings") && md.contains("### small"));
+    for plot in [
+        "small-path.svg",
+        "small-error.svg",
+        "small-heading.svg",
+        "small-radii.svg",
+    ] {
+        let svg = std::fs::read_to_string(out.join("plots").join(plot)).unwrap();
+        assert!(svg.contains("<svg") && svg.contains("polyline"), "{plot}");
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+#[test]
+fn a_kinetostatic_scenario_measures_hookes_law_on_the_multibody() {
+    let out = run_job(&fixture("good/static.toml")[0], &|_| {});
+    let r = &out.report;
+    assert!(r.error.is_none(), "{:?}", r.error);
+    assert_eq!(
+        r.judgements[0].verdict,
+        Verdict::Pass,
+        "{:?}",
+        r.judgements[0].metrics
+    );
+    // At d = 0 each spring carries half the weight: r = r0 − (M1 + M2)g/2k on one
+    // foot, cos(π/16) of the spring on two; the measured loads sum to the weight.
+    let p = &r.points["multibody"][0];
+    assert!(((p.load1 + p.load2) - 4.0 * 9.81).abs() < 0.05, "{p:?}");
+    let two_feet = &r.points["two_feet"][0];
+    assert!((p.r1 - two_feet.r1).abs() < 5e-4 && (p.r2 - two_feet.r2).abs() < 5e-4);
+}
+
+#[test]
+fn a_diverging_run_is_stopped_reported_and_the_others_go_on() {
+    let mut jobs = fixture("good/diverging.toml");
+    jobs.extend(fixture("good/static.toml"));
+    let outputs = validate(&jobs, 2, false).unwrap();
+    let diverging = &outputs[0].report;
+    let mb = diverging
+        .runs
+        .iter()
+        .find(|r| r.run == "multibody")
+        .unwrap();
+    match &mb.outcome {
+        Outcome::Diverged { time, message } => {
+            assert!(
+                *time < 0.5 && message.contains("energy"),
+                "{time} {message}"
+            )
+        }
+        other => panic!("expected a divergence, got {other:?}"),
+    }
+    assert!(mb.simulated < 0.5, "it was stopped");
+    assert_eq!(diverging.judgements[0].verdict, Verdict::Diverged);
+    assert!(outputs[0].as_expected(), "the divergence was expected");
+    assert!(outputs[1].as_expected(), "the other job ran on");
+}
+
+#[test]
+fn the_same_scenario_gives_identical_numbers_twice_and_on_one_or_two_threads() {
+    let jobs = fixture("good/small.toml");
+    let numbers = |threads| {
+        let outputs = validate(&jobs, threads, false).unwrap();
+        let r = &outputs[0];
+        let samples: Vec<String> = r
+            .trajectories
+            .iter()
+            .map(|t| serde_json::to_string(&t.samples).unwrap())
+            .collect();
+        (
+            serde_json::to_string(&r.report.judgements).unwrap(),
+            samples,
+        )
+    };
+    let one = numbers(1);
+    assert_eq!(one, numbers(1), "run twice");
+    assert_eq!(one, numbers(2), "one thread against two");
+}
