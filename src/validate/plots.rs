@@ -238,14 +238,22 @@ pub fn scenario_plots(dir: &Path, o: &JobOutput) -> Result<Vec<String>, Error> {
         }
     } else {
         let measured = o.report.points.get("multibody");
-        for (wheel, f) in [
-            (
-                "r1",
-                (|p: &super::StaticPoint| p.r1) as fn(&super::StaticPoint) -> f64,
-            ),
-            ("r2", |p| p.r2),
-        ] {
-            let mut lines: Vec<Line> = o
+        let multibody = |points: Vec<(f64, f64)>| Line {
+            label: "multibody".into(),
+            colour: colour("multibody"),
+            points,
+            markers: true,
+        };
+        // Over γ (Figs. 3.3–3.12): the exact solution at every d of the
+        // scenario, the other models at its first d.
+        let mut ds: Vec<f64> = o.curves.over_gamma.iter().map(|c| c.0).collect();
+        ds.dedup();
+        type Of = fn(&super::StaticPoint) -> f64;
+        let quantities: [(&str, Of); 3] =
+            [("r1", |p| p.r1), ("r2", |p| p.r2), ("height", |p| p.height)];
+        for (quantity, f) in quantities {
+            let axis = format!("{quantity} [m]");
+            let mut over_d: Vec<Line> = o
                 .curves
                 .over_d
                 .iter()
@@ -256,51 +264,17 @@ pub fn scenario_plots(dir: &Path, o: &JobOutput) -> Result<Vec<String>, Error> {
                     markers: false,
                 })
                 .collect();
-            if let Some(m) = measured {
-                lines.push(Line {
-                    label: "multibody".into(),
-                    colour: colour("multibody"),
-                    points: m
-                        .iter()
-                        .filter(|p| p.gamma.abs() < 0.02)
-                        .map(|p| (p.d, f(p)))
-                        .collect(),
-                    markers: true,
-                });
-            }
-            emit(
-                &format!("{wheel}-d"),
-                format!("{}: {wheel} against d at γ = 0", o.report.name),
-                ("d [m]", &format!("{wheel} [m]")),
-                lines,
-                false,
-            )?;
-        }
-        // Over γ (Figs. 3.3–3.12): the exact solution at every d of the
-        // scenario, the other models at its first d, the multibody's points.
-        let mut ds: Vec<f64> = o.curves.over_gamma.iter().map(|c| c.0).collect();
-        ds.dedup();
-        type Of = fn(&super::StaticPoint) -> f64;
-        let quantities: [(&str, Of); 3] =
-            [("r1", |p| p.r1), ("r2", |p| p.r2), ("height", |p| p.height)];
-        for (quantity, f) in quantities {
-            let mut lines: Vec<Line> = Vec::new();
+            let mut over_gamma = Vec::new();
             for (k, (d, model, pts)) in o.curves.over_gamma.iter().enumerate() {
                 let exact = model == "exact";
                 if !exact && *d != ds[0] {
                     continue;
                 }
-                lines.push(Line {
-                    label: if exact {
-                        format!("exact, d = {d}")
-                    } else {
-                        format!("{model}, d = {d}")
-                    },
+                let (r, g, b) = Palette99::pick(k).to_rgba().rgb();
+                over_gamma.push(Line {
+                    label: format!("{model}, d = {d}"),
                     colour: if exact && ds.len() > 1 {
-                        {
-                            let (r, g, b) = Palette99::pick(k).to_rgba().rgb();
-                            RGBColor(r, g, b)
-                        }
+                        RGBColor(r, g, b)
                     } else {
                         colour(model)
                     },
@@ -309,18 +283,23 @@ pub fn scenario_plots(dir: &Path, o: &JobOutput) -> Result<Vec<String>, Error> {
                 });
             }
             if let Some(m) = measured {
-                lines.push(Line {
-                    label: "multibody".into(),
-                    colour: colour("multibody"),
-                    points: m.iter().map(|p| (p.gamma, f(p))).collect(),
-                    markers: true,
-                });
+                let at_rest = m.iter().filter(|p| p.gamma.abs() < 0.02);
+                over_d.push(multibody(at_rest.map(|p| (p.d, f(p))).collect()));
+                over_gamma.push(multibody(m.iter().map(|p| (p.gamma, f(p))).collect()));
             }
+            let title = |against: &str| format!("{}: {quantity} against {against}", o.report.name);
+            emit(
+                &format!("{quantity}-d"),
+                title("d at γ = 0"),
+                ("d [m]", &axis),
+                over_d,
+                false,
+            )?;
             emit(
                 &format!("{quantity}-gamma"),
-                format!("{}: {quantity} against γ", o.report.name),
-                ("γ [rad]", &format!("{quantity} [m]")),
-                lines,
+                title("γ"),
+                ("γ [rad]", &axis),
+                over_gamma,
                 false,
             )?;
         }
