@@ -13,6 +13,7 @@ pub mod metrics;
 pub mod multibody;
 pub mod params;
 pub mod planning;
+pub mod recording;
 pub mod reduced;
 pub mod robot;
 pub mod scenario;

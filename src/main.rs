@@ -5,6 +5,7 @@ use monodrive::control::MotorLaw;
 use monodrive::multibody::{simulate, SimRequest};
 use monodrive::params::Params;
 use monodrive::planning::{carriage_profile, dubins, Transitions, THESIS_DRIVE};
+use monodrive::recording::inspect;
 use monodrive::reduced::kinetostatic::{self, Kinetostatic, Model};
 use monodrive::reduced::run::Pose;
 use monodrive::reduced::steering::Steering;
@@ -44,6 +45,8 @@ enum Command {
     Validate(ValidateArgs),
     /// Run one scenario file and write its report.
     Run(RunArgs),
+    /// Summarise an MCAP log (topics, counts, time range, metadata, verdicts); --check validates it.
+    Inspect(InspectArgs),
 }
 
 #[derive(Args)]
@@ -75,6 +78,22 @@ struct OutputArgs {
     /// No progress bars.
     #[arg(long)]
     quiet: bool,
+    /// Do not write the MCAP logs (DIR/logs/<scenario>.mcap).
+    #[arg(long)]
+    no_logs: bool,
+}
+
+#[derive(Args)]
+struct InspectArgs {
+    /// The MCAP log.
+    file: PathBuf,
+    /// Validate the file's structure: magic, CRCs, statistics and indexes
+    /// against the messages, every message decoded with its schema.
+    #[arg(long)]
+    check: bool,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Args)]
@@ -214,6 +233,7 @@ fn run(cli: Cli) -> Result<bool, Error> {
             return validate(scenario::select(a.scenarios.as_deref())?, &a.output)
         }
         Command::Run(a) => return validate(scenario::load_files(&[a.scenario])?, &a.output),
+        Command::Inspect(a) => return inspect(&a),
         Command::Urdf { check: None, robot } => print!("{}", generate_urdf(&params(&robot)?)),
         Command::Urdf {
             check: Some(UrdfCommand::Check { file, json }),
@@ -372,11 +392,44 @@ fn run(cli: Cli) -> Result<bool, Error> {
     Ok(true)
 }
 
+/// Prints a log's summary, or with --check its check; false when the check finds problems.
+fn inspect(a: &InspectArgs) -> Result<bool, Error> {
+    let summary = inspect::summarise(&a.file)?;
+    let check = a.check.then(|| inspect::check(&a.file)).transpose()?;
+    if a.json {
+        let out = serde_json::json!({ "summary": summary, "check": check });
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&out).expect("serialisable")
+        );
+    } else {
+        print!("{summary}");
+        if let Some(c) = &check {
+            println!(
+                "check: {} messages read, {} decoded with their schema, {} index entries; {}",
+                c.messages,
+                c.decoded,
+                c.indexed,
+                if c.problems.is_empty() {
+                    "valid".to_string()
+                } else {
+                    format!("{} problem(s):", c.problems.len())
+                }
+            );
+            for p in &c.problems {
+                println!("  {p}");
+            }
+        }
+    }
+    Ok(check.is_none_or(|c| c.problems.is_empty()))
+}
+
 /// Runs `jobs`, prints the summary, writes the report; false when a verdict
 /// is not the expected one.
 fn validate(jobs: Vec<scenario::Job>, output: &OutputArgs) -> Result<bool, Error> {
     let clock = std::time::Instant::now();
-    let outputs = validate::validate(&jobs, output.jobs, !output.quiet)?;
+    let logs = (!output.no_logs).then(|| output.out.join("logs"));
+    let outputs = validate::validate(&jobs, output.jobs, !output.quiet, logs.as_deref())?;
     let wall = clock.elapsed().as_secs_f64();
     print!("{}", validate::report::summary_table(&outputs));
     validate::report::write(&output.out, &outputs, wall)?;

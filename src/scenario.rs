@@ -413,6 +413,22 @@ pub struct Claim {
     pub why: String,
 }
 
+impl Job {
+    /// A file name stem for the job's outputs (its name, `[case]` and dots made safe).
+    pub fn stem(&self) -> String {
+        self.name
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '-' {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect()
+    }
+}
+
 impl Scenario {
     /// Parses a scenario file's text (`file` names it in errors) into its jobs:
     /// one, or one per `[[case]]`.

@@ -3,8 +3,9 @@
 
 use serde::Serialize;
 
-/// The robot's state at one instant.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+/// The robot's state at one instant; logged as is (its Foxglove schema,
+/// `State`, is derived from this struct).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, foxglove::Encode)]
 pub struct State {
     /// Simulated time \[s\].
     pub t: f64,

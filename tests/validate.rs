@@ -184,6 +184,7 @@ fn on_circle(run: RunId, radius: f64, v: f64, duration: f64, offset: (f64, f64))
     Trajectory {
         run,
         samples,
+        links: Default::default(),
         outcome: Outcome::Finished,
         wall_seconds: 0.0,
     }
@@ -232,7 +233,7 @@ fn trajectory_metrics_on_hand_computed_cases() {
 fn a_small_scenario_runs_end_to_end_and_writes_its_report() {
     let jobs = fixture("good/small.toml");
     let out = std::env::temp_dir().join(format!("monodrive-validate-{}", std::process::id()));
-    let outputs = validate(&jobs, 2, false).unwrap();
+    let outputs = validate(&jobs, 2, false, None).unwrap();
     monodrive::validate::report::write(&out, &outputs, 0.0).unwrap();
     let report = &outputs[0].report;
     assert!(report.error.is_none(), "{:?}", report.error);
@@ -301,7 +302,7 @@ fn a_kinetostatic_scenario_measures_hookes_law_on_the_multibody() {
 fn a_diverging_run_is_stopped_reported_and_the_others_go_on() {
     let mut jobs = fixture("good/diverging.toml");
     jobs.extend(fixture("good/static.toml"));
-    let outputs = validate(&jobs, 2, false).unwrap();
+    let outputs = validate(&jobs, 2, false, None).unwrap();
     let diverging = &outputs[0].report;
     let mb = diverging
         .runs
@@ -327,7 +328,7 @@ fn a_diverging_run_is_stopped_reported_and_the_others_go_on() {
 fn the_same_scenario_gives_identical_numbers_twice_and_on_one_or_two_threads() {
     let jobs = fixture("good/small.toml");
     let numbers = |threads| {
-        let outputs = validate(&jobs, threads, false).unwrap();
+        let outputs = validate(&jobs, threads, false, None).unwrap();
         let r = &outputs[0];
         let samples: Vec<String> = r
             .trajectories

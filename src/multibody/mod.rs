@@ -380,6 +380,29 @@ impl MultibodySim {
         }
     }
 
+    /// The URDF links: (name, index of the parent link), in URDF order.
+    pub fn links(&self) -> Vec<(String, Option<usize>)> {
+        self.robot
+            .links
+            .iter()
+            .map(|l| (l.name.clone(), l.parent))
+            .collect()
+    }
+
+    /// Each link frame's world pose as (x, y, z, qx, qy, qz, qw), in URDF order
+    /// (a link's rigid body is placed at its link frame).
+    pub fn link_poses(&self) -> Vec<[f64; 7]> {
+        self.robot
+            .links
+            .iter()
+            .map(|l| {
+                let b = &self.robot.world.bodies[l.body];
+                let (p, q) = (b.translation(), b.rotation());
+                [p.x, p.y, p.z, q.x, q.y, q.z, q.w]
+            })
+            .collect()
+    }
+
     /// Senses the current state.
     pub fn state(&self) -> State {
         let world = &self.robot.world;

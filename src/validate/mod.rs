@@ -366,9 +366,18 @@ fn run_static_job(
 }
 
 /// Runs `jobs` on `threads` worker threads (0: one per core), showing
-/// progress bars when `progress` is set. The results are in the jobs' order
-/// and do not depend on the thread count.
-pub fn validate(jobs: &[Job], threads: usize, progress: bool) -> Result<Vec<JobOutput>, Error> {
+/// progress bars when `progress` is set, and writes each job's MCAP log to
+/// `logs/<job>.mcap` when given. The results are in the jobs' order and do
+/// not depend on the thread count.
+pub fn validate(
+    jobs: &[Job],
+    threads: usize,
+    progress: bool,
+    logs: Option<&std::path::Path>,
+) -> Result<Vec<JobOutput>, Error> {
+    if let Some(dir) = logs {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    }
     use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -406,7 +415,13 @@ pub fn validate(jobs: &[Job], threads: usize, progress: bool) -> Result<Vec<JobO
                 bar.set_style(style.clone());
                 bar.set_prefix("running");
                 bar.set_message(job.name.clone());
-                let out = run_job(job, &|f| bar.set_position((f * 1000.0) as u64));
+                let mut out = run_job(job, &|f| bar.set_position((f * 1000.0) as u64));
+                if let Some(dir) = logs {
+                    let path = dir.join(format!("{}.mcap", job.stem()));
+                    if let Err(e) = crate::recording::write_job(&path, &out) {
+                        out.report.error.get_or_insert(e.to_string());
+                    }
+                }
                 bar.finish_and_clear();
                 bars.remove(&bar);
                 overall.inc(1);

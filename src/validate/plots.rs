@@ -23,19 +23,6 @@ fn colour(run: &str) -> RGBColor {
     }
 }
 
-/// A file name from a job name.
-fn stem(name: &str) -> String {
-    name.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
-}
-
 /// One line of a chart.
 struct Line {
     label: String,
@@ -147,7 +134,7 @@ fn series(samples: &[State], f: impl Fn(&State) -> (f64, f64)) -> Vec<(f64, f64)
 
 /// Writes the plots of one job into `dir`; returns their file names.
 pub fn scenario_plots(dir: &Path, o: &JobOutput) -> Result<Vec<String>, Error> {
-    let name = stem(&o.report.name);
+    let name = o.job.stem();
     let mut files = Vec::new();
     let mut emit =
         |suffix: &str, title: String, axes: (&str, &str), lines: Vec<Line>, equal: bool| {

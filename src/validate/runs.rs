@@ -30,6 +30,15 @@ pub enum Outcome {
     },
 }
 
+/// The multibody's link frames over a run, for logging.
+#[derive(Debug, Clone, Default)]
+pub struct LinkTrack {
+    /// (URDF link name, parent link index).
+    pub links: Vec<(String, Option<usize>)>,
+    /// Per sample, each link's world pose (x, y, z, qx, qy, qz, qw).
+    pub poses: Vec<Vec<[f64; 7]>>,
+}
+
 /// One model's samples.
 #[derive(Debug, Clone)]
 pub struct Trajectory {
@@ -37,6 +46,8 @@ pub struct Trajectory {
     pub run: RunId,
     /// Samples at the scenario's log rate.
     pub samples: Vec<State>,
+    /// The multibody's link poses at the same samples (empty for reduced models).
+    pub links: LinkTrack,
     /// How it ended.
     pub outcome: Outcome,
     /// Wall time \[s\] (reported, never compared).
@@ -155,7 +166,7 @@ pub fn run_dynamic(
         carriage: carriage_plan(robot, spec, perfect, planner)?,
     };
     let every = 1.0 / spec.log_rate;
-    let (samples, outcome) = match id {
+    let (samples, links, outcome) = match id {
         RunId::Multibody => {
             let settings = Settings {
                 dt: spec.dt,
@@ -163,12 +174,15 @@ pub fn run_dynamic(
                 ..Settings::default()
             };
             let duration = spec.multibody_duration.unwrap_or(spec.duration);
-            let (mut samples, outcome) =
+            let (mut samples, mut links, outcome) =
                 run_multibody(robot, settings, inputs, duration, every, progress)?;
             for s in &mut samples {
                 place(s, spec.start);
             }
-            (samples, outcome)
+            for poses in &mut links.poses {
+                place_link(&mut poses[0], spec.start);
+            }
+            (samples, links, outcome)
         }
         RunId::Reduced { variant, .. } => {
             let drive = Drive {
@@ -187,9 +201,10 @@ pub fn run_dynamic(
             };
             progress(1.0);
             match result {
-                Ok(out) => (out.samples, Outcome::Finished),
+                Ok(out) => (out.samples, LinkTrack::default(), Outcome::Finished),
                 Err(e) => (
                     Vec::new(),
+                    LinkTrack::default(),
                     Outcome::Diverged {
                         time: match e {
                             crate::reduced::ode::OdeError::StepTooSmall { t, .. }
@@ -205,6 +220,7 @@ pub fn run_dynamic(
     Ok(Trajectory {
         run: id,
         samples,
+        links,
         outcome,
         wall_seconds: clock.elapsed().as_secs_f64(),
     })
@@ -220,6 +236,22 @@ fn place(s: &mut State, start: Pose) {
     s.theta += start.theta;
 }
 
+/// Moves the root link's world pose as [`place`] moves a sample (the other
+/// links' frames are logged relative to their parents).
+fn place_link(pose: &mut [f64; 7], start: Pose) {
+    let (sn, cs) = start.theta.sin_cos();
+    let (x, y) = (pose[0], pose[1]);
+    pose[0] = start.x + cs * x - sn * y;
+    pose[1] = start.y + sn * x + cs * y;
+    // q ← q_z(θ0)·q
+    let (hs, hc) = (0.5 * start.theta).sin_cos();
+    let [qx, qy, qz, qw] = [pose[3], pose[4], pose[5], pose[6]];
+    pose[3] = hc * qx - hs * qy;
+    pose[4] = hc * qy + hs * qx;
+    pose[5] = hc * qz + hs * qw;
+    pose[6] = hc * qw - hs * qz;
+}
+
 /// Steps the multibody to `duration`, sampling every `every` seconds, and
 /// stops it as diverged when its state turns non-finite or it creates more
 /// energy than [`ENERGY_CREATED_LIMIT`] allows beyond the servos' work.
@@ -230,7 +262,7 @@ fn run_multibody(
     duration: f64,
     every: f64,
     progress: &(dyn Fn(f64) + Sync),
-) -> Result<(Vec<State>, Outcome), Error> {
+) -> Result<(Vec<State>, LinkTrack, Outcome), Error> {
     let loaded = load_urdf_str(&robot.urdf, "<generated>", &LoadOptions::default())?;
     let dt = settings.dt;
     let mut sim = MultibodySim::from_loaded(loaded, robot.description.clone(), settings, inputs)?;
@@ -240,13 +272,17 @@ fn run_multibody(
     let energy0 = first.kinetic + first.potential;
     let (mut gross, mut booked) = (0.0, 0.0);
     let mut samples = vec![first];
+    let mut links = LinkTrack {
+        links: sim.links(),
+        poses: vec![sim.link_poses()],
+    };
     for k in 1..=steps {
         if let Err(e) = sim.step() {
             let (time, message) = match e {
                 Error::Diverged { time, message } => (time, message),
                 other => (k as f64 * dt, other.to_string()),
             };
-            return Ok((samples, Outcome::Diverged { time, message }));
+            return Ok((samples, links, Outcome::Diverged { time, message }));
         }
         if k % stride == 0 {
             let s = sim.state();
@@ -255,9 +291,11 @@ fn run_multibody(
             booked = work;
             let created = s.kinetic + s.potential - energy0 - work;
             samples.push(s);
+            links.poses.push(sim.link_poses());
             if created > ENERGY_CREATED_LIMIT.0 + ENERGY_CREATED_LIMIT.1 * gross {
                 return Ok((
                     samples,
+                    links,
                     Outcome::Diverged {
                         time: s.t,
                         message: format!(
@@ -272,7 +310,7 @@ fn run_multibody(
         }
     }
     progress(1.0);
-    Ok((samples, Outcome::Finished))
+    Ok((samples, links, Outcome::Finished))
 }
 
 /// A static equilibrium as measured or solved.
@@ -364,7 +402,7 @@ pub fn run_static_multibody(
         g: robot.g,
         ..Settings::default()
     };
-    let (samples, outcome) = run_multibody(robot, settings, inputs, t, 0.01, progress)?;
+    let (samples, links, outcome) = run_multibody(robot, settings, inputs, t, 0.01, progress)?;
     let mut points = Vec::new();
     for &(a, b) in &windows {
         let window: Vec<&State> = samples
@@ -392,6 +430,7 @@ pub fn run_static_multibody(
         Trajectory {
             run: RunId::Multibody,
             samples,
+            links,
             outcome,
             wall_seconds: clock.elapsed().as_secs_f64(),
         },

@@ -1,0 +1,313 @@
+//! What the logs draw: the multibody's links from the URDF's own visual
+//! geometry, the reduced model as a translucent ghost (wheels of radius
+//! r1, r2, shaft, pendulum rod and bob, a radius label), paths, the ground.
+
+use crate::error::Error;
+use crate::state::State;
+use foxglove::messages::{
+    Color, CubePrimitive, CylinderPrimitive, FrameTransform, LinePrimitive, Point3, Pose,
+    Quaternion, SceneEntity, SpherePrimitive, TextPrimitive, Timestamp, Vector3,
+};
+use nalgebra::{UnitQuaternion, Vector3 as V3};
+
+/// The world frame every other frame hangs from.
+pub const WORLD: &str = "world";
+
+/// A run's colour in the 3D view (distinct from the URDF's materials).
+pub fn run_colour(run: &str, alpha: f64) -> Color {
+    let (r, g, b) = match run {
+        "multibody" => (0.9, 0.5, 0.1),
+        "derived" => (0.0, 0.784, 1.0),
+        "as_printed" => (1.0, 0.0, 0.784),
+        "derived/perfect" => (0.486, 1.0, 0.0),
+        _ => (1.0, 0.835, 0.0),
+    };
+    Color { r, g, b, a: alpha }
+}
+
+/// Simulated time t as a timestamp from the fixed epoch.
+pub fn stamp(epoch_ns: u64, t: f64) -> Timestamp {
+    let ns = epoch_ns + (t * 1e9).round() as u64;
+    Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
+}
+
+fn vector(v: V3<f64>) -> Vector3 {
+    Vector3 {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+    }
+}
+
+fn quaternion(q: UnitQuaternion<f64>) -> Quaternion {
+    Quaternion {
+        x: q.i,
+        y: q.j,
+        z: q.k,
+        w: q.w,
+    }
+}
+
+fn pose(p: V3<f64>, q: UnitQuaternion<f64>) -> Pose {
+    Pose {
+        position: Some(vector(p)),
+        orientation: Some(quaternion(q)),
+    }
+}
+
+fn point(p: V3<f64>) -> Point3 {
+    Point3 {
+        x: p.x,
+        y: p.y,
+        z: p.z,
+    }
+}
+
+/// A transform from `parent` to `child` at a pose (x, y, z, qx, qy, qz, qw).
+pub fn transform(time: Timestamp, parent: &str, child: &str, p: &[f64; 7]) -> FrameTransform {
+    FrameTransform {
+        timestamp: Some(time),
+        parent_frame_id: parent.into(),
+        child_frame_id: child.into(),
+        translation: Some(Vector3 {
+            x: p[0],
+            y: p[1],
+            z: p[2],
+        }),
+        rotation: Some(Quaternion {
+            x: p[3],
+            y: p[4],
+            z: p[5],
+            w: p[6],
+        }),
+    }
+}
+
+/// The pose of `child` in `parent`'s frame, both given in the world.
+pub fn relative(parent: &[f64; 7], child: &[f64; 7]) -> [f64; 7] {
+    let q = |p: &[f64; 7]| {
+        UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(p[6], p[3], p[4], p[5]))
+    };
+    let (qp, qc) = (q(parent), q(child));
+    let t = qp.inverse()
+        * (V3::new(child[0], child[1], child[2]) - V3::new(parent[0], parent[1], parent[2]));
+    let r = qp.inverse() * qc;
+    [t.x, t.y, t.z, r.i, r.j, r.k, r.w]
+}
+
+/// Each URDF link's visuals as an entity locked to the link's frame, so the
+/// robot is drawn from its own description in any viewer.
+pub fn robot_entities(urdf: &str, time: Timestamp) -> Result<Vec<SceneEntity>, Error> {
+    let robot = urdf_rs::read_from_string(urdf).map_err(|e| Error::Urdf {
+        file: "<generated>".into(),
+        line: None,
+        element: "robot".into(),
+        message: e.to_string(),
+    })?;
+    let colour_of = |m: &Option<urdf_rs::Material>| {
+        let named = m.as_ref().and_then(|m| {
+            m.color.clone().or_else(|| {
+                robot
+                    .materials
+                    .iter()
+                    .find(|x| x.name == m.name)
+                    .and_then(|x| x.color.clone())
+            })
+        });
+        named.map_or(
+            Color {
+                r: 0.6,
+                g: 0.6,
+                b: 0.6,
+                a: 1.0,
+            },
+            |c| Color {
+                r: c.rgba.0[0],
+                g: c.rgba.0[1],
+                b: c.rgba.0[2],
+                a: c.rgba.0[3],
+            },
+        )
+    };
+    let mut entities = Vec::new();
+    for link in &robot.links {
+        let mut e = SceneEntity {
+            timestamp: Some(time),
+            frame_id: link.name.clone(),
+            id: format!("link/{}", link.name),
+            frame_locked: true,
+            ..SceneEntity::default()
+        };
+        for v in &link.visual {
+            let [x, y, z] = v.origin.xyz.0;
+            let [roll, pitch, yaw] = v.origin.rpy.0;
+            let at = pose(
+                V3::new(x, y, z),
+                UnitQuaternion::from_euler_angles(roll, pitch, yaw),
+            );
+            let color = Some(colour_of(&v.material));
+            match &v.geometry {
+                urdf_rs::Geometry::Box { size } => e.cubes.push(CubePrimitive {
+                    pose: Some(at),
+                    size: Some(Vector3 {
+                        x: size.0[0],
+                        y: size.0[1],
+                        z: size.0[2],
+                    }),
+                    color,
+                }),
+                urdf_rs::Geometry::Cylinder { radius, length } => {
+                    e.cylinders.push(CylinderPrimitive {
+                        pose: Some(at),
+                        size: Some(Vector3 {
+                            x: 2.0 * radius,
+                            y: 2.0 * radius,
+                            z: *length,
+                        }),
+                        bottom_scale: 1.0,
+                        top_scale: 1.0,
+                        color,
+                    })
+                }
+                urdf_rs::Geometry::Sphere { radius } => e.spheres.push(SpherePrimitive {
+                    pose: Some(at),
+                    size: Some(Vector3 {
+                        x: 2.0 * radius,
+                        y: 2.0 * radius,
+                        z: 2.0 * radius,
+                    }),
+                    color,
+                }),
+                // Meshes and capsules are not in the generated robot.
+                _ => {}
+            }
+        }
+        entities.push(e);
+    }
+    Ok(entities)
+}
+
+/// The reduced model's frame at a sample: at the shaft centre, heading θ,
+/// tilted by β (wheel 1, at −y, higher for β > 0).
+pub fn ghost_pose(s: &State) -> [f64; 7] {
+    let q = UnitQuaternion::from_euler_angles(0.0, 0.0, s.theta)
+        * UnitQuaternion::from_euler_angles(-s.beta, 0.0, 0.0);
+    [s.x, s.y, s.height, q.i, q.j, q.k, q.w]
+}
+
+/// The ghost of a reduced run at a sample, in its frame `frame`: two wheels of
+/// radius r1 and r2 (translucent) with a spoke at φ, the shaft, the pendulum
+/// rod and an opaque bob at γ, and a label with the radii.
+pub fn ghost(run: &str, frame: &str, s: &State, ls: f64, lp: f64, time: Timestamp) -> SceneEntity {
+    let (wheel, solid) = (run_colour(run, 0.35), run_colour(run, 1.0));
+    let axle = UnitQuaternion::from_euler_angles(std::f64::consts::FRAC_PI_2, 0.0, 0.0);
+    let mut e = SceneEntity {
+        timestamp: Some(time),
+        frame_id: frame.into(),
+        id: format!("ghost/{run}"),
+        frame_locked: true,
+        ..SceneEntity::default()
+    };
+    let mut spokes = Vec::new();
+    for (side, r) in [(-1.0, s.r1), (1.0, s.r2)] {
+        let hub = V3::new(0.0, side * ls / 2.0, 0.0);
+        e.cylinders.push(CylinderPrimitive {
+            pose: Some(pose(hub, axle)),
+            size: Some(Vector3 {
+                x: 2.0 * r,
+                y: 2.0 * r,
+                z: 0.012,
+            }),
+            bottom_scale: 1.0,
+            top_scale: 1.0,
+            color: Some(wheel),
+        });
+        spokes.push(point(hub));
+        spokes.push(point(hub + r * V3::new(-s.phi.sin(), 0.0, -s.phi.cos())));
+    }
+    spokes.push(point(V3::new(0.0, -ls / 2.0, 0.0)));
+    spokes.push(point(V3::new(0.0, ls / 2.0, 0.0)));
+    let bob = V3::new(0.0, s.d, 0.0) + lp * V3::new(s.gamma.sin(), 0.0, -s.gamma.cos());
+    spokes.push(point(V3::new(0.0, s.d, 0.0)));
+    spokes.push(point(bob));
+    e.lines.push(LinePrimitive {
+        r#type: foxglove::messages::line_primitive::Type::LineList as i32,
+        pose: Some(pose(V3::zeros(), UnitQuaternion::identity())),
+        thickness: 0.006,
+        scale_invariant: false,
+        points: spokes,
+        color: Some(solid),
+        ..LinePrimitive::default()
+    });
+    e.spheres.push(SpherePrimitive {
+        pose: Some(pose(bob, UnitQuaternion::identity())),
+        size: Some(Vector3 {
+            x: 0.035,
+            y: 0.035,
+            z: 0.035,
+        }),
+        color: Some(solid),
+    });
+    e.texts.push(TextPrimitive {
+        pose: Some(pose(V3::new(0.0, 0.0, 0.16), UnitQuaternion::identity())),
+        billboard: true,
+        font_size: 14.0,
+        scale_invariant: true,
+        color: Some(solid),
+        text: format!("{run}: r1 = {:.4} m, r2 = {:.4} m", s.r1, s.r2),
+    });
+    e
+}
+
+/// A run's whole path as a line strip in the world, at the shaft centres' height 0.
+pub fn path(run: &str, samples: &[State], time: Timestamp) -> SceneEntity {
+    let stride = (samples.len() / 2000).max(1);
+    let points = samples
+        .iter()
+        .step_by(stride)
+        .chain(samples.last())
+        .map(|s| point(V3::new(s.x, s.y, 0.001)))
+        .collect();
+    SceneEntity {
+        timestamp: Some(time),
+        frame_id: WORLD.into(),
+        id: format!("path/{run}"),
+        lines: vec![LinePrimitive {
+            r#type: foxglove::messages::line_primitive::Type::LineStrip as i32,
+            pose: Some(pose(V3::zeros(), UnitQuaternion::identity())),
+            thickness: 3.0,
+            scale_invariant: true,
+            points,
+            color: Some(run_colour(run, 1.0)),
+            ..LinePrimitive::default()
+        }],
+        ..SceneEntity::default()
+    }
+}
+
+/// The ground: a thin grey slab centred under the paths.
+pub fn ground(centre: (f64, f64), half: f64, time: Timestamp) -> SceneEntity {
+    SceneEntity {
+        timestamp: Some(time),
+        frame_id: WORLD.into(),
+        id: "ground".into(),
+        cubes: vec![CubePrimitive {
+            pose: Some(pose(
+                V3::new(centre.0, centre.1, -0.001),
+                UnitQuaternion::identity(),
+            )),
+            size: Some(Vector3 {
+                x: 2.0 * half,
+                y: 2.0 * half,
+                z: 0.002,
+            }),
+            color: Some(Color {
+                r: 0.82,
+                g: 0.82,
+                b: 0.8,
+                a: 1.0,
+            }),
+        }],
+        ..SceneEntity::default()
+    }
+}
