@@ -91,7 +91,7 @@ pub fn error_topic(run: RunId) -> String {
 
 /// How often the static entities (links, paths, ground) are re-sent, so a
 /// viewer that seeks finds them \[s\].
-const REFRESH: f64 = 1.0;
+const REFRESH: f64 = 5.0;
 
 /// Writes one job's log to `path` (replacing it).
 pub fn write_job(path: &Path, out: &JobOutput) -> Result<(), Error> {

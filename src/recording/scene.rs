@@ -261,7 +261,7 @@ pub fn ghost(run: &str, frame: &str, s: &State, ls: f64, lp: f64, time: Timestam
 
 /// A run's whole path as a line strip in the world, at the shaft centres' height 0.
 pub fn path(run: &str, samples: &[State], time: Timestamp) -> SceneEntity {
-    let stride = (samples.len() / 2000).max(1);
+    let stride = (samples.len() / 500).max(1);
     let points = samples
         .iter()
         .step_by(stride)
