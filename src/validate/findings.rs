@@ -59,6 +59,10 @@ pub struct Findings {
     pub speed: Option<ValidityMap>,
     /// Error over feet per wheel × d.
     pub feet: Option<ValidityMap>,
+    /// Every `derived` claim against the multibody that failed: (scenario, metrics beyond bound).
+    pub derived_failures: Vec<(String, Vec<String>)>,
+    /// The multibody's heading change over `derived`'s, per constant-d run that turns.
+    pub turn_ratios: Vec<(String, f64)>,
 }
 
 fn judgement<'a>(o: &'a JobOutput, model: &str) -> Option<&'a Judgement> {
@@ -108,7 +112,48 @@ pub fn findings(outputs: &[JobOutput]) -> Findings {
         .collect();
     ratios.sort_by(f64::total_cmp);
     let median_ratio = ratios.get(ratios.len() / 2).copied().unwrap_or(f64::NAN);
+    let derived_failures = outputs
+        .iter()
+        .filter_map(|o| {
+            let j = judgement(o, "derived").filter(|j| j.verdict == Verdict::Fail)?;
+            let beyond = j
+                .exceeded
+                .iter()
+                .map(|m| {
+                    format!(
+                        "{} {} > {}",
+                        m.name(),
+                        value(*m, j.metrics.get(m).copied().unwrap_or(f64::NAN)),
+                        value(*m, j.tolerances[m])
+                    )
+                })
+                .collect();
+            Some((o.report.name.clone(), beyond))
+        })
+        .collect();
+    let turn_ratios: Vec<(String, f64)> = outputs
+        .iter()
+        .filter_map(|o| {
+            let change = |run: &str| {
+                let r = o.report.runs.iter().find(|r| r.run == run)?;
+                let f = r.figures.as_ref()?;
+                Some(f.heading_change)
+            };
+            // Over the multibody's window: the derived run's heading at its end time.
+            let mb = o.report.runs.iter().find(|r| r.run == "multibody")?;
+            let derived = o.trajectories.iter().find(|t| t.run.name() == "derived")?;
+            let at = derived.samples.iter().take_while(|s| s.t <= mb.simulated + 1e-9).last()?;
+            let d_change = at.theta - derived.samples.first()?.theta;
+            let m_change = change("multibody")?;
+            (matches!(o.job.scenario.dynamic.as_ref()?.carriage, CarriageSpec::Hold { d } if d != 0.0)
+                && d_change.abs() > 1e-2
+                && !matches!(mb.outcome, super::Outcome::Diverged { .. }))
+            .then(|| (o.report.name.clone(), m_change / d_change))
+        })
+        .collect();
     Findings {
+        derived_failures,
+        turn_ratios,
         derived_closer: (closer, variants.len()),
         median_ratio,
         variants,
@@ -243,6 +288,27 @@ pub fn markdown(f: &Findings) -> String {
         );
     }
     md.push('\n');
+    if !f.turn_ratios.is_empty() {
+        let less = f.turn_ratios.iter().filter(|r| r.1 < 1.0).count();
+        let list: Vec<String> = f
+            .turn_ratios
+            .iter()
+            .map(|(s, r)| format!("{s} {:.0} %", 100.0 * r))
+            .collect();
+        let _ = writeln!(
+            md,
+            "**Turning**: the multibody turns less than `derived` predicts in {less} of the {} constant-d runs that turn; its heading change over its window, as a share of `derived`'s: {}.\n",
+            f.turn_ratios.len(),
+            list.join(", ")
+        );
+    }
+    if !f.derived_failures.is_empty() {
+        let _ = writeln!(md, "**Where `derived` leaves its tolerance against the multibody** (each expected, a finding):\n");
+        for (scenario, beyond) in &f.derived_failures {
+            let _ = writeln!(md, "- {scenario}: {}", beyond.join("; "));
+        }
+        md.push('\n');
+    }
     for m in [&f.speed, &f.feet].into_iter().flatten() {
         map_markdown(&mut md, m);
     }
