@@ -63,6 +63,22 @@ pub struct Judgement {
 }
 
 impl Judgement {
+    /// Each metric beyond its bound as "name value > bound", values as `show` writes them.
+    pub fn beyond(&self, show: impl Fn(Metric, f64) -> String) -> Vec<String> {
+        self.exceeded
+            .iter()
+            .map(|&m| {
+                let v = self.metrics.get(&m).copied().unwrap_or(f64::NAN);
+                format!(
+                    "{} {} > {}",
+                    m.name(),
+                    show(m, v),
+                    show(m, self.tolerances[&m])
+                )
+            })
+            .collect()
+    }
+
     /// Judges `metrics` against `claim`; `diverged` forces DIVERGED.
     pub fn new(claim: &Claim, metrics: BTreeMap<Metric, f64>, diverged: bool) -> Self {
         let exceeded: Vec<Metric> = claim

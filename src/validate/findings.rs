@@ -116,18 +116,7 @@ pub fn findings(outputs: &[JobOutput]) -> Findings {
         .iter()
         .filter_map(|o| {
             let j = judgement(o, "derived").filter(|j| j.verdict == Verdict::Fail)?;
-            let beyond = j
-                .exceeded
-                .iter()
-                .map(|m| {
-                    format!(
-                        "{} {} > {}",
-                        m.name(),
-                        value(*m, j.metrics.get(m).copied().unwrap_or(f64::NAN)),
-                        value(*m, j.tolerances[m])
-                    )
-                })
-                .collect();
+            let beyond = j.beyond(value);
             Some((o.report.name.clone(), beyond))
         })
         .collect();

@@ -125,18 +125,7 @@ fn markdown(
             let _ = writeln!(md, "| {} | – | – | – | ERROR | {e} |", o.report.name);
         }
         for j in &o.report.judgements {
-            let beyond: Vec<String> = j
-                .exceeded
-                .iter()
-                .map(|m| {
-                    format!(
-                        "{} {} > {}",
-                        m.name(),
-                        number(j.metrics.get(m).copied().unwrap_or(f64::NAN)),
-                        number(j.tolerances[m])
-                    )
-                })
-                .collect();
+            let beyond = j.beyond(|_, v| number(v));
             let flag = if j.verdict.is_expected(j.expected) {
                 ""
             } else {
