@@ -81,6 +81,12 @@ struct OutputArgs {
     /// Do not write the MCAP logs (DIR/logs/<scenario>.mcap).
     #[arg(long)]
     no_logs: bool,
+    /// Compare every metric with this baseline (baselines/*.json); exit 2 when one moved.
+    #[arg(long, value_name = "FILE")]
+    baseline: Option<PathBuf>,
+    /// Rewrite the baseline's entries for the scenarios run (after an intended change).
+    #[arg(long, requires = "baseline")]
+    bless: bool,
 }
 
 #[derive(Args)]
@@ -439,7 +445,57 @@ fn validate(jobs: Vec<scenario::Job>, output: &OutputArgs) -> Result<bool, Error
         outputs.len(),
         output.out.join("report.md").display()
     );
-    Ok(validate::all_as_expected(&outputs))
+    let mut ok = validate::all_as_expected(&outputs);
+    if let Some(path) = &output.baseline {
+        ok &= check_baseline(path, &outputs, output.bless)?;
+    }
+    Ok(ok)
+}
+
+/// Compares a run with a baseline, or with `bless` rewrites the run's entries.
+fn check_baseline(
+    path: &std::path::Path,
+    outputs: &[validate::JobOutput],
+    bless: bool,
+) -> Result<bool, Error> {
+    use validate::baseline::{Baseline, Tolerance};
+    if bless {
+        let mut baseline = if path.exists() {
+            Baseline::load(path)?
+        } else {
+            Baseline::of(
+                &[],
+                Tolerance {
+                    relative: 1e-6,
+                    absolute: 1e-9,
+                },
+                Default::default(),
+            )
+        };
+        baseline
+            .scenarios
+            .extend(validate::baseline::values(outputs));
+        baseline.save(path)?;
+        println!(
+            "baseline {} blessed for {} scenario runs",
+            path.display(),
+            outputs.len()
+        );
+        return Ok(true);
+    }
+    let drifts = Baseline::load(path)?.compare(outputs);
+    if drifts.is_empty() {
+        println!(
+            "baseline {}: every metric within its tolerance",
+            path.display()
+        );
+    } else {
+        println!("baseline {}: {} change(s):", path.display(), drifts.len());
+        for d in &drifts {
+            println!("  {d}");
+        }
+    }
+    Ok(drifts.is_empty())
 }
 
 fn main() -> ExitCode {

@@ -2,6 +2,7 @@
 //! (in parallel, [`rayon`]), compared by the scenario's metrics, judged against
 //! its tolerances, and reported ([`report`], [`plots`], [`findings`]).
 
+pub mod baseline;
 pub mod compare;
 pub mod findings;
 pub mod plots;
