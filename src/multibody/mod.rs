@@ -61,13 +61,53 @@ struct Wheel {
     feet: Vec<usize>,
 }
 
-/// A joint the controllers drive: its handle and effort limit, copied out of
-/// [`LoadedJoint`] so the step loop needs no lookup or allocation.
+/// A joint a servo drives (the motor, the carriage): its handle, axis and
+/// effort limit, copied out of [`LoadedJoint`] so the step loop needs no
+/// lookup or allocation, and the servo's books.
 #[derive(Clone, Copy)]
 struct Actuated {
     index: usize,
     handle: MultibodyJointHandle,
+    axis: JointAxis,
     effort: f64,
+    /// The gains applied during the current step.
+    gains: ServoGains,
+    /// The effort (N·m or N) the servo applied over the last step.
+    applied: f64,
+    /// Work done since t = 0 \[J\].
+    work: f64,
+}
+
+impl Actuated {
+    /// Sets Rapier's implicit joint motor to `gains` for the coming step.
+    fn command(&mut self, joints: &mut MultibodyJointSet, gains: ServoGains) {
+        self.gains = gains;
+        if let Some((mb, link)) = joints.get_mut(self.handle) {
+            let data = &mut mb.link_mut(link).expect("actuated link").joint.data;
+            data.set_motor(
+                self.axis,
+                gains.target,
+                gains.target_rate,
+                gains.stiffness,
+                gains.damping,
+            );
+        }
+    }
+
+    /// Books the step just taken: the effort the implicit servo applied is its
+    /// gains at the step's start evaluated at the end state (Rapier solves it
+    /// implicitly), clamped to the effort limit; its work is effort·rate·dt.
+    /// Returns the joint's (position, rate).
+    fn book(&mut self, robot: &LoadedRobot, dt: f64) -> (f64, f64) {
+        let joint = &robot.joints[self.index];
+        let (position, rate) = (robot.joint_position(joint), robot.joint_velocity(joint));
+        self.applied = self
+            .gains
+            .torque(position, rate)
+            .clamp(-self.effort, self.effort);
+        self.work += self.applied * rate * dt;
+        (position, rate)
+    }
 }
 
 /// The robot simulated as a Rapier multibody on flat ground.
@@ -90,13 +130,6 @@ pub struct MultibodySim {
     phi_raw: f64,
     theta: f64,
     theta_raw: f64,
-    motor_work: f64,
-    motor_torque: f64,
-    carriage_work: f64,
-    /// The motor gains applied during the current step.
-    applied: ServoGains,
-    /// The carriage servo's gains during the current step.
-    carriage_applied: ServoGains,
 }
 
 impl MultibodySim {
@@ -198,7 +231,11 @@ impl MultibodySim {
             Actuated {
                 index,
                 handle,
+                axis,
                 effort,
+                gains: ServoGains::default(),
+                applied: 0.0,
+                work: 0.0,
             }
         };
         let motor = actuated(&mut robot, "motor", JointAxis::AngX);
@@ -235,11 +272,6 @@ impl MultibodySim {
             phi_raw: 0.0,
             theta: 0.0,
             theta_raw: 0.0,
-            motor_work: 0.0,
-            motor_torque: 0.0,
-            carriage_work: 0.0,
-            applied: ServoGains::default(),
-            carriage_applied: ServoGains::default(),
         };
         sim.phi_raw = sim.raw_phi();
         sim.theta_raw = frames::heading(sim.shaft_axis());
@@ -259,27 +291,8 @@ impl MultibodySim {
         let heading = frames::heading(a);
         self.theta = frames::unwrap(self.theta, self.theta_raw, heading);
         self.theta_raw = heading;
-        // The torque the implicit servo applied over the step: its gains at the
-        // step's start, evaluated at the end state (Rapier solves it implicitly).
-        let motor = &self.robot.joints[self.motor.index];
-        let (alpha, rate) = (
-            self.robot.joint_position(motor),
-            self.robot.joint_velocity(motor),
-        );
-        let effort = self.motor.effort;
-        self.motor_torque = self.applied.torque(alpha, rate).clamp(-effort, effort);
-        self.motor_work += self.motor_torque * rate * self.settings.dt;
-        let carriage = &self.robot.joints[self.carriage.index];
-        let (d, d_rate) = (
-            self.robot.joint_position(carriage),
-            self.robot.joint_velocity(carriage),
-        );
-        let effort = self.carriage.effort;
-        let force = self
-            .carriage_applied
-            .torque(d, d_rate)
-            .clamp(-effort, effort);
-        self.carriage_work += force * d_rate * self.settings.dt;
+        let (alpha, rate) = self.motor.book(&self.robot, self.settings.dt);
+        self.carriage.book(&self.robot, self.settings.dt);
         let shaft = &self.robot.world.bodies[self.shaft];
         if !(shaft.translation().is_finite() && alpha.is_finite() && rate.is_finite()) {
             return Err(Error::Diverged {
@@ -311,43 +324,22 @@ impl MultibodySim {
     /// Sets the motor and carriage servos for the step starting at the current time.
     fn apply_controls(&mut self) {
         let t = self.t;
-        self.applied = self.inputs.law.gains(
+        let motor = self.inputs.law.gains(
             self.inputs.alpha.eval(t),
             self.gamma(),
             &self.pendulum_model,
         );
         let (d, d_rate) = self.inputs.carriage.eval(t);
-        let mass = self.description.carriage_mass;
-        let cw = self.settings.carriage_w;
-        let gains = self.applied;
-        self.carriage_applied = ServoGains {
+        let (mass, cw) = (self.description.carriage_mass, self.settings.carriage_w);
+        let carriage = ServoGains {
             stiffness: mass * cw * cw,
             damping: 2.0 * mass * cw,
             target: d,
             target_rate: d_rate,
         };
-        let carriage = self.carriage_applied;
         let joints = &mut self.robot.world.multibody_joints;
-        if let Some((mb, link)) = joints.get_mut(self.motor.handle) {
-            let data = &mut mb.link_mut(link).expect("motor link").joint.data;
-            data.set_motor(
-                JointAxis::AngX,
-                gains.target,
-                gains.target_rate,
-                gains.stiffness,
-                gains.damping,
-            );
-        }
-        if let Some((mb, link)) = joints.get_mut(self.carriage.handle) {
-            let data = &mut mb.link_mut(link).expect("carriage link").joint.data;
-            data.set_motor(
-                JointAxis::LinX,
-                carriage.target,
-                carriage.target_rate,
-                carriage.stiffness,
-                carriage.damping,
-            );
-        }
+        self.motor.command(joints, motor);
+        self.carriage.command(joints, carriage);
     }
 
     fn shaft_axis(&self) -> Vector {
@@ -503,9 +495,9 @@ impl MultibodySim {
             slip2: slip[1],
             kinetic,
             potential,
-            motor_torque: self.motor_torque,
-            motor_work: self.motor_work,
-            carriage_work: self.carriage_work,
+            motor_torque: self.motor.applied,
+            motor_work: self.motor.work,
+            carriage_work: self.carriage.work,
             coupling_error,
             constraint_error: 0.0,
         }
