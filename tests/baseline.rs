@@ -3,7 +3,7 @@
 //! deliberately perturbed baseline that the check must catch, by name.
 
 use monodrive::scenario::{catalog, Job, Metric};
-use monodrive::validate::baseline::{Baseline, Tolerance};
+use monodrive::validate::baseline::{Baseline, Change, Tolerance};
 use monodrive::validate::validate;
 use std::path::Path;
 
@@ -68,7 +68,11 @@ fn the_fast_subset_matches_the_committed_baseline_and_a_perturbation_is_caught()
     comparisons.insert("exact vs thesis".into(), kept);
     let drifts = extra.compare(&outputs);
     assert!(
-        drifts.len() == 1 && drifts[0].to_string().contains("missing from this run"),
+        drifts.len() == 1
+            && drifts[0].change == Change::MissingFromRun
+            && drifts[0]
+                .to_string()
+                .contains("fig-5.5 exact vs thesis: missing from this run"),
         "{drifts:?}"
     );
 }

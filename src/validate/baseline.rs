@@ -45,45 +45,45 @@ pub struct Baseline {
     pub scenarios: Values,
 }
 
-/// A metric that moved (or a comparison that appeared or vanished).
+/// What changed in one comparison of one job.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Change {
+    /// A metric moved beyond its tolerance (None: undefined).
+    Moved {
+        /// The metric.
+        metric: Metric,
+        /// Its baseline value.
+        old: Option<f64>,
+        /// Its value now.
+        new: Option<f64>,
+    },
+    /// The run makes a comparison the baseline lacks.
+    NotInBaseline,
+    /// The baseline has a comparison the run no longer makes.
+    MissingFromRun,
+}
+
+/// A change, where it happened.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Drift {
     /// The job.
     pub scenario: String,
-    /// `model vs against`.
+    /// `model vs against`, or `(all)` for a whole job.
     pub comparison: String,
-    /// The metric, when one moved.
-    pub metric: Option<Metric>,
-    /// Its baseline value.
-    pub old: Option<f64>,
-    /// Its value now.
-    pub new: Option<f64>,
+    /// What changed.
+    pub change: Change,
 }
 
 impl fmt::Display for Drift {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let v = |x: Option<f64>| x.map_or("undefined".to_string(), |x| format!("{x:e}"));
-        match self.metric {
-            Some(m) => write!(
-                f,
-                "{} {}: {} moved from {} to {}",
-                self.scenario,
-                self.comparison,
-                m.name(),
-                v(self.old),
-                v(self.new)
-            ),
-            None => write!(
-                f,
-                "{} {}: {}",
-                self.scenario,
-                self.comparison,
-                if self.old.is_none() {
-                    "not in the baseline"
-                } else {
-                    "missing from this run"
-                }
-            ),
+        write!(f, "{} {}: ", self.scenario, self.comparison)?;
+        match &self.change {
+            Change::Moved { metric, old, new } => {
+                write!(f, "{} moved from {} to {}", metric.name(), v(*old), v(*new))
+            }
+            Change::NotInBaseline => f.write_str("not in the baseline"),
+            Change::MissingFromRun => f.write_str("missing from this run"),
         }
     }
 }
@@ -145,43 +145,31 @@ impl Baseline {
     pub fn compare(&self, outputs: &[JobOutput]) -> Vec<Drift> {
         let mut drifts = Vec::new();
         for (scenario, comparisons) in values(outputs) {
-            let Some(old_comparisons) = self.scenarios.get(&scenario) else {
+            let mut drift = |comparison: &str, change| {
                 drifts.push(Drift {
-                    scenario,
-                    comparison: "(all)".into(),
-                    metric: None,
-                    old: None,
-                    new: None,
-                });
+                    scenario: scenario.clone(),
+                    comparison: comparison.to_string(),
+                    change,
+                })
+            };
+            let Some(old_comparisons) = self.scenarios.get(&scenario) else {
+                drift("(all)", Change::NotInBaseline);
                 continue;
             };
             for (comparison, metrics) in &comparisons {
                 let Some(old_metrics) = old_comparisons.get(comparison) else {
-                    drifts.push(Drift {
-                        scenario: scenario.clone(),
-                        comparison: comparison.clone(),
-                        metric: None,
-                        old: None,
-                        new: None,
-                    });
+                    drift(comparison, Change::NotInBaseline);
                     continue;
                 };
-                for (metric, new) in metrics {
-                    let old = old_metrics.get(metric).copied().flatten();
-                    let tolerance = self.tolerances.get(metric).unwrap_or(&self.default);
-                    let same = match (old, *new) {
+                for (&metric, &new) in metrics {
+                    let old = old_metrics.get(&metric).copied().flatten();
+                    let tolerance = self.tolerances.get(&metric).unwrap_or(&self.default);
+                    let same = match (old, new) {
                         (Some(a), Some(b)) => tolerance.allows(a, b),
-                        (None, None) => true,
-                        _ => false,
+                        (a, b) => a.is_none() && b.is_none(),
                     };
                     if !same {
-                        drifts.push(Drift {
-                            scenario: scenario.clone(),
-                            comparison: comparison.clone(),
-                            metric: Some(*metric),
-                            old,
-                            new: *new,
-                        });
+                        drift(comparison, Change::Moved { metric, old, new });
                     }
                 }
             }
@@ -189,13 +177,7 @@ impl Baseline {
                 .keys()
                 .filter(|c| !comparisons.contains_key(*c))
             {
-                drifts.push(Drift {
-                    scenario: scenario.clone(),
-                    comparison: comparison.clone(),
-                    metric: None,
-                    old: Some(0.0),
-                    new: None,
-                });
+                drift(comparison, Change::MissingFromRun);
             }
         }
         drifts
