@@ -208,12 +208,7 @@ impl RunId {
                     if *perfect { "/perfect" } else { "" }
                 )
             }
-            RunId::Static(m) => match m {
-                StaticModel::Exact => "exact".into(),
-                StaticModel::TwoFeet => "two_feet".into(),
-                StaticModel::AsPrinted => "as_printed".into(),
-                StaticModel::Derived => "derived".into(),
-            },
+            RunId::Static(m) => m.as_str().into(),
         }
     }
 
@@ -224,15 +219,10 @@ impl RunId {
             return Some(RunId::Multibody);
         }
         if kinetostatic {
-            return [
-                StaticModel::Exact,
-                StaticModel::TwoFeet,
-                StaticModel::AsPrinted,
-                StaticModel::Derived,
-            ]
-            .into_iter()
-            .map(RunId::Static)
-            .find(|r| r.name() == s);
+            return StaticModel::ALL
+                .into_iter()
+                .find(|m| m.as_str() == s)
+                .map(RunId::Static);
         }
         match s.split_once('/') {
             Some((v, "perfect")) => variant(v).map(|variant| RunId::Reduced {

@@ -142,6 +142,26 @@ pub enum Model {
     Derived,
 }
 
+impl Model {
+    /// Every model, in the order [`solutions`] gives them.
+    pub const ALL: [Model; 4] = [
+        Model::Exact,
+        Model::TwoFeet,
+        Model::AsPrinted,
+        Model::Derived,
+    ];
+
+    /// The name used in scenario files and reports.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Model::Exact => "exact",
+            Model::TwoFeet => "two_feet",
+            Model::AsPrinted => "as_printed",
+            Model::Derived => "derived",
+        }
+    }
+}
+
 /// One model's answer at (d, γ).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Solution {

@@ -265,13 +265,6 @@ fn grid(lo: f64, hi: f64) -> impl Iterator<Item = f64> {
     (0..CURVE_POINTS).map(move |i| lo + (hi - lo) * i as f64 / (CURVE_POINTS - 1) as f64)
 }
 
-const STATIC_MODELS: [StaticModel; 4] = [
-    StaticModel::Exact,
-    StaticModel::TwoFeet,
-    StaticModel::AsPrinted,
-    StaticModel::Derived,
-];
-
 fn run_static_job(
     robot: &Robot,
     spec: &StaticSpec,
@@ -282,12 +275,11 @@ fn run_static_job(
 ) -> Result<(Vec<Trajectory>, Curves), Error> {
     let mut trajectories = Vec::new();
     let mut points: BTreeMap<RunId, Vec<StaticPoint>> = BTreeMap::new();
-    let nominal: Vec<(f64, f64)> = spec
+    let mut at: Vec<(f64, f64)> = spec
         .d
         .iter()
         .flat_map(|&d| spec.gamma.iter().map(move |&g| (d, g)))
         .collect();
-    let mut at = nominal.clone();
     let mut multibody_diverged = false;
     if ids.contains(&RunId::Multibody) {
         let (measured, trajectory) = runs::run_static_multibody(robot, spec, progress)?;
@@ -297,36 +289,32 @@ fn run_static_job(
         trajectories.push(trajectory);
         points.insert(RunId::Multibody, measured);
     }
-    for model in STATIC_MODELS {
-        points.insert(RunId::Static(model), runs::solve_static(robot, model, &at)?);
+    for (model, solved) in runs::solve_static(robot, &at)? {
+        points.insert(RunId::Static(model), solved);
     }
     let travel = robot.description.carriage_travel;
+    let gammas = || grid(spec.gamma_range[0], spec.gamma_range[1]);
     let mut curves = Curves::default();
-    for model in STATIC_MODELS {
-        let over_d: Vec<(f64, f64)> = grid(-travel, travel).map(|d| (d, 0.0)).collect();
-        curves.over_d.push((
-            RunId::Static(model).name(),
-            runs::solve_static(robot, model, &over_d)?,
-        ));
-        let mut ds = spec.d.clone();
-        ds.dedup();
-        for &d in &ds {
-            let over_gamma: Vec<(f64, f64)> = grid(spec.gamma_range[0], spec.gamma_range[1])
-                .map(|g| (d, g))
-                .collect();
-            curves.over_gamma.push((
-                d,
-                RunId::Static(model).name(),
-                runs::solve_static(robot, model, &over_gamma)?,
-            ));
+    let over_d: Vec<(f64, f64)> = grid(-travel, travel).map(|d| (d, 0.0)).collect();
+    for (model, solved) in runs::solve_static(robot, &over_d)? {
+        curves.over_d.push((model.as_str().to_string(), solved));
+    }
+    let mut ds = spec.d.clone();
+    ds.dedup();
+    for &d in &ds {
+        let over_gamma: Vec<(f64, f64)> = gammas().map(|g| (d, g)).collect();
+        for (model, solved) in runs::solve_static(robot, &over_gamma)? {
+            curves
+                .over_gamma
+                .push((d, model.as_str().to_string(), solved));
         }
     }
     for r in &spec.reference {
         let over_gamma: Vec<(f64, f64)> =
             r.d.iter()
-                .flat_map(|&d| grid(spec.gamma_range[0], spec.gamma_range[1]).map(move |g| (d, g)))
+                .flat_map(|&d| gammas().map(move |g| (d, g)))
                 .collect();
-        let values: Vec<f64> = runs::solve_static(robot, StaticModel::Exact, &over_gamma)?
+        let values: Vec<f64> = runs::solve_static(robot, &over_gamma)?[&StaticModel::Exact]
             .iter()
             .map(|p| p.get(r.quantity))
             .collect();

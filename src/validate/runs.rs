@@ -13,6 +13,7 @@ use crate::robot::{generate_urdf, load_urdf_str, Description, LoadOptions};
 use crate::scenario::{CarriageSpec, DynamicSpec, ReducedKind, RunId, StaticSpec};
 use crate::state::State;
 use serde::Serialize;
+use std::collections::BTreeMap;
 use std::time::Instant;
 
 /// How a run ended.
@@ -437,24 +438,21 @@ pub fn run_static_multibody(
     ))
 }
 
-/// A kinetostatic model's equilibria at the given (d, γ).
+/// Every kinetostatic model's equilibria at the given (d, γ), solved once
+/// per point ([`kinetostatic::solutions`] gives all four).
 pub fn solve_static(
     robot: &Robot,
-    model: StaticModel,
     at: &[(f64, f64)],
-) -> Result<Vec<StaticPoint>, Error> {
-    at.iter()
-        .map(|&(d, gamma)| {
-            let d = d.clamp(
-                -robot.description.carriage_travel,
-                robot.description.carriage_travel,
-            );
-            let all = kinetostatic::solutions(&robot.description, robot.g, d, gamma)?;
-            let s = all
-                .iter()
-                .find(|s| s.model == model)
-                .expect("solutions gives every model");
-            Ok(StaticPoint::of(d, gamma, s))
-        })
-        .collect()
+) -> Result<BTreeMap<StaticModel, Vec<StaticPoint>>, Error> {
+    let mut out: BTreeMap<StaticModel, Vec<StaticPoint>> = BTreeMap::new();
+    let travel = robot.description.carriage_travel;
+    for &(d, gamma) in at {
+        let d = d.clamp(-travel, travel);
+        for s in kinetostatic::solutions(&robot.description, robot.g, d, gamma)? {
+            out.entry(s.model)
+                .or_default()
+                .push(StaticPoint::of(d, gamma, &s));
+        }
+    }
+    Ok(out)
 }
