@@ -24,7 +24,7 @@ pub mod scene;
 use crate::error::Error;
 use crate::scenario::RunId;
 use crate::state::State;
-use crate::validate::runs::{Outcome, Robot, Trajectory};
+use crate::validate::runs::{Outcome, Trajectory};
 use crate::validate::JobOutput;
 use foxglove::messages::{log::Level, FrameTransforms, Log, SceneUpdate};
 use foxglove::{Channel, Context, McapAttachment, McapCompression, McapWriteOptions};
@@ -100,7 +100,18 @@ pub fn write_job(path: &Path, out: &JobOutput) -> Result<(), Error> {
         file: path.display().to_string(),
         message: format!("MCAP: {e}"),
     };
-    let robot = Robot::new(&out.job.scenario.robot)?;
+    let Some(robot) = &out.robot else {
+        return Err(Error::Io {
+            file: path.display().to_string(),
+            message: format!(
+                "nothing to log: {}",
+                out.report
+                    .error
+                    .as_deref()
+                    .unwrap_or("the job made no robot")
+            ),
+        });
+    };
     let ctx = Context::new();
     // Single-threaded zstd: the bytes do not depend on the machine's cores.
     let options = McapWriteOptions::default()

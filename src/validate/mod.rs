@@ -118,6 +118,8 @@ pub struct JobOutput {
     pub trajectories: Vec<Trajectory>,
     /// Kinetostatic curves.
     pub curves: Curves,
+    /// The robot the job ran (None when its parameters did not make one).
+    pub robot: Option<Robot>,
 }
 
 impl JobOutput {
@@ -151,29 +153,27 @@ pub fn run_job(job: &Job, progress: &(dyn Fn(f64) + Sync)) -> JobOutput {
         ranges: Vec::new(),
         error: None,
     };
-    let mut output = JobOutput {
-        job: job.clone(),
-        report: report.clone(),
-        trajectories: Vec::new(),
-        curves: Curves::default(),
-    };
-    let result = Robot::new(&s.robot).and_then(|robot| {
-        if let Some(spec) = &s.kinetostatic {
-            run_static_job(&robot, spec, &s.claims(), &s.runs(), &mut report, progress)
-        } else {
-            let spec = s.dynamic.as_ref().expect("checked: one kind");
-            run_dynamic_job(&robot, spec, &s.claims(), &s.runs(), &mut report, progress)
+    let robot = Robot::new(&s.robot);
+    let result = robot.as_ref().map_err(|e| e.to_string()).and_then(|robot| {
+        let (claims, ids) = (s.claims(), s.runs());
+        match (&s.kinetostatic, &s.dynamic) {
+            (Some(spec), _) => run_static_job(robot, spec, &claims, &ids, &mut report, progress),
+            (_, Some(spec)) => run_dynamic_job(robot, spec, &claims, &ids, &mut report, progress),
+            _ => unreachable!("checked: one kind"),
         }
+        .map_err(|e| e.to_string())
     });
-    match result {
-        Ok((trajectories, curves)) => {
-            output.trajectories = trajectories;
-            output.curves = curves;
-        }
-        Err(e) => report.error = Some(format!("{}: {e}", job.file)),
+    let (trajectories, curves) = result.unwrap_or_else(|e| {
+        report.error = Some(format!("{}: {e}", job.file));
+        Default::default()
+    });
+    JobOutput {
+        job: job.clone(),
+        report,
+        trajectories,
+        curves,
+        robot: robot.ok(),
     }
-    output.report = report;
-    output
 }
 
 fn run_report(t: &Trajectory, figures: Option<RunFigures>) -> RunReport {

@@ -230,27 +230,24 @@ pub fn run_dynamic(
 /// Moves a sample of a run started at the origin, heading 0, to `start`
 /// (the ground is flat and isotropic, so this is the run started there).
 fn place(s: &mut State, start: Pose) {
-    let (sn, cs) = start.theta.sin_cos();
-    let (x, y) = (s.x, s.y);
-    s.x = start.x + cs * x - sn * y;
-    s.y = start.y + sn * x + cs * y;
+    (s.x, s.y) = placed(start, s.x, s.y);
     s.theta += start.theta;
 }
 
 /// Moves the root link's world pose as [`place`] moves a sample (the other
 /// links' frames are logged relative to their parents).
 fn place_link(pose: &mut [f64; 7], start: Pose) {
+    use nalgebra::{Quaternion, UnitQuaternion};
+    (pose[0], pose[1]) = placed(start, pose[0], pose[1]);
+    let q = UnitQuaternion::from_euler_angles(0.0, 0.0, start.theta)
+        * UnitQuaternion::from_quaternion(Quaternion::new(pose[6], pose[3], pose[4], pose[5]));
+    [pose[3], pose[4], pose[5], pose[6]] = [q.i, q.j, q.k, q.w];
+}
+
+/// A point (x, y) of a run started at the origin, heading 0, as seen from `start`.
+fn placed(start: Pose, x: f64, y: f64) -> (f64, f64) {
     let (sn, cs) = start.theta.sin_cos();
-    let (x, y) = (pose[0], pose[1]);
-    pose[0] = start.x + cs * x - sn * y;
-    pose[1] = start.y + sn * x + cs * y;
-    // q ← q_z(θ0)·q
-    let (hs, hc) = (0.5 * start.theta).sin_cos();
-    let [qx, qy, qz, qw] = [pose[3], pose[4], pose[5], pose[6]];
-    pose[3] = hc * qx - hs * qy;
-    pose[4] = hc * qy + hs * qx;
-    pose[5] = hc * qz + hs * qw;
-    pose[6] = hc * qw - hs * qz;
+    (start.x + cs * x - sn * y, start.y + sn * x + cs * y)
 }
 
 /// Steps the multibody to `duration`, sampling every `every` seconds, and
