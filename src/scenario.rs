@@ -238,6 +238,21 @@ impl RunId {
     }
 }
 
+/// The colour (RGB) a run is drawn in, the same in the report's plots and
+/// in the logs' 3D scenes; chosen apart from the URDF's own materials.
+pub fn run_colour(run: &str) -> [u8; 3] {
+    match run {
+        "multibody" => [0xe6, 0x80, 0x1a],
+        "derived" => [0x00, 0xc8, 0xff],
+        "as_printed" => [0xff, 0x00, 0xc8],
+        "derived/perfect" => [0x2c, 0xa0, 0x2c],
+        "as_printed/perfect" => [0xd4, 0xb0, 0x00],
+        "exact" => [0x94, 0x67, 0xbd],
+        "two_feet" => [0x8c, 0x56, 0x4b],
+        _ => [0x7f, 0x7f, 0x7f],
+    }
+}
+
 impl fmt::Display for RunId {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(&self.name())

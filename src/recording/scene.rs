@@ -13,15 +13,9 @@ use nalgebra::{UnitQuaternion, Vector3 as V3};
 /// The world frame every other frame hangs from.
 pub const WORLD: &str = "world";
 
-/// A run's colour in the 3D view (distinct from the URDF's materials).
+/// A run's colour ([`crate::scenario::run_colour`]) at opacity `alpha`.
 pub fn run_colour(run: &str, alpha: f64) -> Color {
-    let (r, g, b) = match run {
-        "multibody" => (0.9, 0.5, 0.1),
-        "derived" => (0.0, 0.784, 1.0),
-        "as_printed" => (1.0, 0.0, 0.784),
-        "derived/perfect" => (0.486, 1.0, 0.0),
-        _ => (1.0, 0.835, 0.0),
-    };
+    let [r, g, b] = crate::scenario::run_colour(run).map(|c| f64::from(c) / 255.0);
     Color { r, g, b, a: alpha }
 }
 

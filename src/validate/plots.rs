@@ -11,16 +11,8 @@ use std::path::Path;
 
 /// A run's colour, the same in every plot.
 fn colour(run: &str) -> RGBColor {
-    match run {
-        "multibody" => RGBColor(0x1f, 0x1f, 0x1f),
-        "derived" => RGBColor(0x1f, 0x77, 0xb4),
-        "as_printed" => RGBColor(0xd6, 0x27, 0x28),
-        "derived/perfect" => RGBColor(0x2c, 0xa0, 0x2c),
-        "as_printed/perfect" => RGBColor(0xff, 0x7f, 0x0e),
-        "exact" => RGBColor(0x94, 0x67, 0xbd),
-        "two_feet" => RGBColor(0x8c, 0x56, 0x4b),
-        _ => RGBColor(0x7f, 0x7f, 0x7f),
-    }
+    let [r, g, b] = crate::scenario::run_colour(run);
+    RGBColor(r, g, b)
 }
 
 /// One line of a chart.
