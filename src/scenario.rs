@@ -508,9 +508,8 @@ impl Scenario {
             expected: e.to_string(),
         })?;
         let travel = self.robot.carriage_travel;
-        let within = |d: f64| d.is_finite() && d.abs() <= travel + 1e-12;
-        let positive = |x: f64| x.is_finite() && x > 0.0;
-        let travel_text = format!("carriage positions within ±{travel} m (robot.carriage_travel)");
+        let within = |d: f64| within_travel(d, travel);
+        let travel_text = travel_expected(travel);
         let kinetostatic = match (&self.kinetostatic, &self.dynamic) {
             (Some(s), None) => {
                 if s.d.is_empty() || !s.d.iter().all(|&d| within(d)) {
@@ -670,9 +669,8 @@ impl Scenario {
 }
 
 fn check_dynamic(s: &DynamicSpec, travel: f64) -> Result<(), (&'static str, String)> {
-    let positive = |x: f64| x.is_finite() && x > 0.0;
-    let within = |d: f64| d.is_finite() && d.abs() <= travel + 1e-12;
-    let travel_text = || format!("carriage positions within ±{travel} m (robot.carriage_travel)");
+    let within = |d: f64| within_travel(d, travel);
+    let travel_text = || travel_expected(travel);
     if !positive(s.duration) {
         return Err(("duration", "a finite time > 0 [s]".into()));
     }
@@ -768,6 +766,18 @@ fn check_dynamic(s: &DynamicSpec, travel: f64) -> Result<(), (&'static str, Stri
         }
     }
     Ok(())
+}
+
+fn positive(x: f64) -> bool {
+    x.is_finite() && x > 0.0
+}
+
+fn within_travel(d: f64, travel: f64) -> bool {
+    d.is_finite() && d.abs() <= travel + 1e-12
+}
+
+fn travel_expected(travel: f64) -> String {
+    format!("carriage positions within ±{travel} m (robot.carriage_travel)")
 }
 
 fn increasing(points: &[(f64, f64)]) -> bool {
