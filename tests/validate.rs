@@ -300,6 +300,10 @@ fn a_kinetostatic_scenario_measures_hookes_law_on_the_multibody() {
 
 #[test]
 fn a_diverging_run_is_stopped_reported_and_the_others_go_on() {
+    // The fixture is the one robot that blows up today (24 feet: the solver
+    // cannot hold the coupled feet; validity-feet records it). A large dt does
+    // not do it — Rapier's soft contacts stay stable at dt = 10 ms — so when
+    // the solver settings change (issue 6) this fixture must change with them.
     let mut jobs = fixture("good/diverging.toml");
     jobs.extend(fixture("good/static.toml"));
     let outputs = validate(&jobs, 2, false, None).unwrap();

@@ -123,17 +123,15 @@ pub fn findings(outputs: &[JobOutput]) -> Findings {
     let turn_ratios: Vec<(String, f64)> = outputs
         .iter()
         .filter_map(|o| {
-            let change = |run: &str| {
-                let r = o.report.runs.iter().find(|r| r.run == run)?;
-                let f = r.figures.as_ref()?;
-                Some(f.heading_change)
+            let run = |name: &str| o.trajectories.iter().find(|t| t.run.name() == name);
+            let (mb, derived) = (run("multibody")?, run("derived")?);
+            // Both over the multibody's window.
+            let end = mb.samples.last()?.t;
+            let change = |t: &super::Trajectory| {
+                let last = t.samples.iter().take_while(|s| s.t <= end + 1e-9).last()?;
+                Some(last.theta - t.samples.first()?.theta)
             };
-            // Over the multibody's window: the derived run's heading at its end time.
-            let mb = o.report.runs.iter().find(|r| r.run == "multibody")?;
-            let derived = o.trajectories.iter().find(|t| t.run.name() == "derived")?;
-            let at = derived.samples.iter().take_while(|s| s.t <= mb.simulated + 1e-9).last()?;
-            let d_change = at.theta - derived.samples.first()?.theta;
-            let m_change = change("multibody")?;
+            let (m_change, d_change) = (change(mb)?, change(derived)?);
             (matches!(o.job.scenario.dynamic.as_ref()?.carriage, CarriageSpec::Hold { d } if d != 0.0)
                 && d_change.abs() > 1e-2
                 && !matches!(mb.outcome, super::Outcome::Diverged { .. }))
