@@ -208,7 +208,8 @@ pub fn check(path: &Path) -> Result<CheckReport, Error> {
     let mut counts: BTreeMap<u16, u64> = BTreeMap::new();
     let (mut messages, mut decoded) = (0u64, 0u64);
     let (mut first, mut last) = (u64::MAX, 0u64);
-    let mut pools: BTreeMap<u16, Result<(), String>> = BTreeMap::new();
+    // One decoding problem reported per channel.
+    let mut undecodable = std::collections::BTreeSet::new();
     match mcap::MessageStream::new(&bytes) {
         Err(e) => problems.push(format!("cannot read messages: {e}")),
         Ok(stream) => {
@@ -230,10 +231,8 @@ pub fn check(path: &Path) -> Result<CheckReport, Error> {
                 match decode(schema, &m.channel.message_encoding, &m.data) {
                     Ok(_) => decoded += 1,
                     Err(e) => {
-                        let seen = pools.entry(m.channel.id).or_insert(Ok(()));
-                        if seen.is_ok() {
+                        if undecodable.insert(m.channel.id) {
                             problems.push(format!("{} at {} ns: {e}", m.channel.topic, m.log_time));
-                            *seen = Err(e);
                         }
                     }
                 }

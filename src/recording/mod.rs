@@ -26,7 +26,7 @@ use crate::scenario::RunId;
 use crate::state::State;
 use crate::validate::runs::{Outcome, Trajectory};
 use crate::validate::JobOutput;
-use foxglove::messages::{log::Level, FrameTransforms, Log, SceneUpdate};
+use foxglove::messages::{log::Level, FrameTransforms, Log, SceneEntity, SceneUpdate};
 use foxglove::{Channel, Context, McapAttachment, McapCompression, McapWriteOptions};
 use std::borrow::Cow;
 use std::collections::BTreeMap;
@@ -197,15 +197,21 @@ pub fn write_job(path: &Path, out: &JobOutput) -> Result<(), Error> {
     } else {
         1.0
     };
-    let statics = |t: f64| {
-        let mut entities = vec![scene::ground(centre, half, time(t))];
-        for tr in trajectories {
-            entities.push(scene::path(&tr.run.name(), &tr.samples, time(t)));
-        }
-        SceneUpdate {
-            deletions: Vec::new(),
-            entities,
-        }
+    let mut world_statics = vec![scene::ground(centre, half, time(0.0))];
+    for tr in trajectories {
+        world_statics.push(scene::path(&tr.run.name(), &tr.samples, time(0.0)));
+    }
+    // The same entities, stamped with the time they are re-sent at.
+    let restamped = |entities: &[SceneEntity], t: f64| SceneUpdate {
+        deletions: Vec::new(),
+        entities: entities
+            .iter()
+            .cloned()
+            .map(|mut e| {
+                e.timestamp = Some(time(t));
+                e
+            })
+            .collect(),
     };
 
     let mb_tf: Channel<FrameTransforms> = ctx.channel_builder("/multibody/tf").build();
@@ -236,22 +242,9 @@ pub fn write_job(path: &Path, out: &JobOutput) -> Result<(), Error> {
             .filter_map(|t| t.samples.get(k).map(|s| s.t))
             .fold(f64::INFINITY, f64::min);
         if t_k >= next_refresh - 1e-9 {
-            world_scene.log_with_time(&statics(t_k), at(t_k));
+            world_scene.log_with_time(&restamped(&world_statics, t_k), at(t_k));
             if multibody.is_some_and(|m| m.samples.get(k).is_some()) {
-                mb_scene.log_with_time(
-                    &SceneUpdate {
-                        deletions: Vec::new(),
-                        entities: links
-                            .iter()
-                            .cloned()
-                            .map(|mut e| {
-                                e.timestamp = Some(time(t_k));
-                                e
-                            })
-                            .collect(),
-                    },
-                    at(t_k),
-                );
+                mb_scene.log_with_time(&restamped(&links, t_k), at(t_k));
             }
             next_refresh += REFRESH;
         }
