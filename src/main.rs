@@ -2,7 +2,7 @@
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use monodrive::control::MotorLaw;
-use monodrive::multibody::{simulate, SimRequest};
+use monodrive::multibody::{simulate, Settings, SimRequest};
 use monodrive::params::Params;
 use monodrive::planning::{carriage_profile, dubins, Transitions, THESIS_DRIVE};
 use monodrive::recording::inspect;
@@ -47,6 +47,18 @@ enum Command {
     Run(RunArgs),
     /// Summarise an MCAP log (topics, counts, time range, metadata, verdicts); --check validates it.
     Inspect(InspectArgs),
+    /// Time the multibody of one scenario at a grid of solver settings, compare each with a fine reference run, and plot speed against accuracy.
+    SpeedAccuracy(SpeedAccuracyArgs),
+}
+
+#[derive(Args)]
+struct SpeedAccuracyArgs {
+    /// The dynamic scenario job (an embedded name, or a file with one job).
+    #[arg(long, default_value = "validity-speed[rate-1-d-0.3]")]
+    scenario: String,
+    /// Directory for speed-accuracy.{md,json,svg}.
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    out: PathBuf,
 }
 
 #[derive(Args)]
@@ -208,8 +220,15 @@ struct SimArgs {
     #[arg(long, default_value_t = 10.0)]
     w: f64,
     /// Time step [s].
-    #[arg(long, default_value_t = 1e-3)]
+    #[arg(long, default_value_t = Settings::default().dt)]
     dt: f64,
+    /// Solver substeps per time step (Rapier's `num_solver_iterations`).
+    #[arg(long, default_value_t = Settings::default().solver_iterations)]
+    substeps: usize,
+    /// PGS iterations inside each substep (Rapier's `num_internal_pgs_iterations`;
+    /// default: max(4, feet/2 − 4)).
+    #[arg(long)]
+    pgs: Option<usize>,
     /// Simulate this URDF instead of the one generated from the parameters.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["params", "set"])]
     urdf: Option<PathBuf>,
@@ -218,6 +237,9 @@ struct SimArgs {
     /// Print JSON.
     #[arg(long)]
     json: bool,
+    /// Also write every sample (the `State` records, every 10 steps) to this JSON file.
+    #[arg(long, value_name = "FILE")]
+    samples: Option<PathBuf>,
 }
 
 fn params(args: &RobotArgs) -> Result<Params, Error> {
@@ -240,6 +262,7 @@ fn run(cli: Cli) -> Result<bool, Error> {
         }
         Command::Run(a) => return validate(scenario::load_files(&[a.scenario])?, &a.output),
         Command::Inspect(a) => return inspect(&a),
+        Command::SpeedAccuracy(a) => speed_accuracy(&a)?,
         Command::Urdf { check: None, robot } => print!("{}", generate_urdf(&params(&robot)?)),
         Command::Urdf {
             check: Some(UrdfCommand::Check { file, json }),
@@ -280,8 +303,14 @@ fn run(cli: Cli) -> Result<bool, Error> {
                 ..SimRequest::default()
             };
             request.settings.dt = a.dt;
+            request.settings.solver_iterations = a.substeps;
+            request.settings.internal_pgs_iterations = a.pgs;
             request.settings.g = g;
             let run = simulate(&urdf, &file, &request)?;
+            if let Some(path) = &a.samples {
+                let json = serde_json::to_string(&run.samples).expect("serialisable");
+                std::fs::write(path, json).map_err(|e| Error::io(path, e))?;
+            }
             let s = &run.summary;
             if a.json {
                 println!("{}", serde_json::to_string_pretty(s).expect("serialisable"));
@@ -450,6 +479,27 @@ fn validate(jobs: Vec<scenario::Job>, output: &OutputArgs) -> Result<bool, Error
         ok &= check_baseline(path, &outputs, output.bless)?;
     }
     Ok(ok)
+}
+
+fn speed_accuracy(a: &SpeedAccuracyArgs) -> Result<(), Error> {
+    use validate::speed_accuracy::{grid, run_study, write_study};
+    let jobs = scenario::select(Some(&a.scenario))?;
+    let [job] = jobs.as_slice() else {
+        return Err(Error::Argument {
+            flag: "--scenario",
+            value: a.scenario.clone(),
+            message: format!("matches {} jobs; expected one", jobs.len()),
+        });
+    };
+    let feet = job.scenario.robot.feet;
+    let study = run_study(job, &grid(feet), &|done, total| {
+        eprint!("\rspeed-accuracy: {done}/{total} runs");
+    })?;
+    eprintln!();
+    for file in write_study(&a.out, &study)? {
+        println!("wrote {file}");
+    }
+    Ok(())
 }
 
 /// Compares a run with a baseline, or with `bless` rewrites the run's entries.

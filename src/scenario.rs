@@ -10,6 +10,7 @@
 
 use crate::control::{AlphaProfile, MotorLaw};
 use crate::error::Error;
+use crate::multibody::Settings;
 use crate::params::Params;
 use crate::planning::{Command, Transitions};
 use crate::reduced::kinetostatic::Model as StaticModel;
@@ -123,6 +124,11 @@ pub struct DynamicSpec {
     /// Time step of the multibody \[s\].
     #[serde(default = "default_dt")]
     pub dt: f64,
+    /// Solver substeps per multibody time step.
+    #[serde(default = "default_substeps")]
+    pub substeps: usize,
+    /// PGS iterations inside each substep (default: max(4, feet/2 − 4)).
+    pub pgs_iterations: Option<usize>,
     /// Samples per simulated second, both models.
     #[serde(default = "default_log_rate")]
     pub log_rate: f64,
@@ -373,7 +379,10 @@ fn default_gamma_range() -> [f64; 2] {
     [-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2]
 }
 fn default_dt() -> f64 {
-    1e-3
+    Settings::default().dt
+}
+fn default_substeps() -> usize {
+    Settings::default().solver_iterations
 }
 fn default_log_rate() -> f64 {
     100.0
@@ -684,6 +693,14 @@ fn check_dynamic(s: &DynamicSpec, travel: f64) -> Result<(), (&'static str, Stri
     }
     if !(positive(s.dt) && s.dt <= 0.01) {
         return Err(("dt", "a time step in (0, 0.01] s".into()));
+    }
+    for (field, n) in [
+        ("substeps", Some(s.substeps)),
+        ("pgs_iterations", s.pgs_iterations),
+    ] {
+        if n.is_some_and(|n| !(1..=64).contains(&n)) {
+            return Err((field, "a whole number in 1..=64".into()));
+        }
     }
     if !(positive(s.log_rate) && s.log_rate * s.dt <= 1.0 + 1e-12) {
         return Err((

@@ -41,7 +41,7 @@ fn urdf_check_reports_the_default_robot() {
 
 #[test]
 fn bad_input_exits_non_zero_with_a_message() {
-    let cases: [(&[&str], &str); 8] = [
+    let cases: [(&[&str], &str); 13] = [
         (
             &["sim", "--set", "k=10", "--duration", "0.1"],
             "the robot cannot stand: at d = 0 m",
@@ -60,6 +60,26 @@ fn bad_input_exits_non_zero_with_a_message() {
         (
             &["sim", "--dt", "0.1", "--duration", "0.1"],
             "parameter dt = 0.1: expected a time step in (0, 0.01] s",
+        ),
+        (
+            &["sim", "--substeps", "0", "--duration", "0.1"],
+            "parameter substeps = 0: expected a whole number in 1..=64",
+        ),
+        (
+            &["sim", "--pgs", "100", "--duration", "0.1"],
+            "parameter pgs = 100: expected a whole number in 1..=64",
+        ),
+        (
+            &["sim", "--set", "feet=32", "--pgs", "4", "--duration", "0.5"],
+            "simulation diverged at t = 0.0100 s: energy grew",
+        ),
+        (
+            &["speed-accuracy", "--scenario", "fig-3.4"],
+            "--scenario \"fig-3.4\": scenarios/fig-3.4.toml is a [kinetostatic] scenario; expected a [dynamic] one",
+        ),
+        (
+            &["speed-accuracy", "--scenario", "validity-feet"],
+            "--scenario \"validity-feet\": matches 4 jobs; expected one",
         ),
         (
             &[

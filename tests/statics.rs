@@ -1,20 +1,21 @@
 //! Hooke's law and static balance of the multibody robot (issue 2): the
 //! wheels' radii at rest against eq. 3.1–3.5, the loads against the weight.
 
-use monodrive::multibody::{simulate, SimRequest, Summary};
+use monodrive::multibody::{simulate, Settings, SimRequest, Summary};
 use monodrive::params::Params;
 use monodrive::reduced::kinetostatic::{Kinetostatic, Stance};
 use monodrive::robot::{generate_urdf, load_urdf_str, Description, LoadOptions};
 use monodrive::state::State;
 
-/// Holds the carriage at `d` (pendulum hanging, motor holding α = 0): the
-/// summary averages the second after the carriage has settled; also returns
-/// the last sample.
+/// Holds the carriage at `d` (pendulum hanging, motor holding α = 0) with
+/// the settings for statics: the summary averages the second after the
+/// carriage has settled; also returns the last sample.
 fn rest(params: &Params, d: f64) -> (Summary, State) {
     let request = SimRequest {
         duration: 1.0,
         d,
         alpha_rate: 0.0,
+        settings: Settings::statics(),
         ..SimRequest::default()
     };
     let run = simulate(&generate_urdf(params), "<generated>", &request).unwrap();

@@ -300,10 +300,10 @@ fn a_kinetostatic_scenario_measures_hookes_law_on_the_multibody() {
 
 #[test]
 fn a_diverging_run_is_stopped_reported_and_the_others_go_on() {
-    // The fixture is the one robot that blows up today (24 feet: the solver
-    // cannot hold the coupled feet; validity-feet records it). A large dt does
-    // not do it — Rapier's soft contacts stay stable at dt = 10 ms — so when
-    // the solver settings change (issue 6) this fixture must change with them.
+    // The fixture pins too few PGS iterations for its 32 feet per wheel (4
+    // where `Settings::pgs_for_feet` gives 12): the star of mimic couplings
+    // then creates energy at once. A large dt does not do it — Rapier's soft
+    // contacts stay stable at dt = 10 ms.
     let mut jobs = fixture("good/diverging.toml");
     jobs.extend(fixture("good/static.toml"));
     let outputs = validate(&jobs, 2, false, None).unwrap();
@@ -347,4 +347,74 @@ fn the_same_scenario_gives_identical_numbers_twice_and_on_one_or_two_threads() {
     let one = numbers(1);
     assert_eq!(one, numbers(1), "run twice");
     assert_eq!(one, numbers(2), "one thread against two");
+}
+
+#[test]
+fn the_default_solver_settings_agree_with_the_fine_reference_and_the_study_is_written() {
+    use monodrive::validate::speed_accuracy::{run_study, write_study, SolverPoint, REFERENCE};
+    let jobs = fixture("good/small.toml");
+    let default = SolverPoint::default_settings(jobs[0].scenario.robot.feet);
+    let coarse = SolverPoint {
+        dt: 5e-3,
+        substeps: 1,
+        pgs_iterations: 4,
+    };
+    let study = run_study(&jobs[0], &[default, coarse], &|_, _| {}).unwrap();
+    assert_eq!(study.reference.point, REFERENCE);
+    assert_eq!(study.reference.outcome, Outcome::Finished);
+    let row = &study.rows[0];
+    assert_eq!(row.outcome, Outcome::Finished);
+    assert!((row.simulated_seconds - 1.5).abs() < 1e-9);
+    // 1.5 s of α_d = 1·t with the carriage heading for 0.3 m: the default
+    // (1 ms × 2 substeps) stays within a millimetre of 0.25 ms × 2.
+    let e = |m| row.errors[&m];
+    assert!(e(Metric::PositionRms) < 1e-3, "{:?}", row.errors);
+    assert!(e(Metric::HeadingRms) < 2e-3, "{:?}", row.errors);
+    assert!(
+        e(Metric::R1Rms) < 1e-3 && e(Metric::R2Rms) < 1e-3,
+        "{:?}",
+        row.errors
+    );
+    // dt = 5 ms on one substep blows up: the study records it and goes on.
+    assert!(
+        matches!(study.rows[1].outcome, Outcome::Diverged { .. }),
+        "{:?}",
+        study.rows[1].outcome
+    );
+    let dir = std::env::temp_dir().join(format!("monodrive-study-{}", std::process::id()));
+    write_study(&dir, &study).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("speed-accuracy.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["rows"].as_array().unwrap().len(), 2);
+    assert_eq!(
+        json["rows"][0]["errors"]["position_rms"].as_f64().unwrap(),
+        e(Metric::PositionRms)
+    );
+    let md = std::fs::read_to_string(dir.join("speed-accuracy.md")).unwrap();
+    assert!(
+        md.contains("**(default)**") && md.contains("DIVERGED"),
+        "{md}"
+    );
+    let svg = std::fs::read_to_string(dir.join("speed-accuracy.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("position RMS error"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn more_feet_get_more_pgs_iterations_and_stand() {
+    // The diverging fixture without its pinned PGS iterations: 32 feet get
+    // Settings::pgs_for_feet(32) = 12 and walk its 0.5 s.
+    let mut jobs = fixture("good/diverging.toml");
+    jobs[0].scenario.dynamic.as_mut().unwrap().pgs_iterations = None;
+    let outputs = validate(&jobs, 1, false, None).unwrap();
+    let mb = outputs[0]
+        .report
+        .runs
+        .iter()
+        .find(|r| r.run == "multibody")
+        .unwrap();
+    assert_eq!(mb.outcome, Outcome::Finished);
+    assert!((mb.simulated - 0.5).abs() < 1e-9);
+    assert_eq!(monodrive::multibody::Settings::pgs_for_feet(32), 12);
 }

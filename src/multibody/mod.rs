@@ -1,9 +1,11 @@
 //! The multibody model: the robot's URDF loaded into a Rapier world with a
 //! ground, driven by the shared controllers, sensed into [`State`] records.
 
+mod guard;
 mod simulate;
 mod summary;
 
+pub use guard::{EnergyGuard, ENERGY_CREATED_LIMIT};
 pub use simulate::{simulate, SimRequest, SimRun};
 pub use summary::{summarise, Summary};
 
@@ -20,7 +22,8 @@ use rapier3d_f64::math::{Pose, Vector};
 use rapier3d_f64::prelude::*;
 use std::collections::HashMap;
 
-/// Solver and world settings of the multibody model.
+/// Solver and world settings of the multibody model. The defaults are chosen
+/// by `monodrive speed-accuracy` (README, "Speed and accuracy").
 #[derive(Debug, Clone)]
 pub struct Settings {
     /// Time step \[s\].
@@ -28,13 +31,20 @@ pub struct Settings {
     /// Gravity \[m/s²\] (along −z).
     pub g: f64,
     /// Rapier solver iterations per step (substeps of its TGS-soft solver).
+    /// Each substep rebuilds the dense multibody mass matrix, which is most of
+    /// the cost, so the step rate scales as 1/substeps.
     pub solver_iterations: usize,
-    /// PGS iterations inside each substep; the star coupling of N feet needs ≥ 4.
-    pub internal_pgs_iterations: usize,
+    /// PGS iterations inside each substep; `None`: [`Settings::pgs_for_feet`].
+    pub internal_pgs_iterations: Option<usize>,
     /// Natural frequency of contacts with the ground \[Hz\]. Rapier's default (60 Hz)
     /// scales with the light foot's mass and lets feet sink; 1000 Hz chatters at dt = 1 ms;
     /// 300 Hz holds the robot still with loads exact to 1e-5 (measured).
     pub contact_frequency: f64,
+    /// Natural frequency of joint limits \[Hz\] (damping ratio 1). Rapier's default
+    /// (10⁶ Hz, rigid) blows up at the carriage's end stop once a substep is
+    /// 125 µs or shorter, and at α̇_d = 3 rad/s with d at the stop; 1000 Hz holds
+    /// the stop without either (measured).
+    pub limit_frequency: f64,
     /// Penetration the contact solver leaves uncorrected \[m\].
     pub allowed_penetration: f64,
     /// Natural frequency of the carriage servo \[rad/s\].
@@ -42,16 +52,48 @@ pub struct Settings {
 }
 
 impl Default for Settings {
+    /// For trajectories: 1 ms × 2 substeps is as accurate as 1 ms × 4 against a
+    /// 0.25 ms × 2 reference, at 1.8× the step rate (`monodrive speed-accuracy`).
     fn default() -> Self {
         Self {
             dt: 1e-3,
             g: 9.81,
-            solver_iterations: 4,
-            internal_pgs_iterations: 4,
+            solver_iterations: 2,
+            internal_pgs_iterations: None,
             contact_frequency: 300.0,
+            limit_frequency: 1000.0,
             allowed_penetration: 1e-5,
             carriage_w: 60.0,
         }
+    }
+}
+
+impl Settings {
+    /// For static equilibria: 4 substeps. With 2 the ground loads read from
+    /// Rapier's contact impulses are up to 7 % off the weight the robot carries
+    /// (fig-3.2 at d = 0: 21.0 N per wheel against 19.62 N; 0.1 % with 4,
+    /// measured) while its radii agree. A robot at rest cannot carry more than
+    /// its weight on average, so it is the reported impulse that is off.
+    pub fn statics() -> Self {
+        Self {
+            solver_iterations: 4,
+            ..Self::default()
+        }
+    }
+
+    /// PGS iterations for a robot with `feet` per wheel: max(4, N/2 − 4). Each
+    /// leader foot carries a star of N − 1 rigid mimic couplings, which PGS
+    /// resolves more slowly as N grows. The least that stays stable at
+    /// α̇_d = 1 rad/s, d = 0.3 (measured: 16 feet need 4, 24 need 8 and
+    /// 32 need 12, where 2, 4 and 8 blow up).
+    pub fn pgs_for_feet(feet: u32) -> usize {
+        (feet as usize / 2).saturating_sub(4).max(4)
+    }
+
+    /// The PGS iterations these settings use on a robot with `feet` per wheel.
+    pub fn pgs_iterations(&self, feet: u32) -> usize {
+        self.internal_pgs_iterations
+            .unwrap_or_else(|| Self::pgs_for_feet(feet))
     }
 }
 
@@ -210,11 +252,19 @@ impl MultibodySim {
         let p = &mut w.integration_parameters;
         p.dt = settings.dt;
         p.num_solver_iterations = settings.solver_iterations;
-        p.num_internal_pgs_iterations = settings.internal_pgs_iterations;
+        p.num_internal_pgs_iterations = settings.pgs_iterations(d.feet);
         p.static_contact_softness.natural_frequency = settings.contact_frequency;
         p.contact_softness.natural_frequency = settings.contact_frequency;
         p.normalized_allowed_linear_error = settings.allowed_penetration;
         p.contact_recycling = false;
+
+        let limit_softness = SpringCoefficients::new(settings.limit_frequency, 1.0);
+        for joint in &robot.joints {
+            if let Some((mb, link)) = robot.world.multibody_joints.get_mut(joint.handle) {
+                let data = &mut mb.link_mut(link).expect("joint's link").joint.data;
+                data.softness = limit_softness;
+            }
+        }
 
         let actuated = |robot: &mut LoadedRobot, name: &str, axis: JointAxis| {
             let index = joint_index(robot, name);
@@ -282,7 +332,15 @@ impl MultibodySim {
     /// Advances one time step; non-finite state is an error carrying the time.
     pub fn step(&mut self) -> Result<(), Error> {
         self.apply_controls();
-        self.robot.world.step();
+        // Rapier asserts on the NaN of a blown-up state (a clamp in its joint
+        // motors) in the middle of a step; that is a divergence, not a crash.
+        let world = &mut self.robot.world;
+        if std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| world.step())).is_err() {
+            return Err(Error::Diverged {
+                time: self.t,
+                message: "Rapier stopped on a non-finite state within the step".into(),
+            });
+        }
         self.t += self.settings.dt;
         let a = self.shaft_axis();
         let raw = self.raw_phi();
@@ -294,28 +352,39 @@ impl MultibodySim {
         let (alpha, rate) = self.motor.book(&self.robot, self.settings.dt);
         self.carriage.book(&self.robot, self.settings.dt);
         let shaft = &self.robot.world.bodies[self.shaft];
-        if !(shaft.translation().is_finite() && alpha.is_finite() && rate.is_finite()) {
+        let velocities = self.robot.multibody().generalized_velocity();
+        if !(shaft.translation().is_finite()
+            && alpha.is_finite()
+            && rate.is_finite()
+            && velocities.iter().all(|v| v.is_finite()))
+        {
             return Err(Error::Diverged {
                 time: self.t,
-                message: "the shaft's pose or the motor angle became non-finite".into(),
+                message: "the shaft's pose, the motor angle or a joint rate became non-finite"
+                    .into(),
             });
         }
         Ok(())
     }
 
-    /// Runs until time `t_end`, calling `sample` every `every` steps (and at t = 0).
+    /// Runs until time `t_end`, calling `sample` every `every` steps (and at
+    /// t = 0); stops with [`Error::Diverged`] when a sample fails the [`EnergyGuard`].
     pub fn run(
         &mut self,
         t_end: f64,
         every: usize,
         mut sample: impl FnMut(&State),
     ) -> Result<(), Error> {
-        sample(&self.state());
+        let first = self.state();
+        let mut guard = EnergyGuard::new(&first);
+        sample(&first);
         let steps = ((t_end - self.t) / self.settings.dt).round() as usize;
         for k in 1..=steps {
             self.step()?;
             if k % every.max(1) == 0 {
-                sample(&self.state());
+                let s = self.state();
+                guard.check(&s)?;
+                sample(&s);
             }
         }
         Ok(())

@@ -69,6 +69,14 @@ impl SimRequest {
         if !(dt.is_finite() && dt > 0.0 && dt <= 0.01) {
             return bad("dt", dt, "a time step in (0, 0.01] s".into());
         }
+        for (name, n) in [
+            ("substeps", Some(self.settings.solver_iterations)),
+            ("pgs", self.settings.internal_pgs_iterations),
+        ] {
+            if let Some(n) = n.filter(|n| !(1..=64).contains(n)) {
+                return bad(name, n as f64, "a whole number in 1..=64".into());
+            }
+        }
         Ok(())
     }
 }

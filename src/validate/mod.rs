@@ -8,6 +8,7 @@ pub mod findings;
 pub mod plots;
 pub mod report;
 pub mod runs;
+pub mod speed_accuracy;
 
 use crate::error::Error;
 use crate::reduced::kinetostatic::Model as StaticModel;

@@ -120,6 +120,111 @@ fn chart(
     Ok(())
 }
 
+/// One labelled set of points of a scatter plot, each point with its own tag.
+pub struct Series {
+    /// Legend text.
+    pub label: String,
+    /// ((x, y), tag) with x, y > 0.
+    pub points: Vec<((f64, f64), String)>,
+}
+
+/// A scatter plot with a logarithmic x axis and a linear y axis from 0: each
+/// series in its own colour, each point tagged, and an optional labelled
+/// horizontal reference line.
+pub fn log_x_scatter(
+    path: &Path,
+    title: &str,
+    axes: (&str, &str),
+    series: &[Series],
+    line: Option<(&str, f64)>,
+) -> Result<(), Error> {
+    const PALETTE: [RGBColor; 6] = [
+        RGBColor(0, 114, 178),
+        RGBColor(213, 94, 0),
+        RGBColor(0, 158, 115),
+        RGBColor(204, 121, 167),
+        RGBColor(230, 159, 0),
+        RGBColor(86, 180, 233),
+    ];
+    let err = |e: String| Error::Io {
+        file: path.display().to_string(),
+        message: format!("plot: {e}"),
+    };
+    let usable = |p: &(f64, f64)| p.0 > 0.0 && p.1 > 0.0 && p.0.is_finite() && p.1.is_finite();
+    let mut all: Vec<(f64, f64)> = series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|(p, _)| *p))
+        .filter(usable)
+        .collect();
+    if let Some((_, y)) = line {
+        all.extend(all.first().map(|p| (p.0, y)));
+    }
+    let range = |f: fn(&(f64, f64)) -> f64| {
+        let (lo, hi) = all
+            .iter()
+            .map(f)
+            .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            });
+        if all.is_empty() {
+            (0.1, 10.0)
+        } else {
+            (lo / 1.6, hi * 1.6)
+        }
+    };
+    let ((x0, x1), (_, y1)) = (range(|p| p.0), range(|p| p.1));
+    let root = SVGBackend::new(path, (960, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let mut c = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 16))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d((x0..x1).log_scale(), 0.0..y1 / 1.4)
+        .map_err(|e| err(e.to_string()))?;
+    c.configure_mesh()
+        .x_desc(axes.0)
+        .y_desc(axes.1)
+        .x_labels(12)
+        .y_labels(12)
+        .x_label_formatter(&|x| format!("{x:.2}"))
+        .y_label_formatter(&|y| format!("{y:.1}"))
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
+    if let Some((label, y)) = line {
+        let grey = RGBColor(120, 120, 120);
+        c.draw_series(LineSeries::new([(x0, y), (x1, y)], grey.stroke_width(1)))
+            .map_err(|e| err(e.to_string()))?
+            .label(label)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], grey.stroke_width(1))
+            });
+    }
+    for (s, colour) in series.iter().zip(PALETTE.iter().cycle()) {
+        let colour = *colour;
+        let style = ShapeStyle::from(colour).stroke_width(2);
+        let points: Vec<&((f64, f64), String)> =
+            s.points.iter().filter(|(p, _)| usable(p)).collect();
+        let font = ("sans-serif", 11).into_font().color(&colour);
+        c.draw_series(points.iter().map(|(p, tag)| {
+            EmptyElement::at(*p)
+                + Circle::new((0, 0), 5, style)
+                + Text::new(tag.clone(), (6, -12), font.clone())
+        }))
+        .map_err(|e| err(e.to_string()))?
+        .label(s.label.clone())
+        .legend(move |(x, y)| Circle::new((x + 10, y), 5, style));
+    }
+    c.configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
+    root.present().map_err(|e| err(e.to_string()))?;
+    Ok(())
+}
+
 fn series(samples: &[State], f: impl Fn(&State) -> (f64, f64)) -> Vec<(f64, f64)> {
     samples.iter().map(f).collect()
 }

@@ -3,7 +3,7 @@
 
 use crate::control::{AlphaProfile, CarriagePlan, Inputs};
 use crate::error::Error;
-use crate::multibody::{MultibodySim, Settings};
+use crate::multibody::{EnergyGuard, MultibodySim, Settings};
 use crate::planning::{carriage_profile, dubins, Transitions};
 use crate::reduced::kinetostatic::{self, Kinetostatic, Model as StaticModel};
 use crate::reduced::run::{run, Drive, Pose, DEFAULT_STEPPING};
@@ -54,13 +54,6 @@ pub struct Trajectory {
     /// Wall time \[s\] (reported, never compared).
     pub wall_seconds: f64,
 }
-
-/// Energy the multibody may create before it counts as diverged: a floor
-/// plus a fraction of the gross work through the servos. The audit books each
-/// servo's force once per step while Rapier applies it per substep, an error
-/// that grows with the power through the motor (measured: 0.55 J of 1.2 J
-/// gross at α̇_d = 10 rad/s); a blow-up creates energy without bound.
-const ENERGY_CREATED_LIMIT: (f64, f64) = (0.5, 0.5);
 
 /// The robot of a scenario: its URDF (generated from the scenario's
 /// parameters) and the description both models read from it.
@@ -171,6 +164,8 @@ pub fn run_dynamic(
         RunId::Multibody => {
             let settings = Settings {
                 dt: spec.dt,
+                solver_iterations: spec.substeps,
+                internal_pgs_iterations: spec.pgs_iterations,
                 g: robot.g,
                 ..Settings::default()
             };
@@ -251,8 +246,8 @@ fn placed(start: Pose, x: f64, y: f64) -> (f64, f64) {
 }
 
 /// Steps the multibody to `duration`, sampling every `every` seconds, and
-/// stops it as diverged when its state turns non-finite or it creates more
-/// energy than [`ENERGY_CREATED_LIMIT`] allows beyond the servos' work.
+/// stops it as diverged when its state turns non-finite or it fails the
+/// [`EnergyGuard`].
 fn run_multibody(
     robot: &Robot,
     settings: Settings,
@@ -267,8 +262,7 @@ fn run_multibody(
     let steps = (duration / dt).round() as usize;
     let stride = ((every / dt).round() as usize).max(1);
     let first = sim.state();
-    let energy0 = first.kinetic + first.potential;
-    let (mut gross, mut booked) = (0.0, 0.0);
+    let mut guard = EnergyGuard::new(&first);
     let mut samples = vec![first];
     let mut links = LinkTrack {
         links: sim.links(),
@@ -284,23 +278,10 @@ fn run_multibody(
         }
         if k % stride == 0 {
             let s = sim.state();
-            let work = s.motor_work + s.carriage_work;
-            gross += (work - booked).abs();
-            booked = work;
-            let created = s.kinetic + s.potential - energy0 - work;
             samples.push(s);
             links.poses.push(sim.link_poses());
-            if created > ENERGY_CREATED_LIMIT.0 + ENERGY_CREATED_LIMIT.1 * gross {
-                return Ok((
-                    samples,
-                    links,
-                    Outcome::Diverged {
-                        time: s.t,
-                        message: format!(
-                            "energy grew by {created:.3} J more than the motor and carriage put in"
-                        ),
-                    },
-                ));
+            if let Err(Error::Diverged { time, message }) = guard.check(&s) {
+                return Ok((samples, links, Outcome::Diverged { time, message }));
             }
             if k % (stride * 100) == 0 {
                 progress(k as f64 / steps as f64);
@@ -398,7 +379,7 @@ pub fn run_static_multibody(
     let settings = Settings {
         dt: spec.dt,
         g: robot.g,
-        ..Settings::default()
+        ..Settings::statics()
     };
     let (samples, links, outcome) = run_multibody(robot, settings, inputs, t, 0.01, progress)?;
     let mut points = Vec::new();

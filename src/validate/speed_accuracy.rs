@@ -1,0 +1,362 @@
+//! The multibody's speed–accuracy study (issue 6): one dynamic scenario's
+//! multibody run at a grid of solver settings (time step, substeps, PGS
+//! iterations), each timed and compared with a reference run at the finest
+//! setting that stays stable. The defaults in [`Settings`] are chosen from it.
+//!
+//! Runs are sequential, so each has a core to itself and its wall time means
+//! what it says.
+
+use super::compare::trajectory_metrics;
+use super::plots;
+use super::runs::{run_dynamic, Outcome, Robot, Trajectory};
+use crate::error::Error;
+use crate::multibody::Settings;
+use crate::scenario::{CarriageSpec, DynamicSpec, Job, Metric, RunId};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// One setting of the multibody's solver.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SolverPoint {
+    /// Time step \[s\].
+    pub dt: f64,
+    /// Substeps per time step.
+    pub substeps: usize,
+    /// PGS iterations per substep.
+    pub pgs_iterations: usize,
+}
+
+impl SolverPoint {
+    /// The setting [`Settings::default`] holds for a robot with `feet` per wheel.
+    pub fn default_settings(feet: u32) -> Self {
+        let s = Settings::default();
+        Self {
+            dt: s.dt,
+            substeps: s.solver_iterations,
+            pgs_iterations: s.pgs_iterations(feet),
+        }
+    }
+
+    /// The substep length dt/substeps \[s\].
+    pub fn substep(&self) -> f64 {
+        self.dt / self.substeps as f64
+    }
+
+    /// "dt 1 ms × 2 substeps × 4 PGS".
+    pub fn label(&self) -> String {
+        format!(
+            "dt {} ms × {} substeps × {} PGS",
+            self.dt * 1e3,
+            self.substeps,
+            self.pgs_iterations
+        )
+    }
+}
+
+/// The reference: the shortest substep (125 µs) that stays stable on the
+/// default robot. 62.5 µs substeps blow up within 0.12 s (the mimic
+/// couplings' rigid position correction; measured), so finer is not finer.
+pub const REFERENCE: SolverPoint = SolverPoint {
+    dt: 0.25e-3,
+    substeps: 2,
+    pgs_iterations: 4,
+};
+
+/// The noise floor: the reference with twice its PGS iterations, a change that
+/// should not matter. What it moves is how far the walk on discrete feet
+/// amplifies any perturbation (which foot lands when), not a solver error.
+pub const FLOOR: SolverPoint = SolverPoint {
+    pgs_iterations: 8,
+    ..REFERENCE
+};
+
+/// The settings the study sweeps for a robot with `feet` per wheel: the
+/// noise floor, dt × substeps at 4 PGS iterations, and the PGS iterations at
+/// the default dt and substeps.
+pub fn grid(feet: u32) -> Vec<SolverPoint> {
+    let mut points = vec![FLOOR];
+    for dt in [0.5e-3, 1e-3, 2e-3, 2.5e-3, 5e-3] {
+        for substeps in [1, 2, 4] {
+            points.push(SolverPoint {
+                dt,
+                substeps,
+                pgs_iterations: 4,
+            });
+        }
+    }
+    let default = SolverPoint::default_settings(feet);
+    for pgs_iterations in [1, 2, 8] {
+        let point = SolverPoint {
+            pgs_iterations,
+            ..default
+        };
+        if !points.contains(&point) {
+            points.push(point);
+        }
+    }
+    points
+}
+
+/// The metrics each run is judged by against the reference.
+pub const METRICS: [Metric; 5] = [
+    Metric::PositionRms,
+    Metric::PositionFinal,
+    Metric::HeadingRms,
+    Metric::R1Rms,
+    Metric::R2Rms,
+];
+
+/// One run of the study.
+#[derive(Debug, Clone, Serialize)]
+pub struct StudyRow {
+    /// Its solver setting.
+    pub point: SolverPoint,
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Wall time \[s\].
+    pub wall_seconds: f64,
+    /// Simulated time \[s\].
+    pub simulated_seconds: f64,
+    /// Simulated seconds per wall second.
+    pub realtime_factor: f64,
+    /// Time steps per wall second.
+    pub steps_per_second: f64,
+    /// [`METRICS`] against the reference (empty for the reference itself).
+    pub errors: BTreeMap<Metric, f64>,
+    /// Energy the run created: ΔT + ΔV − (motor + carriage work) at its end
+    /// \[J\]. The robot is passive but for its servos, so > 0 is solver error
+    /// (or the servo books' once-per-step error).
+    pub energy_created: f64,
+}
+
+/// The whole study.
+#[derive(Debug, Clone, Serialize)]
+pub struct Study {
+    /// The scenario job it ran.
+    pub job: String,
+    /// The reference run.
+    pub reference: StudyRow,
+    /// The swept runs, in grid order.
+    pub rows: Vec<StudyRow>,
+    /// What [`Settings::default`] holds.
+    pub default: SolverPoint,
+}
+
+/// Runs the multibody of `job` (a dynamic scenario) at the reference and at
+/// every point of `grid`; `progress` gets (runs done, runs in all).
+pub fn run_study(
+    job: &Job,
+    grid: &[SolverPoint],
+    progress: &dyn Fn(usize, usize),
+) -> Result<Study, Error> {
+    let Some(spec) = &job.scenario.dynamic else {
+        return Err(Error::Argument {
+            flag: "--scenario",
+            value: job.name.clone(),
+            message: format!(
+                "{} is a [kinetostatic] scenario; expected a [dynamic] one",
+                job.file
+            ),
+        });
+    };
+    let robot = Robot::new(&job.scenario.robot)?;
+    let run = |point: SolverPoint| -> Result<Trajectory, Error> {
+        let spec = DynamicSpec {
+            dt: point.dt,
+            substeps: point.substeps,
+            pgs_iterations: Some(point.pgs_iterations),
+            ..spec.clone()
+        };
+        run_dynamic(&robot, &spec, RunId::Multibody, &|_| {})
+    };
+    let total = grid.len() + 1;
+    progress(0, total);
+    let reference = run(REFERENCE)?;
+    progress(1, total);
+    let turn_from = match spec.carriage {
+        CarriageSpec::Hold { d } => d.abs() / robot.description.d_dot,
+        _ => 0.0,
+    };
+    let row = |point: SolverPoint, t: &Trajectory, errors: BTreeMap<Metric, f64>| {
+        let simulated = t.samples.last().map_or(0.0, |s| s.t);
+        let energy =
+            |s: &crate::state::State| s.kinetic + s.potential - s.motor_work - s.carriage_work;
+        let energy_created = match (t.samples.first(), t.samples.last()) {
+            (Some(a), Some(b)) => energy(b) - energy(a),
+            _ => 0.0,
+        };
+        StudyRow {
+            energy_created,
+            point,
+            outcome: t.outcome.clone(),
+            wall_seconds: t.wall_seconds,
+            simulated_seconds: simulated,
+            realtime_factor: simulated / t.wall_seconds,
+            steps_per_second: simulated / point.dt / t.wall_seconds,
+            errors,
+        }
+    };
+    let mut rows = Vec::new();
+    for (i, &point) in grid.iter().enumerate() {
+        let t = run(point)?;
+        let all = trajectory_metrics(&t, &reference, turn_from);
+        let errors = METRICS.iter().map(|&m| (m, all[&m])).collect();
+        rows.push(row(point, &t, errors));
+        progress(i + 2, total);
+    }
+    Ok(Study {
+        job: job.name.clone(),
+        reference: row(REFERENCE, &reference, BTreeMap::new()),
+        rows,
+        default: SolverPoint::default_settings(robot.description.feet),
+    })
+}
+
+impl StudyRow {
+    fn finished(&self) -> bool {
+        self.outcome == Outcome::Finished
+    }
+}
+
+/// Writes `dir/speed-accuracy.{md,json,svg}`; returns the files written.
+pub fn write_study(dir: &Path, study: &Study) -> Result<Vec<String>, Error> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let json = dir.join("speed-accuracy.json");
+    std::fs::write(
+        &json,
+        serde_json::to_string_pretty(study).expect("serialisable"),
+    )
+    .map_err(|e| Error::io(&json, e))?;
+    let svg = dir.join("speed-accuracy.svg");
+    let point = |r: &StudyRow| {
+        (
+            (r.realtime_factor, 1e3 * r.errors[&Metric::PositionRms]),
+            format!("{} ms", r.point.dt * 1e3),
+        )
+    };
+    let mut series: Vec<plots::Series> = [1, 2, 4]
+        .iter()
+        .map(|&substeps| plots::Series {
+            label: format!("{substeps} substep(s) × 4 PGS, dt as tagged"),
+            points: study
+                .rows
+                .iter()
+                .filter(|r| r.finished() && r.point.substeps == substeps && r.point != FLOOR)
+                .filter(|r| r.point.pgs_iterations == 4 && r.point != study.default)
+                .map(point)
+                .collect(),
+        })
+        .collect();
+    let d = study.default;
+    series.push(plots::Series {
+        label: format!(
+            "dt {} ms × {} substeps, PGS as tagged",
+            d.dt * 1e3,
+            d.substeps
+        ),
+        points: study
+            .rows
+            .iter()
+            .filter(|r| r.finished() && r.point.pgs_iterations != d.pgs_iterations)
+            .filter(|r| r.point.dt == d.dt && r.point.substeps == d.substeps)
+            .map(|r| (point(r).0, format!("PGS {}", r.point.pgs_iterations)))
+            .collect(),
+    });
+    series.push(plots::Series {
+        label: format!("default: {}", study.default.label()),
+        points: study
+            .rows
+            .iter()
+            .filter(|r| r.point == study.default && r.finished())
+            .map(point)
+            .collect(),
+    });
+    let floor = study
+        .rows
+        .iter()
+        .find(|r| r.point == FLOOR && r.finished())
+        .map(|r| 1e3 * r.errors[&Metric::PositionRms]);
+    let floor_label = format!("noise floor: {}", FLOOR.label());
+    plots::log_x_scatter(
+        &svg,
+        &format!(
+            "{}: multibody position error against {} vs speed",
+            study.job,
+            REFERENCE.label()
+        ),
+        (
+            "simulated seconds per wall second",
+            "position RMS error [mm]",
+        ),
+        &series,
+        floor.map(|y| (floor_label.as_str(), y)),
+    )?;
+    let md = dir.join("speed-accuracy.md");
+    std::fs::write(&md, markdown(study)).map_err(|e| Error::io(&md, e))?;
+    Ok([md, json, svg]
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect())
+}
+
+fn markdown(study: &Study) -> String {
+    let mut s = String::new();
+    let r = &study.reference;
+    let _ = writeln!(s, "# Speed–accuracy of the multibody: {}\n", study.job);
+    let _ = writeln!(
+        s,
+        "Reference: {} ({:.2} simulated s in {:.1} s wall, {:.3} J created). Default: {}.\n",
+        REFERENCE.label(),
+        r.simulated_seconds,
+        r.wall_seconds,
+        r.energy_created,
+        study.default.label()
+    );
+    let _ = writeln!(s, "![speed–accuracy](speed-accuracy.svg)\n");
+    let _ = writeln!(
+        s,
+        "| dt [ms] | substeps | PGS | substep [µs] | steps/s | sim s / wall s | energy created [J] | position RMS [mm] | final position [mm] | heading RMS [mrad] | r1 RMS [mm] | r2 RMS [mm] |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for row in &study.rows {
+        let p = row.point;
+        let mark = if p == study.default {
+            " **(default)**"
+        } else if p == FLOOR {
+            " (noise floor)"
+        } else {
+            ""
+        };
+        let _ = write!(
+            s,
+            "| {}{mark} | {} | {} | {:.0} | {:.0} | {:.3} | {:.3} |",
+            p.dt * 1e3,
+            p.substeps,
+            p.pgs_iterations,
+            p.substep() * 1e6,
+            row.steps_per_second,
+            row.realtime_factor,
+            row.energy_created
+        );
+        match &row.outcome {
+            Outcome::Finished => {
+                let e = |m: Metric, scale: f64| format!(" {:.3} |", row.errors[&m] * scale);
+                let _ = writeln!(
+                    s,
+                    "{}{}{}{}{}",
+                    e(Metric::PositionRms, 1e3),
+                    e(Metric::PositionFinal, 1e3),
+                    e(Metric::HeadingRms, 1e3),
+                    e(Metric::R1Rms, 1e3),
+                    e(Metric::R2Rms, 1e3)
+                );
+            }
+            Outcome::Diverged { time, message } => {
+                let _ = writeln!(s, " DIVERGED at t = {time:.3} s: {message} | | | | |");
+            }
+        }
+    }
+    s
+}
