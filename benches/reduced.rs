@@ -1,13 +1,13 @@
-//! Reduced models (issue 3): a 60 s simulated run of each dynamic model on
-//! the thesis' inputs (α_d = 0.1·t, d ramping to 0.3 m), and kinetostatic
-//! solves. Throughput is in simulated seconds (or solves) per second.
+//! Reduced models: a 60 s simulated run of each dynamic model on the
+//! thesis' inputs (α_d = 0.1·t, d ramping to 0.3 m), and kinetostatic solves
+//! per model. Throughput is in simulated seconds (or solves) per second.
 #![allow(missing_docs)] // criterion_group! generates an undocumented function
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use monodrive::control::{AlphaProfile, CarriagePlan, Inputs, MotorLaw};
 use monodrive::params::Params;
 use monodrive::reduced::dynamic::Dynamic;
-use monodrive::reduced::kinetostatic::{Kinetostatic, Stance};
+use monodrive::reduced::kinetostatic::{solutions, Kinetostatic, Stance};
 use monodrive::reduced::planar::Planar;
 use monodrive::reduced::run::{run, Drive, Pose, DEFAULT_STEPPING};
 use monodrive::reduced::Variant;
@@ -57,21 +57,47 @@ fn models(c: &mut Criterion) {
     }
     group.finish();
 
+    // Kinetostatic solves over a 61 × 21 grid of (d, γ), per model: the exact
+    // eq. 3.1–3.5 by Newton on one foot and on two, the linearisations, and
+    // all four at once as the harness solves them.
     let kin = Kinetostatic::from_description(&desc, p.g);
+    let two_feet = Stance::TwoFeet {
+        feet: desc.feet,
+        foot_radius: desc.foot_radius,
+    };
+    let grid = || {
+        (0..61).flat_map(|i| {
+            (0..21).map(move |j| (-0.3 + 0.01 * f64::from(i), -1.5 + 0.15 * f64::from(j)))
+        })
+    };
     let mut group = c.benchmark_group("kinetostatic");
-    const SOLVES: u64 = 61 * 21;
-    group.throughput(Throughput::Elements(SOLVES));
-    group.bench_function("solve_grid_61x21", |b| {
+    group.throughput(Throughput::Elements(61 * 21));
+    for (name, stance) in [("exact", Stance::OneFoot), ("two_feet", two_feet)] {
+        group.bench_function(format!("{name}/solves_61x21"), |b| {
+            b.iter(|| {
+                grid()
+                    .map(|(d, gamma)| kin.solve(d, gamma, stance).unwrap().r1)
+                    .sum::<f64>()
+            })
+        });
+    }
+    for variant in Variant::ALL {
+        group.bench_function(format!("{}/solves_61x21", variant.as_str()), |b| {
+            b.iter(|| {
+                grid()
+                    .map(|(d, _)| {
+                        let linear = kin.linear(variant).unwrap();
+                        kin.linear_equilibrium(&linear, d).r1
+                    })
+                    .sum::<f64>()
+            })
+        });
+    }
+    group.bench_function("all_models/solutions_61x21", |b| {
         b.iter(|| {
-            let mut sum = 0.0;
-            for i in 0..61 {
-                for j in 0..21 {
-                    let d = -0.3 + 0.01 * f64::from(i);
-                    let gamma = -1.5 + 0.15 * f64::from(j);
-                    sum += kin.solve(d, gamma, Stance::OneFoot).unwrap().r1;
-                }
-            }
-            sum
+            grid()
+                .map(|(d, gamma)| solutions(&desc, p.g, d, gamma).unwrap().len())
+                .sum::<usize>()
         })
     });
     group.finish();

@@ -1,0 +1,265 @@
+"""Rapier (monodrive's multibody) and MuJoCo side by side on the same URDF.
+
+Loads the URDF that `monodrive urdf` generated into MuJoCo (its URDF import
+keeps each `<mimic>` as a joint equality constraint), adds what that import
+does not read -- a free joint on the root link, the wheel springs of the
+Gazebo extension (`springStiffness`, `springReference`), the feet's friction
+(`mu1`), the ground -- and drives it exactly as `monodrive sim` drives the
+Rapier model: the carriage heads for d at its velocity limit, settles, then the
+motor follows alpha_d = rate * (t - t_drive) with the thesis' law
+tau = 2w(alpha_d' - alpha') + w^2(alpha_d - alpha) (unit inertia; the ramp has
+alpha_d'' = 0). Both laws are the same PD as position actuators.
+
+Prints each engine's steps per second, their ratio, and how far the two
+trajectories differ. Run it through `benches/mujoco/run.sh`.
+"""
+
+import argparse
+import json
+import math
+import statistics
+import sys
+import time
+import xml.etree.ElementTree as ET
+
+import mujoco
+import numpy as np
+
+
+def urdf_extras(text):
+    """Springs, friction, carriage mass and carriage speed from the URDF."""
+    root = ET.fromstring(text)
+    springs, friction = {}, {}
+    for g in root.findall("gazebo"):
+        ref = g.get("reference")
+        if g.find("springStiffness") is not None:
+            springs[ref] = (
+                float(g.find("springStiffness").text),
+                float(g.find("springReference").text),
+            )
+        if g.find("mu1") is not None:
+            friction[ref] = float(g.find("mu1").text)
+    carriage = root.find("link[@name='carriage']/inertial/mass")
+    slide = root.find("joint[@name='carriage_slide']/limit")
+    motor = root.find("joint[@name='motor']/limit")
+    return {
+        "springs": springs,
+        "friction": friction,
+        "carriage_mass": float(carriage.get("value")),
+        "d_dot": float(slide.get("velocity")),
+        "carriage_effort": float(slide.get("effort")),
+        "motor_effort": float(motor.get("effort")) if motor is not None else math.inf,
+    }
+
+
+def build(text, extras, args, rest):
+    """The MuJoCo model of the URDF, completed as the module docstring says."""
+    spec = mujoco.MjSpec.from_string(text)
+    spec.option.timestep = args.dt
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.gravity = [0.0, 0.0, -args.g]
+    stiff = [2.0 * args.dt, 1.0]  # the stiffest MuJoCo recommends: time constant 2 dt
+    shaft = spec.body("shaft")
+    shaft.add_freejoint()
+    shaft.pos = [0.0, 0.0, rest["r1"] + 1e-5]
+    for name, (k, ref) in extras["springs"].items():
+        joint = spec.joint(name)
+        joint.stiffness = [k, 0.0, 0.0]  # MuJoCo 4: polynomial stiffness, linear term first
+        joint.springref = ref
+    for eq in spec.equalities:
+        eq.solref = stiff
+    for geom in spec.geoms:
+        body = geom.parent.name
+        geom.friction = [extras["friction"].get(body, 1.0), 0.005, 0.0001]
+        geom.contype, geom.conaffinity = 1, 0  # the robot touches only the ground
+        geom.solref = stiff
+    spec.worldbody.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[100.0, 100.0, 0.1],
+        contype=0,
+        conaffinity=1,
+        friction=[1.0, 0.005, 0.0001],
+        solref=stiff,
+    )
+    # A PD position actuator: force = kp (ctrl - q) - kv q'; with
+    # ctrl = target + (kv/kp) target' it is kp (target - q) + kv (target' - q').
+    for name, (kp, kv, effort) in {
+        "motor": (args.w**2, 2.0 * args.w, extras["motor_effort"]),
+        "carriage_slide": (
+            extras["carriage_mass"] * args.carriage_w**2,
+            2.0 * extras["carriage_mass"] * args.carriage_w,
+            extras["carriage_effort"],
+        ),
+    }.items():
+        act = spec.add_actuator(
+            name=name,
+            target=name,
+            trntype=mujoco.mjtTrn.mjTRN_JOINT,
+            gaintype=mujoco.mjtGain.mjGAIN_FIXED,
+            biastype=mujoco.mjtBias.mjBIAS_AFFINE,
+        )
+        act.gainprm[0] = kp
+        act.biasprm[1], act.biasprm[2] = -kp, -kv
+        if math.isfinite(effort):
+            act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+            act.forcerange = [-effort, effort]
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    for j in range(model.njnt):
+        name = model.joint(j).name
+        if name.startswith("foot_"):
+            data.qpos[model.jnt_qposadr[j]] = rest["q1"]
+    mujoco.mj_forward(model, data)
+    return model, data
+
+
+def carriage(t, d, d_dot):
+    """(d, d') of the carriage heading for d from 0 at d_dot (as `CarriagePlan::hold`)."""
+    reached = abs(d) / d_dot
+    return (math.copysign(d_dot * t, d), math.copysign(d_dot, d)) if t < reached else (d, 0.0)
+
+
+def sense(model, data, ids, track):
+    """The sample monodrive's `State` gives: x, y, theta, r1, r2, d, alpha."""
+    rot = data.xmat[ids["shaft"]].reshape(3, 3)
+    axis = rot[:, 1]
+    heading = math.atan2(-axis[0], axis[1])
+    if track["last"] is not None:
+        delta = (heading - track["last"] + math.pi) % (2.0 * math.pi) - math.pi
+        track["theta"] += delta
+    track["last"] = heading
+    beta = math.asin(max(-1.0, min(1.0, -axis[2])))
+    centre = data.xpos[ids["shaft"]]
+    r = [(centre + rot @ np.array([0.0, y, 0.0]))[2] / math.cos(beta) for y in ids["hubs"]]
+    sample = {
+        "t": data.time,
+        "x": centre[0],
+        "y": centre[1],
+        "theta": track["theta"],
+        "r1": r[0],
+        "r2": r[1],
+        "d": data.qpos[ids["carriage"]],
+        "alpha": data.qpos[ids["motor"]],
+    }
+    return {k: float(v) for k, v in sample.items()}
+
+
+def run(model, data, args, extras, sample_every):
+    ids = {
+        "shaft": model.body("shaft").id,
+        "hubs": [-args.half_track, args.half_track],
+        "carriage": model.jnt_qposadr[model.joint("carriage_slide").id],
+        "motor": model.jnt_qposadr[model.joint("motor").id],
+    }
+    motor, slide = model.actuator("motor").id, model.actuator("carriage_slide").id
+    kv_kp = {
+        motor: 2.0 / args.w,
+        slide: 2.0 / args.carriage_w,
+    }
+    t_drive = abs(args.d) / extras["d_dot"] + args.settle
+    steps = round((t_drive + args.duration) / args.dt)
+    track = {"last": None, "theta": 0.0}
+    samples = [sense(model, data, ids, track)]
+    clock = time.perf_counter()
+    for k in range(1, steps + 1):
+        t = data.time
+        d, d_rate = carriage(t, args.d, extras["d_dot"])
+        a, a_rate = (args.alpha_rate * (t - t_drive), args.alpha_rate) if t >= t_drive else (0.0, 0.0)
+        data.ctrl[slide] = d + kv_kp[slide] * d_rate
+        data.ctrl[motor] = a + kv_kp[motor] * a_rate
+        mujoco.mj_step(model, data)
+        if k % sample_every == 0:
+            samples.append(sense(model, data, ids, track))
+    wall = time.perf_counter() - clock
+    return samples, steps, wall, t_drive
+
+
+def raw_rate(model, data, steps):
+    """mj_step throughput alone, the controls held (no Python between steps)."""
+    clock = time.perf_counter()
+    mujoco.mj_step(model, data, nstep=steps)
+    return steps / (time.perf_counter() - clock)
+
+
+def compare(a, b, t_drive):
+    """Differences of two sample lists at their common times."""
+    pairs = [(p, q) for p, q in zip(a, b) if abs(p["t"] - q["t"]) < 1e-6]
+    dist = [math.hypot(p["x"] - q["x"], p["y"] - q["y"]) for p, q in pairs]
+    rms = lambda v: math.sqrt(sum(x * x for x in v) / max(len(v), 1))
+    drive = [p for p in pairs if p[0]["t"] >= t_drive]
+    change = lambda s, i: drive[-1][i][s] - drive[0][i][s]
+    return {
+        "samples": len(pairs),
+        "position_rms_m": rms(dist),
+        "position_final_m": dist[-1],
+        "heading_rms_rad": rms([p["theta"] - q["theta"] for p, q in pairs]),
+        "heading_change_rad": [change("theta", 0), change("theta", 1)],
+        "advance_m": [
+            math.hypot(drive[-1][i]["x"] - drive[0][i]["x"], drive[-1][i]["y"] - drive[0][i]["y"])
+            for i in (0, 1)
+        ],
+        "r1_rms_m": rms([p["r1"] - q["r1"] for p, q in pairs]),
+        "r2_rms_m": rms([p["r2"] - q["r2"] for p, q in pairs]),
+        "r1_final_m": [pairs[-1][0]["r1"], pairs[-1][1]["r1"]],
+        "r2_final_m": [pairs[-1][0]["r2"], pairs[-1][1]["r2"]],
+    }
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--urdf", required=True)
+    p.add_argument("--rest", required=True, help="`monodrive kinetostatic --variant two-feet --json` output")
+    p.add_argument("--rapier-samples", required=True, help="`monodrive sim --samples` output")
+    p.add_argument("--rapier-seconds", type=float, nargs="+", required=True, help="wall times of the Rapier runs")
+    p.add_argument("--d", type=float, default=0.3)
+    p.add_argument("--alpha-rate", type=float, default=1.0)
+    p.add_argument("--duration", type=float, default=3.0)
+    p.add_argument("--dt", type=float, default=1e-3)
+    p.add_argument("--g", type=float, default=9.81)
+    p.add_argument("--w", type=float, default=10.0)
+    p.add_argument("--carriage-w", type=float, default=60.0)
+    p.add_argument("--settle", type=float, default=0.5)
+    p.add_argument("--half-track", type=float, default=0.3)
+    p.add_argument("--repeat", type=int, default=3)
+    args = p.parse_args()
+
+    text = open(args.urdf).read()
+    extras = urdf_extras(text)
+    rest = json.load(open(args.rest))[0]
+    rapier = json.load(open(args.rapier_samples))
+    walls, samples = [], None
+    for _ in range(args.repeat):
+        model, data = build(text, extras, args, rest)
+        samples, steps, wall, t_drive = run(model, data, args, extras, 10)
+        walls.append(wall)
+    raw = [raw_rate(*build(text, extras, args, rest), steps) for _ in range(args.repeat)]
+    rapier_rate = [steps / s for s in args.rapier_seconds]
+    mujoco_rate = [steps / w for w in walls]
+
+    def spread(v):
+        return f"{statistics.median(v):,.0f} [{min(v):,.0f}, {max(v):,.0f}]"
+
+    print(f"MuJoCo {mujoco.__version__}: nq {model.nq}, nv {model.nv}, {model.neq} mimic equalities, dt {args.dt} s, {steps} steps")
+    print(f"Rapier (monodrive sim)        steps/s {spread(rapier_rate)}")
+    print(f"MuJoCo (Python control/step)  steps/s {spread(mujoco_rate)}")
+    print(f"MuJoCo (mj_step alone)        steps/s {spread(raw)}")
+    print(f"ratio Rapier / MuJoCo           {statistics.median(rapier_rate) / statistics.median(mujoco_rate):.4f}"
+          f"  (against mj_step alone: {statistics.median(rapier_rate) / statistics.median(raw):.4f})")
+    diff = compare(rapier, samples, t_drive)
+    diff["diverged"] = not all(math.isfinite(s["x"]) for s in samples)
+    print("trajectories (Rapier, MuJoCo):")
+    for k, v in diff.items():
+        print(f"  {k:20} {v}")
+    json.dump(
+        {
+            "rapier_steps_per_second": rapier_rate,
+            "mujoco_steps_per_second": mujoco_rate,
+            "mujoco_mj_step_per_second": raw,
+            "difference": diff,
+        },
+        sys.stderr,
+    )
+
+
+if __name__ == "__main__":
+    main()
