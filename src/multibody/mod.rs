@@ -42,8 +42,7 @@ pub struct Settings {
     pub contact_frequency: f64,
     /// Natural frequency of joint limits \[Hz\] (damping ratio 1). Rapier's default
     /// (10⁶ Hz, rigid) blows up at the carriage's end stop once a substep is
-    /// 125 µs or shorter, and at α̇_d = 3 rad/s with d at the stop; 1000 Hz holds
-    /// the stop without either (measured).
+    /// 125 µs or shorter; 1000 Hz holds the stop without that (measured).
     pub limit_frequency: f64,
     /// Penetration the contact solver leaves uncorrected \[m\].
     pub allowed_penetration: f64,
@@ -83,9 +82,10 @@ impl Settings {
 
     /// PGS iterations for a robot with `feet` per wheel: max(4, N/2 − 4). Each
     /// leader foot carries a star of N − 1 rigid mimic couplings, which PGS
-    /// resolves more slowly as N grows. The least that stays stable at
+    /// resolves more slowly as N grows. Enough to stay stable at
     /// α̇_d = 1 rad/s, d = 0.3 (measured: 16 feet need 4, 24 need 8 and
-    /// 32 need 12, where 2, 4 and 8 blow up).
+    /// 32 need 12: with 4 and 8 those two blow up, and 16 feet on 2 blow up
+    /// with 4 substeps and walk 6× off the reference with 2).
     pub fn pgs_for_feet(feet: u32) -> usize {
         (feet as usize / 2).saturating_sub(4).max(4)
     }
