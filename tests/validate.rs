@@ -418,3 +418,23 @@ fn more_feet_get_more_pgs_iterations_and_stand() {
     assert!((mb.simulated - 0.5).abs() < 1e-9);
     assert_eq!(monodrive::multibody::Settings::pgs_for_feet(32), 12);
 }
+
+#[test]
+fn a_study_whose_reference_diverges_says_so() {
+    use monodrive::validate::speed_accuracy::{run_study, write_study};
+    // 32 feet on the reference's 4 PGS iterations blow up at once.
+    let jobs = fixture("good/diverging.toml");
+    let study = run_study(&jobs[0], &[], &|_, _| {}).unwrap();
+    assert!(matches!(
+        study.reference.outcome,
+        Outcome::Diverged { time, .. } if time < 0.1
+    ));
+    let dir = std::env::temp_dir().join(format!("monodrive-study-dv-{}", std::process::id()));
+    write_study(&dir, &study).unwrap();
+    let md = std::fs::read_to_string(dir.join("speed-accuracy.md")).unwrap();
+    assert!(
+        md.contains("**The reference diverged at t = 0.010 s"),
+        "{md}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -51,8 +51,10 @@ pub struct Settings {
 }
 
 impl Default for Settings {
-    /// For trajectories: 1 ms × 2 substeps is as accurate as 1 ms × 4 against a
-    /// 0.25 ms × 2 reference, at 1.8× the step rate (`monodrive speed-accuracy`).
+    /// For trajectories: 1 ms × 2 substeps, at 1.8× the step rate of 4. Against
+    /// a 0.25 ms × 2 reference it is at the noise floor on α_d = 1·t, d = 0.3
+    /// (2.7 mm where 4 substeps give 11.6), and 1.7 mm against 0.7 with 8 feet:
+    /// below a tenth of the gaps the harness judges (`monodrive speed-accuracy`).
     fn default() -> Self {
         Self {
             dt: 1e-3,

@@ -314,6 +314,12 @@ fn markdown(study: &Study) -> String {
         r.energy_created,
         study.default.label()
     );
+    if let Outcome::Diverged { time, message } = &r.outcome {
+        let _ = writeln!(
+            s,
+            "**The reference diverged at t = {time:.3} s ({message}): the errors below are over its first {time:.2} s only, and mean little.**\n"
+        );
+    }
     let _ = writeln!(s, "![speed–accuracy](speed-accuracy.svg)\n");
     let _ = writeln!(
         s,
