@@ -237,7 +237,8 @@ struct SimArgs {
     /// Print JSON.
     #[arg(long)]
     json: bool,
-    /// Also write every sample (the `State` records, every 10 steps) to this JSON file.
+    /// Also write the run to this JSON file: its drive (d, alpha_rate, law,
+    /// drive_start, dt, g, carriage_w) and every sample (`State`, every 10 steps).
     #[arg(long, value_name = "FILE")]
     samples: Option<PathBuf>,
 }
@@ -271,10 +272,7 @@ fn run(cli: Cli) -> Result<bool, Error> {
             let robot = load_urdf_file(&file, &LoadOptions::default())?;
             let report = CheckReport::new(&robot);
             if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&report).expect("serialisable")
-                );
+                print_json(&report);
             } else {
                 print!("{report}");
             }
@@ -308,12 +306,23 @@ fn run(cli: Cli) -> Result<bool, Error> {
             request.settings.g = g;
             let run = simulate(&urdf, &file, &request)?;
             if let Some(path) = &a.samples {
-                let json = serde_json::to_string(&run.samples).expect("serialisable");
+                let settings = &request.settings;
+                let json = serde_json::json!({
+                    "d": request.d,
+                    "alpha_rate": request.alpha_rate,
+                    "law": request.law,
+                    "drive_start": run.drive_start,
+                    "dt": settings.dt,
+                    "g": settings.g,
+                    "carriage_w": settings.carriage_w,
+                    "samples": run.samples,
+                })
+                .to_string();
                 std::fs::write(path, json).map_err(|e| Error::io(path, e))?;
             }
             let s = &run.summary;
             if a.json {
-                println!("{}", serde_json::to_string_pretty(s).expect("serialisable"));
+                print_json(s);
             } else {
                 println!("drive from t = {:.3} s to {:.3} s; averages over {} whole foot cycles from {:.3} s to {:.3} s", run.drive_start, s.duration, s.foot_cycles, s.window_start, s.window_end);
                 println!("distance            {:.4} m", s.distance);
@@ -346,10 +355,7 @@ fn run(cli: Cli) -> Result<bool, Error> {
                 .filter(|s| a.variant.is_none_or(|m| m == s.model))
                 .collect();
             if a.json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&rows).expect("serialisable")
-                );
+                print_json(&rows);
             } else {
                 println!("d = {} m, gamma = {} rad", a.d, a.gamma);
                 println!(
@@ -392,10 +398,7 @@ fn run(cli: Cli) -> Result<bool, Error> {
             )?;
             if a.json {
                 let out = serde_json::json!({ "plan": plan, "profile": profile });
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&out).expect("serialisable")
-                );
+                print_json(&out);
             } else {
                 println!(
                     "{} for minimum turning radius {:.4} m ({}): total length {:.4} m",
@@ -427,16 +430,21 @@ fn run(cli: Cli) -> Result<bool, Error> {
     Ok(true)
 }
 
+/// Prints `value` as pretty JSON.
+fn print_json(value: &impl serde::Serialize) {
+    println!(
+        "{}",
+        serde_json::to_string_pretty(value).expect("serialisable")
+    );
+}
+
 /// Prints a log's summary, or with --check its check; false when the check finds problems.
 fn inspect(a: &InspectArgs) -> Result<bool, Error> {
     let summary = inspect::summarise(&a.file)?;
     let check = a.check.then(|| inspect::check(&a.file)).transpose()?;
     if a.json {
         let out = serde_json::json!({ "summary": summary, "check": check });
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&out).expect("serialisable")
-        );
+        print_json(&out);
     } else {
         print!("{summary}");
         if let Some(c) = &check {

@@ -137,6 +137,22 @@ pub struct DynamicSpec {
     pub reduced: ReducedKind,
 }
 
+impl DynamicSpec {
+    /// The carriage position the run holds, when it holds one.
+    pub fn held_d(&self) -> Option<f64> {
+        match self.carriage {
+            CarriageSpec::Hold { d } => Some(d),
+            _ => None,
+        }
+    }
+
+    /// When a held carriage has arrived, from d = 0 at `d_dot` (turning radii
+    /// count from then); 0 when the carriage follows a plan.
+    pub fn settled_at(&self, d_dot: f64) -> f64 {
+        self.held_d().map_or(0.0, |d| d.abs() / d_dot)
+    }
+}
+
 /// The reduced dynamic model of a scenario.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

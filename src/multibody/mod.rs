@@ -1,11 +1,11 @@
 //! The multibody model: the robot's URDF loaded into a Rapier world with a
 //! ground, driven by the shared controllers, sensed into [`State`] records.
 
-mod guard;
+mod energy;
 mod simulate;
 mod summary;
 
-pub use guard::{EnergyGuard, ENERGY_CREATED_LIMIT};
+pub use energy::{EnergyAudit, EnergyGuard};
 pub use simulate::{simulate, SimRequest, SimRun};
 pub use summary::{summarise, Summary};
 
@@ -351,13 +351,12 @@ impl MultibodySim {
         let heading = frames::heading(a);
         self.theta = frames::unwrap(self.theta, self.theta_raw, heading);
         self.theta_raw = heading;
-        let (alpha, rate) = self.motor.book(&self.robot, self.settings.dt);
+        let (alpha, _) = self.motor.book(&self.robot, self.settings.dt);
         self.carriage.book(&self.robot, self.settings.dt);
         let shaft = &self.robot.world.bodies[self.shaft];
         let velocities = self.robot.multibody().generalized_velocity();
         if !(shaft.translation().is_finite()
             && alpha.is_finite()
-            && rate.is_finite()
             && velocities.iter().all(|v| v.is_finite()))
         {
             return Err(Error::Diverged {
@@ -369,24 +368,26 @@ impl MultibodySim {
         Ok(())
     }
 
-    /// Runs until time `t_end`, calling `sample` every `every` steps (and at
-    /// t = 0); stops with [`Error::Diverged`] when a sample fails the [`EnergyGuard`].
+    /// Runs until time `t_end`, calling `sample` with the simulation and its
+    /// state every `every` steps (and at the start); stops with
+    /// [`Error::Diverged`] when a step does, or when a sample (already passed
+    /// to `sample`) fails the [`EnergyGuard`].
     pub fn run(
         &mut self,
         t_end: f64,
         every: usize,
-        mut sample: impl FnMut(&State),
+        mut sample: impl FnMut(&Self, &State),
     ) -> Result<(), Error> {
         let first = self.state();
         let mut guard = EnergyGuard::new(&first);
-        sample(&first);
+        sample(self, &first);
         let steps = ((t_end - self.t) / self.settings.dt).round() as usize;
         for k in 1..=steps {
             self.step()?;
             if k % every.max(1) == 0 {
                 let s = self.state();
+                sample(self, &s);
                 guard.check(&s)?;
-                sample(&s);
             }
         }
         Ok(())

@@ -109,9 +109,11 @@ pub fn simulate(urdf: &str, file: &str, request: &SimRequest) -> Result<SimRun, 
     let mut sim =
         MultibodySim::from_loaded(robot, description.clone(), request.settings.clone(), inputs)?;
     let mut samples = Vec::new();
-    sim.run(drive_start + request.duration, request.sample_every, |s| {
-        samples.push(*s)
-    })?;
+    sim.run(
+        drive_start + request.duration,
+        request.sample_every,
+        |_, s| samples.push(*s),
+    )?;
     let summary = summarise(&samples, drive_start, &description, request.settings.g);
     Ok(SimRun {
         samples,

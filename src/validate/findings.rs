@@ -7,7 +7,7 @@ use super::compare::{Judgement, Verdict};
 use super::report::number;
 use super::JobOutput;
 use crate::control::AlphaProfile;
-use crate::scenario::{CarriageSpec, Metric};
+use crate::scenario::Metric;
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -132,7 +132,7 @@ pub fn findings(outputs: &[JobOutput]) -> Findings {
                 Some(last.theta - t.samples.first()?.theta)
             };
             let (m_change, d_change) = (change(mb)?, change(derived)?);
-            (matches!(o.job.scenario.dynamic.as_ref()?.carriage, CarriageSpec::Hold { d } if d != 0.0)
+            (hold_d(o).is_some_and(|d| d != 0.0)
                 && d_change.abs() > 1e-2
                 && !matches!(mb.outcome, super::Outcome::Diverged { .. }))
             .then(|| (o.report.name.clone(), m_change / d_change))
@@ -169,10 +169,7 @@ fn alpha_rate(o: &JobOutput) -> Option<f64> {
 }
 
 fn hold_d(o: &JobOutput) -> Option<f64> {
-    match o.job.scenario.dynamic.as_ref()?.carriage {
-        CarriageSpec::Hold { d } => Some(d),
-        _ => None,
-    }
+    o.job.scenario.dynamic.as_ref()?.held_d()
 }
 
 type Key = fn(&JobOutput) -> Option<f64>;
@@ -189,7 +186,7 @@ fn map(
         .filter(|o| o.job.scenario.name == scenario)
         .filter_map(|o| {
             let j = judgement(o, "derived")?;
-            let value = if o.job.scenario.dynamic.as_ref().and_then(|_| hold_d(o)) == Some(0.0) {
+            let value = if hold_d(o) == Some(0.0) {
                 *j.metrics.get(&Metric::PositionFinalRelative)?
             } else {
                 *j.metrics.get(&metric)?

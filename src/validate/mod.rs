@@ -11,9 +11,10 @@ pub mod runs;
 pub mod speed_accuracy;
 
 use crate::error::Error;
+use crate::multibody::EnergyAudit;
 use crate::reduced::kinetostatic::Model as StaticModel;
 use crate::reduced::run::Pose;
-use crate::scenario::{CarriageSpec, Claim, Job, Metric, RunId, StaticSpec};
+use crate::scenario::{Claim, Job, Metric, RunId, StaticSpec};
 use compare::{diverged, static_metrics, trajectory_metrics, Judgement, RunFigures, Verdict};
 use rayon::prelude::*;
 use runs::{Outcome, Robot, StaticPoint, Trajectory};
@@ -43,21 +44,6 @@ pub struct RunReport {
     pub slip: Option<(f64, f64)>,
     /// Wall time \[s\]; reported, never compared.
     pub wall_seconds: f64,
-}
-
-/// Where the multibody's energy went: motor and carriage work against the
-/// change of kinetic + potential energy; the rest was dissipated (foot
-/// damping, contact, friction).
-#[derive(Debug, Clone, Copy, Serialize)]
-pub struct EnergyAudit {
-    /// Motor work \[J\].
-    pub motor_work: f64,
-    /// Carriage servo work \[J\].
-    pub carriage_work: f64,
-    /// Δ(T + V) \[J\].
-    pub energy_change: f64,
-    /// motor + carriage work − Δ(T + V) \[J\] (≥ 0 for a passive system).
-    pub dissipated: f64,
 }
 
 /// A thesis range against the exact model's.
@@ -193,15 +179,7 @@ fn run_report(t: &Trajectory, figures: Option<RunFigures>) -> RunReport {
             theta: last.theta,
         }),
         figures,
-        energy: multibody.then(|| {
-            let change = last.kinetic + last.potential - first.kinetic - first.potential;
-            EnergyAudit {
-                motor_work: last.motor_work,
-                carriage_work: last.carriage_work,
-                energy_change: change,
-                dissipated: last.motor_work + last.carriage_work - change,
-            }
-        }),
+        energy: multibody.then(|| EnergyAudit::between(&first, &last)),
         constraint_drift: t
             .samples
             .iter()
@@ -228,10 +206,7 @@ fn run_dynamic_job(
         .par_iter()
         .map(|&id| runs::run_dynamic(robot, spec, id, progress))
         .collect::<Result<_, _>>()?;
-    let turn_from = match spec.carriage {
-        CarriageSpec::Hold { d } => d.abs() / robot.description.d_dot,
-        _ => 0.0,
-    };
+    let turn_from = spec.settled_at(robot.description.d_dot);
     let by_id = |id: RunId| {
         trajectories
             .iter()

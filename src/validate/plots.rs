@@ -6,6 +6,7 @@
 use super::JobOutput;
 use crate::error::Error;
 use crate::state::State;
+use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -59,6 +60,30 @@ fn bounds(lines: &[Line], equal: bool) -> ((f64, f64), (f64, f64)) {
     ((x0, x1), (y0, y1))
 }
 
+/// The error of a plot that could not be drawn into `path`.
+fn plot_error(path: &Path) -> impl Fn(String) -> Error + '_ {
+    move |e| Error::Io {
+        file: path.display().to_string(),
+        message: format!("plot: {e}"),
+    }
+}
+
+/// Draws the series' legend at `position` and writes the file.
+fn legend_and_write<'a, CT: CoordTranslate>(
+    c: &mut ChartContext<'a, SVGBackend<'a>, CT>,
+    root: &DrawingArea<SVGBackend<'a>, Shift>,
+    position: SeriesLabelPosition,
+    err: &dyn Fn(String) -> Error,
+) -> Result<(), Error> {
+    c.configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(position)
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
+    root.present().map_err(|e| err(e.to_string()))
+}
+
 fn chart(
     path: &Path,
     title: &str,
@@ -66,10 +91,7 @@ fn chart(
     lines: &[Line],
     equal: bool,
 ) -> Result<(), Error> {
-    let err = |e: String| Error::Io {
-        file: path.display().to_string(),
-        message: format!("plot: {e}"),
-    };
+    let err = plot_error(path);
     let size = if equal { (720, 720) } else { (900, 520) };
     let root = SVGBackend::new(path, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
@@ -110,14 +132,7 @@ fn chart(
                 });
         }
     }
-    c.configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(|e| err(e.to_string()))?;
-    root.present().map_err(|e| err(e.to_string()))?;
-    Ok(())
+    legend_and_write(&mut c, &root, SeriesLabelPosition::UpperLeft, &err)
 }
 
 /// One labelled set of points of a scatter plot, each point with its own tag.
@@ -146,10 +161,7 @@ pub fn log_x_scatter(
         RGBColor(230, 159, 0),
         RGBColor(86, 180, 233),
     ];
-    let err = |e: String| Error::Io {
-        file: path.display().to_string(),
-        message: format!("plot: {e}"),
-    };
+    let err = plot_error(path);
     let usable = |p: &(f64, f64)| p.0 > 0.0 && p.1 > 0.0 && p.0.is_finite() && p.1.is_finite();
     let mut all: Vec<(f64, f64)> = series
         .iter()
@@ -215,14 +227,7 @@ pub fn log_x_scatter(
         .label(s.label.clone())
         .legend(move |(x, y)| Circle::new((x + 10, y), 5, style));
     }
-    c.configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::LowerRight)
-        .draw()
-        .map_err(|e| err(e.to_string()))?;
-    root.present().map_err(|e| err(e.to_string()))?;
-    Ok(())
+    legend_and_write(&mut c, &root, SeriesLabelPosition::LowerRight, &err)
 }
 
 fn series(samples: &[State], f: impl Fn(&State) -> (f64, f64)) -> Vec<(f64, f64)> {

@@ -3,7 +3,7 @@
 
 use crate::control::{AlphaProfile, CarriagePlan, Inputs};
 use crate::error::Error;
-use crate::multibody::{EnergyGuard, MultibodySim, Settings};
+use crate::multibody::{MultibodySim, Settings};
 use crate::planning::{carriage_profile, dubins, Transitions};
 use crate::reduced::kinetostatic::{self, Kinetostatic, Model as StaticModel};
 use crate::reduced::run::{run, Drive, Pose, DEFAULT_STEPPING};
@@ -257,39 +257,29 @@ fn run_multibody(
     progress: &(dyn Fn(f64) + Sync),
 ) -> Result<(Vec<State>, LinkTrack, Outcome), Error> {
     let loaded = load_urdf_str(&robot.urdf, "<generated>", &LoadOptions::default())?;
-    let dt = settings.dt;
+    let stride = ((every / settings.dt).round() as usize).max(1);
     let mut sim = MultibodySim::from_loaded(loaded, robot.description.clone(), settings, inputs)?;
-    let steps = (duration / dt).round() as usize;
-    let stride = ((every / dt).round() as usize).max(1);
-    let first = sim.state();
-    let mut guard = EnergyGuard::new(&first);
-    let mut samples = vec![first];
+    let mut samples = Vec::new();
     let mut links = LinkTrack {
         links: sim.links(),
-        poses: vec![sim.link_poses()],
+        poses: Vec::new(),
     };
-    for k in 1..=steps {
-        if let Err(e) = sim.step() {
-            let (time, message) = match e {
-                Error::Diverged { time, message } => (time, message),
-                other => (k as f64 * dt, other.to_string()),
-            };
-            return Ok((samples, links, Outcome::Diverged { time, message }));
+    let run = sim.run(duration, stride, |sim, s| {
+        samples.push(*s);
+        links.poses.push(sim.link_poses());
+        if samples.len() % 100 == 0 {
+            progress(s.t / duration);
         }
-        if k % stride == 0 {
-            let s = sim.state();
-            samples.push(s);
-            links.poses.push(sim.link_poses());
-            if let Err(Error::Diverged { time, message }) = guard.check(&s) {
-                return Ok((samples, links, Outcome::Diverged { time, message }));
-            }
-            if k % (stride * 100) == 0 {
-                progress(k as f64 / steps as f64);
-            }
+    });
+    let outcome = match run {
+        Ok(()) => {
+            progress(1.0);
+            Outcome::Finished
         }
-    }
-    progress(1.0);
-    Ok((samples, links, Outcome::Finished))
+        Err(Error::Diverged { time, message }) => Outcome::Diverged { time, message },
+        Err(e) => return Err(e),
+    };
+    Ok((samples, links, outcome))
 }
 
 /// A static equilibrium as measured or solved.

@@ -10,8 +10,8 @@ use super::compare::trajectory_metrics;
 use super::plots;
 use super::runs::{run_dynamic, Outcome, Robot, Trajectory};
 use crate::error::Error;
-use crate::multibody::Settings;
-use crate::scenario::{CarriageSpec, DynamicSpec, Job, Metric, RunId};
+use crate::multibody::{EnergyAudit, Settings};
+use crate::scenario::{DynamicSpec, Job, Metric, RunId};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -99,13 +99,14 @@ pub fn grid(feet: u32) -> Vec<SolverPoint> {
     points
 }
 
-/// The metrics each run is judged by against the reference.
-pub const METRICS: [Metric; 5] = [
-    Metric::PositionRms,
-    Metric::PositionFinal,
-    Metric::HeadingRms,
-    Metric::R1Rms,
-    Metric::R2Rms,
+/// The metrics each run is judged by against the reference, with their
+/// column in the report, which gives them in thousandths (mm, mrad).
+pub const METRICS: [(Metric, &str); 5] = [
+    (Metric::PositionRms, "position RMS [mm]"),
+    (Metric::PositionFinal, "final position [mm]"),
+    (Metric::HeadingRms, "heading RMS [mrad]"),
+    (Metric::R1Rms, "r1 RMS [mm]"),
+    (Metric::R2Rms, "r2 RMS [mm]"),
 ];
 
 /// One run of the study.
@@ -175,16 +176,11 @@ pub fn run_study(
     progress(0, total);
     let reference = run(REFERENCE)?;
     progress(1, total);
-    let turn_from = match spec.carriage {
-        CarriageSpec::Hold { d } => d.abs() / robot.description.d_dot,
-        _ => 0.0,
-    };
+    let turn_from = spec.settled_at(robot.description.d_dot);
     let row = |point: SolverPoint, t: &Trajectory, errors: BTreeMap<Metric, f64>| {
         let simulated = t.samples.last().map_or(0.0, |s| s.t);
-        let energy =
-            |s: &crate::state::State| s.kinetic + s.potential - s.motor_work - s.carriage_work;
         let energy_created = match (t.samples.first(), t.samples.last()) {
-            (Some(a), Some(b)) => energy(b) - energy(a),
+            (Some(a), Some(b)) => -EnergyAudit::between(a, b).dissipated,
             _ => 0.0,
         };
         StudyRow {
@@ -202,7 +198,7 @@ pub fn run_study(
     for (i, &point) in grid.iter().enumerate() {
         let t = run(point)?;
         let all = trajectory_metrics(&t, &reference, turn_from);
-        let errors = METRICS.iter().map(|&m| (m, all[&m])).collect();
+        let errors = METRICS.iter().map(|&(m, _)| (m, all[&m])).collect();
         rows.push(row(point, &t, errors));
         progress(i + 2, total);
     }
@@ -243,7 +239,7 @@ pub fn write_study(dir: &Path, study: &Study) -> Result<Vec<String>, Error> {
             points: study
                 .rows
                 .iter()
-                .filter(|r| r.finished() && r.point.substeps == substeps && r.point != FLOOR)
+                .filter(|r| r.finished() && r.point.substeps == substeps)
                 .filter(|r| r.point.pgs_iterations == 4 && r.point != study.default)
                 .map(point)
                 .collect(),
@@ -321,11 +317,21 @@ fn markdown(study: &Study) -> String {
         );
     }
     let _ = writeln!(s, "![speed–accuracy](speed-accuracy.svg)\n");
-    let _ = writeln!(
-        s,
-        "| dt [ms] | substeps | PGS | substep [µs] | steps/s | sim s / wall s | energy created [J] | position RMS [mm] | final position [mm] | heading RMS [mrad] | r1 RMS [mm] | r2 RMS [mm] |"
-    );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let columns = [
+        "dt [ms]",
+        "substeps",
+        "PGS",
+        "substep [µs]",
+        "steps/s",
+        "sim s / wall s",
+        "energy created [J]",
+    ];
+    let columns: Vec<&str> = columns
+        .into_iter()
+        .chain(METRICS.iter().map(|&(_, c)| c))
+        .collect();
+    let _ = writeln!(s, "| {} |", columns.join(" | "));
+    let _ = writeln!(s, "|{}", "---|".repeat(columns.len()));
     for row in &study.rows {
         let p = row.point;
         let mark = if p == study.default {
@@ -348,19 +354,14 @@ fn markdown(study: &Study) -> String {
         );
         match &row.outcome {
             Outcome::Finished => {
-                let e = |m: Metric, scale: f64| format!(" {:.3} |", row.errors[&m] * scale);
-                let _ = writeln!(
-                    s,
-                    "{}{}{}{}{}",
-                    e(Metric::PositionRms, 1e3),
-                    e(Metric::PositionFinal, 1e3),
-                    e(Metric::HeadingRms, 1e3),
-                    e(Metric::R1Rms, 1e3),
-                    e(Metric::R2Rms, 1e3)
-                );
+                for (m, _) in METRICS {
+                    let _ = write!(s, " {:.3} |", 1e3 * row.errors[&m]);
+                }
+                let _ = writeln!(s);
             }
             Outcome::Diverged { time, message } => {
-                let _ = writeln!(s, " DIVERGED at t = {time:.3} s: {message} | | | | |");
+                let blanks = " |".repeat(METRICS.len() - 1);
+                let _ = writeln!(s, " DIVERGED at t = {time:.3} s: {message} |{blanks}");
             }
         }
     }

@@ -1,0 +1,84 @@
+//! The multibody's energy books: where the energy went between two samples
+//! of a run, and divergence by that balance (a run that creates energy beyond
+//! what the servos put in has blown up, even while its state is still finite).
+
+use crate::error::Error;
+use crate::state::State;
+use serde::Serialize;
+
+/// Where the multibody's energy went between two samples: motor and carriage
+/// work against the change of kinetic + potential energy; the rest was
+/// dissipated (foot damping, contact, friction).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct EnergyAudit {
+    /// Motor work \[J\].
+    pub motor_work: f64,
+    /// Carriage servo work \[J\].
+    pub carriage_work: f64,
+    /// Δ(T + V) \[J\].
+    pub energy_change: f64,
+    /// motor + carriage work − Δ(T + V) \[J\] (≥ 0 for a passive system).
+    pub dissipated: f64,
+}
+
+impl EnergyAudit {
+    /// The books from sample `a` to the later sample `b` of one run.
+    pub fn between(a: &State, b: &State) -> Self {
+        let motor_work = b.motor_work - a.motor_work;
+        let carriage_work = b.carriage_work - a.carriage_work;
+        let energy_change = b.kinetic + b.potential - a.kinetic - a.potential;
+        Self {
+            motor_work,
+            carriage_work,
+            energy_change,
+            dissipated: motor_work + carriage_work - energy_change,
+        }
+    }
+}
+
+/// Energy the multibody may create before it counts as diverged: a floor
+/// plus a fraction of the gross work through the servos. The audit books each
+/// servo's force once per step while Rapier applies it per substep, an error
+/// that grows with the power through the motor (measured: 0.55 J of 1.2 J
+/// gross at α̇_d = 10 rad/s); a blow-up creates energy without bound.
+const ENERGY_CREATED_LIMIT: (f64, f64) = (0.5, 0.5);
+
+/// Checks that the energy created since the first sample, −dissipated in its
+/// [`EnergyAudit`], stays within [`ENERGY_CREATED_LIMIT`].
+#[derive(Debug, Clone)]
+pub struct EnergyGuard {
+    first: State,
+    /// Gross servo work so far, Σ|ΔW| \[J\].
+    gross: f64,
+    /// Servo work at the last sample booked \[J\].
+    booked: f64,
+}
+
+impl EnergyGuard {
+    /// Starts the books at the first sample.
+    pub fn new(first: &State) -> Self {
+        Self {
+            first: *first,
+            gross: 0.0,
+            booked: first.motor_work + first.carriage_work,
+        }
+    }
+
+    /// Books sample `s` (in time order); a [`Error::Diverged`] once the run
+    /// has created more energy than the limit allows.
+    pub fn check(&mut self, s: &State) -> Result<(), Error> {
+        let work = s.motor_work + s.carriage_work;
+        self.gross += (work - self.booked).abs();
+        self.booked = work;
+        let created = -EnergyAudit::between(&self.first, s).dissipated;
+        if created > ENERGY_CREATED_LIMIT.0 + ENERGY_CREATED_LIMIT.1 * self.gross {
+            return Err(Error::Diverged {
+                time: s.t,
+                message: format!(
+                    "energy grew by {created:.3} J more than the motor and carriage put in"
+                ),
+            });
+        }
+        Ok(())
+    }
+}
