@@ -38,5 +38,5 @@ for _ in $(seq "$REPEAT"); do
 done
 "$VENV/bin/python" benches/mujoco/side_by_side.py --urdf "$OUT/monodrive.urdf" --rest "$OUT/rest.json" \
   --rapier-samples "$OUT/rapier.json" --rapier-seconds "${SECONDS_RAPIER[@]}" \
-  --d "$D" --alpha-rate "$RATE" --duration "$DURATION" --repeat "$REPEAT" 2> "$OUT/side-by-side.json"
+  --repeat "$REPEAT" --json "$OUT/side-by-side.json"
 echo "numbers: $OUT/side-by-side.json"

@@ -27,7 +27,7 @@ import numpy as np
 
 
 def urdf_extras(text):
-    """Springs, friction, carriage mass and carriage speed from the URDF."""
+    """Springs, friction, carriage mass and speed, efforts, hub offsets from the URDF."""
     root = ET.fromstring(text)
     springs, friction = {}, {}
     for g in root.findall("gazebo"):
@@ -42,7 +42,12 @@ def urdf_extras(text):
     carriage = root.find("link[@name='carriage']/inertial/mass")
     slide = root.find("joint[@name='carriage_slide']/limit")
     motor = root.find("joint[@name='motor']/limit")
+    hubs = [
+        float(root.find(f"joint[@name='hub_{w}_mount']/origin").get("xyz").split()[1])
+        for w in (1, 2)
+    ]
     return {
+        "hubs": hubs,
         "springs": springs,
         "friction": friction,
         "carriage_mass": float(carriage.get("value")),
@@ -52,13 +57,13 @@ def urdf_extras(text):
     }
 
 
-def build(text, extras, args, rest):
+def build(text, extras, drive, rest):
     """The MuJoCo model of the URDF, completed as the module docstring says."""
     spec = mujoco.MjSpec.from_string(text)
-    spec.option.timestep = args.dt
+    spec.option.timestep = drive["dt"]
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    spec.option.gravity = [0.0, 0.0, -args.g]
-    stiff = [2.0 * args.dt, 1.0]  # the stiffest MuJoCo recommends: time constant 2 dt
+    spec.option.gravity = [0.0, 0.0, -drive["g"]]
+    stiff = [2.0 * drive["dt"], 1.0]  # the stiffest MuJoCo recommends: time constant 2 dt
     shaft = spec.body("shaft")
     shaft.add_freejoint()
     shaft.pos = [0.0, 0.0, rest["r1"] + 1e-5]
@@ -81,13 +86,14 @@ def build(text, extras, args, rest):
         friction=[1.0, 0.005, 0.0001],
         solref=stiff,
     )
+    w, carriage_w = drive["law"]["w"], drive["carriage_w"]
     # A PD position actuator: force = kp (ctrl - q) - kv q'; with
     # ctrl = target + (kv/kp) target' it is kp (target - q) + kv (target' - q').
     for name, (kp, kv, effort) in {
-        "motor": (args.w**2, 2.0 * args.w, extras["motor_effort"]),
+        "motor": (w**2, 2.0 * w, extras["motor_effort"]),
         "carriage_slide": (
-            extras["carriage_mass"] * args.carriage_w**2,
-            2.0 * extras["carriage_mass"] * args.carriage_w,
+            extras["carriage_mass"] * carriage_w**2,
+            2.0 * extras["carriage_mass"] * carriage_w,
             extras["carriage_effort"],
         ),
     }.items():
@@ -144,27 +150,27 @@ def sense(model, data, ids, track):
     return {k: float(v) for k, v in sample.items()}
 
 
-def run(model, data, args, extras, sample_every):
+def run(model, data, drive, extras, sample_every):
     ids = {
         "shaft": model.body("shaft").id,
-        "hubs": [-args.half_track, args.half_track],
+        "hubs": extras["hubs"],
         "carriage": model.jnt_qposadr[model.joint("carriage_slide").id],
         "motor": model.jnt_qposadr[model.joint("motor").id],
     }
     motor, slide = model.actuator("motor").id, model.actuator("carriage_slide").id
     kv_kp = {
-        motor: 2.0 / args.w,
-        slide: 2.0 / args.carriage_w,
+        motor: 2.0 / drive["law"]["w"],
+        slide: 2.0 / drive["carriage_w"],
     }
-    t_drive = abs(args.d) / extras["d_dot"] + args.settle
-    steps = round((t_drive + args.duration) / args.dt)
+    t_drive, rate = drive["drive_start"], drive["alpha_rate"]
+    steps = round(drive["samples"][-1]["t"] / drive["dt"])
     track = {"last": None, "theta": 0.0}
     samples = [sense(model, data, ids, track)]
     clock = time.perf_counter()
     for k in range(1, steps + 1):
         t = data.time
-        d, d_rate = carriage(t, args.d, extras["d_dot"])
-        a, a_rate = (args.alpha_rate * (t - t_drive), args.alpha_rate) if t >= t_drive else (0.0, 0.0)
+        d, d_rate = carriage(t, drive["d"], extras["d_dot"])
+        a, a_rate = (rate * (t - t_drive), rate) if t >= t_drive else (0.0, 0.0)
         data.ctrl[slide] = d + kv_kp[slide] * d_rate
         data.ctrl[motor] = a + kv_kp[motor] * a_rate
         mujoco.mj_step(model, data)
@@ -209,37 +215,33 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--urdf", required=True)
     p.add_argument("--rest", required=True, help="`monodrive kinetostatic --variant two-feet --json` output")
-    p.add_argument("--rapier-samples", required=True, help="`monodrive sim --samples` output")
+    p.add_argument("--rapier-samples", required=True, help="`monodrive sim --samples` output: the drive and its samples")
     p.add_argument("--rapier-seconds", type=float, nargs="+", required=True, help="wall times of the Rapier runs")
-    p.add_argument("--d", type=float, default=0.3)
-    p.add_argument("--alpha-rate", type=float, default=1.0)
-    p.add_argument("--duration", type=float, default=3.0)
-    p.add_argument("--dt", type=float, default=1e-3)
-    p.add_argument("--g", type=float, default=9.81)
-    p.add_argument("--w", type=float, default=10.0)
-    p.add_argument("--carriage-w", type=float, default=60.0)
-    p.add_argument("--settle", type=float, default=0.5)
-    p.add_argument("--half-track", type=float, default=0.3)
     p.add_argument("--repeat", type=int, default=3)
+    p.add_argument("--json", required=True, help="where to write the numbers")
     args = p.parse_args()
 
     text = open(args.urdf).read()
     extras = urdf_extras(text)
     rest = json.load(open(args.rest))[0]
-    rapier = json.load(open(args.rapier_samples))
+    drive = json.load(open(args.rapier_samples))
+    if drive["law"]["kind"] != "thesis":
+        sys.exit(f"{args.rapier_samples}: law {drive['law']['kind']}; this script drives the thesis law only")
+    rapier = drive["samples"]
     walls, samples = [], None
     for _ in range(args.repeat):
-        model, data = build(text, extras, args, rest)
-        samples, steps, wall, t_drive = run(model, data, args, extras, 10)
+        model, data = build(text, extras, drive, rest)
+        every = round((rapier[1]["t"] - rapier[0]["t"]) / drive["dt"])
+        samples, steps, wall, t_drive = run(model, data, drive, extras, every)
         walls.append(wall)
-    raw = [raw_rate(*build(text, extras, args, rest), steps) for _ in range(args.repeat)]
+    raw = [raw_rate(*build(text, extras, drive, rest), steps) for _ in range(args.repeat)]
     rapier_rate = [steps / s for s in args.rapier_seconds]
     mujoco_rate = [steps / w for w in walls]
 
     def spread(v):
         return f"{statistics.median(v):,.0f} [{min(v):,.0f}, {max(v):,.0f}]"
 
-    print(f"MuJoCo {mujoco.__version__}: nq {model.nq}, nv {model.nv}, {model.neq} mimic equalities, dt {args.dt} s, {steps} steps")
+    print(f"MuJoCo {mujoco.__version__}: nq {model.nq}, nv {model.nv}, {model.neq} mimic equalities, dt {drive['dt']} s, {steps} steps")
     print(f"Rapier (monodrive sim)        steps/s {spread(rapier_rate)}")
     print(f"MuJoCo (Python control/step)  steps/s {spread(mujoco_rate)}")
     print(f"MuJoCo (mj_step alone)        steps/s {spread(raw)}")
@@ -250,15 +252,17 @@ def main():
     print("trajectories (Rapier, MuJoCo):")
     for k, v in diff.items():
         print(f"  {k:20} {v}")
-    json.dump(
-        {
-            "rapier_steps_per_second": rapier_rate,
-            "mujoco_steps_per_second": mujoco_rate,
-            "mujoco_mj_step_per_second": raw,
-            "difference": diff,
-        },
-        sys.stderr,
-    )
+    with open(args.json, "w") as out:
+        json.dump(
+            {
+                "rapier_steps_per_second": rapier_rate,
+                "mujoco_steps_per_second": mujoco_rate,
+                "mujoco_mj_step_per_second": raw,
+                "difference": diff,
+            },
+            out,
+            indent=1,
+        )
 
 
 if __name__ == "__main__":
