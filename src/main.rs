@@ -499,8 +499,7 @@ fn speed_accuracy(a: &SpeedAccuracyArgs) -> Result<(), Error> {
             message: format!("matches {} jobs; expected one", jobs.len()),
         });
     };
-    let feet = job.scenario.robot.feet;
-    let study = run_study(job, &grid(feet), &|done, total| {
+    let study = run_study(job, &grid(job), &|done, total| {
         eprint!("\rspeed-accuracy: {done}/{total} runs");
     })?;
     eprintln!();

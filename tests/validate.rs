@@ -351,7 +351,7 @@ fn the_same_scenario_gives_identical_numbers_twice_and_on_one_or_two_threads() {
 
 #[test]
 fn the_default_solver_settings_agree_with_the_fine_reference_and_the_study_is_written() {
-    use monodrive::validate::speed_accuracy::{run_study, write_study, SolverPoint, REFERENCE};
+    use monodrive::validate::speed_accuracy::{reference, run_study, write_study, SolverPoint};
     let jobs = fixture("good/small.toml");
     let default = SolverPoint::default_settings(jobs[0].scenario.robot.feet);
     let coarse = SolverPoint {
@@ -360,7 +360,8 @@ fn the_default_solver_settings_agree_with_the_fine_reference_and_the_study_is_wr
         pgs_iterations: 4,
     };
     let study = run_study(&jobs[0], &[default, coarse], &|_, _| {}).unwrap();
-    assert_eq!(study.reference.point, REFERENCE);
+    // 16 feet: the robot's 4 PGS iterations.
+    assert_eq!(study.reference.point, reference(4));
     assert_eq!(study.reference.outcome, Outcome::Finished);
     let row = &study.rows[0];
     assert_eq!(row.outcome, Outcome::Finished);
@@ -422,7 +423,8 @@ fn more_feet_get_more_pgs_iterations_and_stand() {
 #[test]
 fn a_study_whose_reference_diverges_says_so() {
     use monodrive::validate::speed_accuracy::{run_study, write_study};
-    // 32 feet on the reference's 4 PGS iterations blow up at once.
+    // The fixture pins 4 PGS iterations, which the study keeps: 32 feet on
+    // them blow up at once, the reference too.
     let jobs = fixture("good/diverging.toml");
     let study = run_study(&jobs[0], &[], &|_, _| {}).unwrap();
     assert!(matches!(

@@ -55,38 +55,47 @@ impl SolverPoint {
     }
 }
 
-/// The reference: the shortest substep (125 µs) that stays stable on the
-/// default robot. 62.5 µs substeps blow up within 0.12 s (the mimic
-/// couplings' rigid position correction; measured), so finer is not finer.
-pub const REFERENCE: SolverPoint = SolverPoint {
-    dt: 0.25e-3,
-    substeps: 2,
-    pgs_iterations: 4,
-};
+/// The PGS iterations a study of `job` starts from: the scenario's own, or
+/// the robot's [`Settings::pgs_for_feet`].
+pub fn base_pgs(job: &Job) -> usize {
+    let pinned = job.scenario.dynamic.as_ref().and_then(|d| d.pgs_iterations);
+    pinned.unwrap_or_else(|| Settings::pgs_for_feet(job.scenario.robot.feet))
+}
+
+/// The reference at `pgs` iterations: dt 0.25 ms × 2 substeps, the shortest
+/// substep (125 µs) that stays stable on the default robot. 62.5 µs substeps
+/// blow up within 0.12 s (measured), so finer is not finer.
+pub fn reference(pgs: usize) -> SolverPoint {
+    SolverPoint {
+        dt: 0.25e-3,
+        substeps: 2,
+        pgs_iterations: pgs,
+    }
+}
 
 /// The noise floor: the reference with twice its PGS iterations, a change that
 /// should not matter. What it moves is how far the walk on discrete feet
 /// amplifies any perturbation (which foot lands when), not a solver error.
-pub const FLOOR: SolverPoint = SolverPoint {
-    pgs_iterations: 8,
-    ..REFERENCE
-};
+pub fn noise_floor(pgs: usize) -> SolverPoint {
+    reference(2 * pgs)
+}
 
-/// The settings the study sweeps for a robot with `feet` per wheel: the
-/// noise floor, dt × substeps at 4 PGS iterations, and the PGS iterations at
-/// the default dt and substeps.
-pub fn grid(feet: u32) -> Vec<SolverPoint> {
-    let mut points = vec![FLOOR];
+/// The settings a study of `job` sweeps: the noise floor, dt × substeps at
+/// the base PGS iterations ([`base_pgs`]), and the PGS iterations 1, 2 and 8
+/// at the default dt and substeps.
+pub fn grid(job: &Job) -> Vec<SolverPoint> {
+    let pgs = base_pgs(job);
+    let mut points = vec![noise_floor(pgs)];
     for dt in [0.5e-3, 1e-3, 2e-3, 2.5e-3, 5e-3] {
         for substeps in [1, 2, 4] {
             points.push(SolverPoint {
                 dt,
                 substeps,
-                pgs_iterations: 4,
+                pgs_iterations: pgs,
             });
         }
     }
-    let default = SolverPoint::default_settings(feet);
+    let default = SolverPoint::default_settings(job.scenario.robot.feet);
     for pgs_iterations in [1, 2, 8] {
         let point = SolverPoint {
             pgs_iterations,
@@ -145,8 +154,9 @@ pub struct Study {
     pub default: SolverPoint,
 }
 
-/// Runs the multibody of `job` (a dynamic scenario) at the reference and at
-/// every point of `grid`; `progress` gets (runs done, runs in all).
+/// Runs the multibody of `job` (a dynamic scenario) at the reference (at
+/// [`base_pgs`]) and at every point of `grid`; `progress` gets (runs done,
+/// runs in all).
 pub fn run_study(
     job: &Job,
     grid: &[SolverPoint],
@@ -174,7 +184,8 @@ pub fn run_study(
     };
     let total = grid.len() + 1;
     progress(0, total);
-    let reference = run(REFERENCE)?;
+    let reference_point = reference(base_pgs(job));
+    let reference = run(reference_point)?;
     progress(1, total);
     let turn_from = spec.settled_at(robot.description.d_dot);
     let row = |point: SolverPoint, t: &Trajectory, errors: BTreeMap<Metric, f64>| {
@@ -204,7 +215,7 @@ pub fn run_study(
     }
     Ok(Study {
         job: job.name.clone(),
-        reference: row(REFERENCE, &reference, BTreeMap::new()),
+        reference: row(reference_point, &reference, BTreeMap::new()),
         rows,
         default: SolverPoint::default_settings(robot.description.feet),
     })
@@ -226,6 +237,8 @@ pub fn write_study(dir: &Path, study: &Study) -> Result<Vec<String>, Error> {
     )
     .map_err(|e| Error::io(&json, e))?;
     let svg = dir.join("speed-accuracy.svg");
+    let base = study.reference.point.pgs_iterations;
+    let floor_point = noise_floor(base);
     let point = |r: &StudyRow| {
         (
             (r.realtime_factor, 1e3 * r.errors[&Metric::PositionRms]),
@@ -235,12 +248,12 @@ pub fn write_study(dir: &Path, study: &Study) -> Result<Vec<String>, Error> {
     let mut series: Vec<plots::Series> = [1, 2, 4]
         .iter()
         .map(|&substeps| plots::Series {
-            label: format!("{substeps} substep(s) × 4 PGS, dt as tagged"),
+            label: format!("{substeps} substep(s) × {base} PGS, dt as tagged"),
             points: study
                 .rows
                 .iter()
                 .filter(|r| r.finished() && r.point.substeps == substeps)
-                .filter(|r| r.point.pgs_iterations == 4 && r.point != study.default)
+                .filter(|r| r.point.pgs_iterations == base && r.point != study.default)
                 .map(point)
                 .collect(),
         })
@@ -272,15 +285,15 @@ pub fn write_study(dir: &Path, study: &Study) -> Result<Vec<String>, Error> {
     let floor = study
         .rows
         .iter()
-        .find(|r| r.point == FLOOR && r.finished())
+        .find(|r| r.point == floor_point && r.finished())
         .map(|r| 1e3 * r.errors[&Metric::PositionRms]);
-    let floor_label = format!("noise floor: {}", FLOOR.label());
+    let floor_label = format!("noise floor: {}", floor_point.label());
     plots::log_x_scatter(
         &svg,
         &format!(
             "{}: multibody position error against {} vs speed",
             study.job,
-            REFERENCE.label()
+            study.reference.point.label()
         ),
         (
             "simulated seconds per wall second",
@@ -304,7 +317,7 @@ fn markdown(study: &Study) -> String {
     let _ = writeln!(
         s,
         "Reference: {} ({:.2} simulated s in {:.1} s wall, {:.3} J created). Default: {}.\n",
-        REFERENCE.label(),
+        r.point.label(),
         r.simulated_seconds,
         r.wall_seconds,
         r.energy_created,
@@ -332,11 +345,12 @@ fn markdown(study: &Study) -> String {
         .collect();
     let _ = writeln!(s, "| {} |", columns.join(" | "));
     let _ = writeln!(s, "|{}", "---|".repeat(columns.len()));
+    let floor_point = noise_floor(r.point.pgs_iterations);
     for row in &study.rows {
         let p = row.point;
         let mark = if p == study.default {
             " **(default)**"
-        } else if p == FLOOR {
+        } else if p == floor_point {
             " (noise floor)"
         } else {
             ""
