@@ -7,7 +7,7 @@
   <material name="frame"><color rgba="0.85 0.55 0.1 1"/></material>
   <material name="carriage"><color rgba="0.8 0.2 0.2 1"/></material>
   <link name="shaft">
-    <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="1.48"/><inertia ixx="0.044437000000000004" ixy="0" ixz="0" iyy="0.00007400000000000001" iyz="0" izz="0.044437000000000004"/></inertial>
+    <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="1.38"/><inertia ixx="0.0414345" ixy="0" ixz="0" iyy="0.000069" iyz="0" izz="0.0414345"/></inertial>
     <visual><origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/><geometry><cylinder radius="0.01" length="0.6"/></geometry><material name="steel"/></visual>
   </link>
   <link name="hub_1">
@@ -477,7 +477,7 @@
     <mimic joint="foot_2_0_slide" multiplier="1" offset="0"/>
   </joint>
   <link name="frame">
-    <inertial><origin xyz="0 0 -0.07" rpy="0 0 0"/><mass value="0.1"/><inertia ixx="0.00008666666666666668" ixy="0" ixz="0" iyy="0.0000066666666666666675" iyz="0" izz="0.00008666666666666668"/></inertial>
+    <inertial><origin xyz="0 0 -0" rpy="0 0 0"/><mass value="0.1"/><inertia ixx="0.00008666666666666668" ixy="0" ixz="0" iyy="0.0000066666666666666675" iyz="0" izz="0.00008666666666666668"/></inertial>
     <visual><origin xyz="0 0 -0.07" rpy="0 0 0"/><geometry><box size="0.02 0.1 0.02"/></geometry><material name="frame"/></visual>
     <visual><origin xyz="0 0 -0.035" rpy="0 0 0"/><geometry><box size="0.01 0.01 0.07"/></geometry><material name="frame"/></visual>
   </link>
@@ -490,7 +490,7 @@
     <limit effort="10" velocity="100"/>
   </joint>
   <link name="carriage">
-    <inertial><origin xyz="0 0 -0.07" rpy="0 0 0"/><mass value="1.9"/><inertia ixx="0.0008233333333333334" ixy="0" ixz="0" iyy="0.0008233333333333334" iyz="0" izz="0.00114"/></inertial>
+    <inertial><origin xyz="0 0 -0.07" rpy="0 0 0"/><mass value="2"/><inertia ixx="0.0008666666666666666" ixy="0" ixz="0" iyy="0.0008666666666666666" iyz="0" izz="0.0012"/></inertial>
     <visual><origin xyz="0 0 -0.07" rpy="0 0 0"/><geometry><box size="0.06 0.06 0.04"/></geometry><material name="carriage"/></visual>
   </link>
   <joint name="carriage_slide" type="prismatic">

@@ -14,9 +14,10 @@ use std::path::Path;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Params {
-    /// M1: shaft + both wheels, feet included \[kg\] (Table 3.1: 2).
+    /// M1: all that does not move with d: shaft, both wheels (feet
+    /// included) and the frame \[kg\] (Table 3.1: 2).
     pub m1: f64,
-    /// M2: pendulum = frame + carriage \[kg\] (Table 3.1: 2).
+    /// M2: the pendulum mass that moves with d, carried by the carriage \[kg\] (Table 3.1: 2).
     pub m2: f64,
     /// ls: track, distance between the two wheel planes \[m\] (Table 3.1: 0.6).
     pub ls: f64,
@@ -36,8 +37,13 @@ pub struct Params {
     pub foot_mass: f64,
     /// Mass of each hub (fixed ring) \[kg\] (part of M1).
     pub hub_mass: f64,
-    /// Mass of the frame \[kg\] (part of M2; the carriage carries the rest).
+    /// Mass of the frame \[kg\] (part of M1's budget: it swings with the
+    /// pendulum but does not slide with d).
     pub frame_mass: f64,
+    /// Distance of the frame's centre of mass from the shaft axis, towards the
+    /// carriage \[m\]. 0 (the default) is the thesis' robot: the frame adds no
+    /// gravity moment, so all of the pendulum's moment moves with d.
+    pub frame_offset: f64,
     /// Viscous damping on each wheel's leader foot \[N·s/m\].
     pub foot_damping: f64,
     /// Coulomb friction coefficient between the feet and the ground \[-\].
@@ -63,6 +69,7 @@ impl Default for Params {
             foot_mass: 0.01,
             hub_mass: 0.1,
             frame_mass: 0.1,
+            frame_offset: 0.0,
             foot_damping: 10.0,
             friction: 1.0,
             carriage_travel: 0.3,
@@ -127,7 +134,18 @@ impl Params {
         spec("foot_radius", "m", "ball-foot radius", Bound::Above(0.0)),
         spec("foot_mass", "kg", "mass of one foot", Bound::Above(0.0)),
         spec("hub_mass", "kg", "mass of one hub", Bound::Above(0.0)),
-        spec("frame_mass", "kg", "mass of the frame", Bound::Above(0.0)),
+        spec(
+            "frame_mass",
+            "kg",
+            "mass of the frame (part of M1)",
+            Bound::Above(0.0),
+        ),
+        spec(
+            "frame_offset",
+            "m",
+            "frame COM distance from the shaft axis",
+            Bound::AtLeast(0.0),
+        ),
         spec(
             "foot_damping",
             "N*s/m",
@@ -235,23 +253,14 @@ impl Params {
                 });
             }
         }
-        let wheel_parts = 2.0 * self.hub_mass + 2.0 * f64::from(self.feet) * self.foot_mass;
-        if wheel_parts >= self.m1 {
+        let parts =
+            2.0 * self.hub_mass + 2.0 * f64::from(self.feet) * self.foot_mass + self.frame_mass;
+        if parts >= self.m1 {
             return Err(Error::Param {
                 name: "m1",
                 value: self.m1,
                 expected: format!(
-                    "more than the hubs and feet it contains (2·hub_mass + 2·feet·foot_mass = {wheel_parts} kg)"
-                ),
-            });
-        }
-        if self.frame_mass >= self.m2 {
-            return Err(Error::Param {
-                name: "frame_mass",
-                value: self.frame_mass,
-                expected: format!(
-                    "less than m2 = {} kg (the carriage carries the rest)",
-                    self.m2
+                    "more than the hubs, feet and frame it contains (2·hub_mass + 2·feet·foot_mass + frame_mass = {parts} kg)"
                 ),
             });
         }

@@ -8,14 +8,88 @@ use monodrive::reduced::Variant;
 use monodrive::robot::{generate_urdf, Description};
 use std::f64::consts::FRAC_PI_2;
 
-/// The kinetostatic model of the default robot as the thesis takes it: the
-/// whole of M2 shifts with d (lateral gain 1).
+/// The kinetostatic model of the default robot, read back from its URDF.
 fn thesis() -> Kinetostatic {
     let p = Params::default();
     let d = Description::from_urdf(&generate_urdf(&p), "<generated>").unwrap();
-    Kinetostatic {
-        lateral_gain: 1.0,
-        ..Kinetostatic::from_description(&d, p.g)
+    Kinetostatic::from_description(&d, p.g)
+}
+
+/// (d, γ, [r1, r2, β, R1, R2]) of eq. 3.1–3.5 at Table 3.1 (M1 = M2 = 2 kg,
+/// ls = 0.6 m, k = 250 N/m, r0 = 0.15 m, lp = 0.07 m, g = 9.81 m/s²), worked
+/// out apart from the library: 3.2–3.4 give r1, r2 and R1 from (β, R2), 3.5
+/// is then a quadratic in R2 and 3.1 a root in β, both found by 200 bisections.
+const TABLE_3_1_SOLUTIONS: [(f64, f64, [f64; 5]); 6] = [
+    (0.0, 0.0, [0.07152, 0.07152, 0.0, 19.62, 19.62]),
+    (
+        0.15,
+        0.0,
+        [
+            0.09182405800833576,
+            0.05156803309165876,
+            0.06699297182424152,
+            14.57668376895635,
+            24.663316231043652,
+        ],
+    ),
+    (
+        0.3,
+        0.0,
+        [
+            0.11168108757372436,
+            0.032701332844235834,
+            0.13088045428014866,
+            9.662366730324045,
+            29.577633269675957,
+        ],
+    ),
+    (
+        -0.3,
+        0.0,
+        [
+            0.03270133284423585,
+            0.11168108757372436,
+            -0.13088045428014866,
+            29.577633269675953,
+            9.662366730324049,
+        ],
+    ),
+    (
+        0.3,
+        0.7,
+        [
+            0.11196324138759031,
+            0.032437559942144534,
+            0.1317747294810388,
+            9.592352792985068,
+            29.647647207014934,
+        ],
+    ),
+    (
+        -0.2,
+        -1.2,
+        [
+            0.044613774809273046,
+            0.09906870275327101,
+            -0.09051024419927137,
+            26.454842758518765,
+            12.785157241481237,
+        ],
+    ),
+];
+
+#[test]
+fn the_default_robot_is_table_3_1_to_1e_9() {
+    let k = thesis();
+    // Each quantity relative to its own scale: r0 for radii, 1 rad, the weight.
+    let scale = [0.15, 0.15, 1.0, 39.24, 39.24];
+    for (d, gamma, want) in TABLE_3_1_SOLUTIONS {
+        let e = k.solve(d, gamma, Stance::OneFoot).unwrap();
+        let got = [e.r1, e.r2, e.beta, e.load1, e.load2];
+        for i in 0..5 {
+            let rel = (got[i] - want[i]).abs() / scale[i];
+            assert!(rel < 1e-9, "d = {d}, γ = {gamma}: {got:?} against {want:?}");
+        }
     }
 }
 

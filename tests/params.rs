@@ -38,7 +38,11 @@ fn bad_values_name_the_parameter_value_and_range() {
         ),
         (
             "frame_mass=3",
-            "parameter frame_mass = 3: expected less than m2",
+            "parameter m1 = 2: expected more than the hubs, feet and frame it contains",
+        ),
+        (
+            "frame_offset=-0.1",
+            "parameter frame_offset = -0.1: expected a finite number ≥ 0",
         ),
     ];
     for (set, expected) in cases {

@@ -402,7 +402,7 @@ impl MultibodySim {
             &self.pendulum_model,
         );
         let (d, d_rate) = self.inputs.carriage.eval(t);
-        let (mass, cw) = (self.description.carriage_mass, self.settings.carriage_w);
+        let (mass, cw) = (self.description.m2, self.settings.carriage_w);
         let carriage = ServoGains {
             stiffness: mass * cw * cw,
             damping: 2.0 * mass * cw,

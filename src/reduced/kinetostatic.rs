@@ -78,8 +78,6 @@ pub struct Kinetostatic {
     pub r0: f64,
     /// g \[m/s²\].
     pub g: f64,
-    /// Lateral shift of M2's COM per metre of carriage travel (1 in the thesis).
-    pub lateral_gain: f64,
 }
 
 /// A solution of eq. 3.1–3.5.
@@ -271,7 +269,6 @@ impl Kinetostatic {
             k: d.k,
             r0: d.r0,
             g,
-            lateral_gain: d.carriage_fraction,
         }
     }
 
@@ -289,12 +286,11 @@ impl Kinetostatic {
     /// - `Derived`: eq. 3.1–3.5 to first order in d about d = 0, γ = 0.
     ///   Hooke: r1 − r2 = (R2 − R1)/k; moment balance about wheel 1's contact
     ///   with the tilt kept to first order (β = (r1 − r2)/ls, r1 ≈ r2 ≈ c2):
-    ///   R2·ls = W·ls/2 + e·W2·d + β·(W·c2 − W2·lp), W = (M1 + M2)·g, W2 = M2·g,
+    ///   R2·ls = W·ls/2 + W2·d + β·(W·c2 − W2·lp), W = (M1 + M2)·g, W2 = M2·g,
     ///   so r1,2 = c2 ± c1·d with the dimensionless
-    ///   c1 = (e·W2/(k·ls)) / (1 − 2·(W·c2 − W2·lp)/(k·ls²))
-    ///   (e: the pendulum COM's sideways shift per metre of carriage travel;
-    ///   the denominator is the tilt's feedback, 3 % for Table 3.1; without it
-    ///   c1 = e·W2/(k·ls) is the slope at β = 0).
+    ///   c1 = (W2/(k·ls)) / (1 − 2·(W·c2 − W2·lp)/(k·ls²))
+    ///   (the denominator is the tilt's feedback, 3 % for Table 3.1; without it
+    ///   c1 = W2/(k·ls) is the slope at β = 0).
     pub fn linear(&self, variant: Variant) -> Result<Linear, NoEquilibrium> {
         let c1 = match variant {
             Variant::AsPrinted => {
@@ -304,7 +300,7 @@ impl Kinetostatic {
             Variant::Derived => {
                 let (w, w2) = ((self.m1 + self.m2) * self.g, self.m2 * self.g);
                 let tilt = 2.0 * (w * self.c2() - w2 * self.lp) / (self.k * self.ls * self.ls);
-                self.lateral_gain * w2 / (self.k * self.ls) / (1.0 - tilt)
+                w2 / (self.k * self.ls) / (1.0 - tilt)
             }
         };
         Ok(Linear { c1, c2: self.c2() })
@@ -333,7 +329,6 @@ impl Kinetostatic {
         let [r1, r2, b, l1, l2] = u;
         let c = stance.lean();
         let q = |r: f64| stance.spring_length(r);
-        let e = self.lateral_gain * d;
         let (sb, cb) = b.sin_cos();
         let (w1, w2) = (self.m1 * self.g, self.m2 * self.g);
         [
@@ -342,7 +337,7 @@ impl Kinetostatic {
             self.r0 - q(r2) - c * l2 * cb / self.k,
             l1 + l2 - w1 - w2,
             -w1 * (r1 * sb + self.ls / 2.0 * cb)
-                - w2 * (r1 * sb + (self.ls / 2.0 + e) * cb - self.lp * gamma.cos() * sb)
+                - w2 * (r1 * sb + (self.ls / 2.0 + d) * cb - self.lp * gamma.cos() * sb)
                 + l2 * (r1 * sb + self.ls * cb - r2 * sb),
         ]
     }
@@ -351,7 +346,6 @@ impl Kinetostatic {
     fn jacobian(&self, d: f64, gamma: f64, stance: Stance, u: [f64; 5]) -> [[f64; 5]; 5] {
         let [r1, r2, b, l1, l2] = u;
         let c = stance.lean();
-        let e = self.lateral_gain * d;
         let (sb, cb) = b.sin_cos();
         let (w1, w2) = (self.m1 * self.g, self.m2 * self.g);
         let k = self.k;
@@ -365,7 +359,7 @@ impl Kinetostatic {
             [
                 (-w1 - w2 + l2) * sb,
                 -l2 * sb,
-                -w1 * (r1 * cb - ls / 2.0 * sb) - w2 * (r1 * cb - (ls / 2.0 + e) * sb - lpc * cb)
+                -w1 * (r1 * cb - ls / 2.0 * sb) - w2 * (r1 * cb - (ls / 2.0 + d) * sb - lpc * cb)
                     + l2 * (r1 * cb - ls * sb - r2 * cb),
                 0.0,
                 r1 * sb + ls * cb - r2 * sb,
@@ -377,8 +371,7 @@ impl Kinetostatic {
     pub fn solve(&self, d: f64, gamma: f64, stance: Stance) -> Result<Equilibrium, NoEquilibrium> {
         let c = stance.lean();
         let w = (self.m1 + self.m2) * self.g;
-        let e = self.lateral_gain * d;
-        let l2 = w / 2.0 + self.m2 * self.g * e / self.ls;
+        let l2 = w / 2.0 + self.m2 * self.g * d / self.ls;
         let l1 = w - l2;
         let r_of = |load: f64| stance.radius(self.r0 - c * load / self.k);
         let (r1, r2) = (r_of(l1), r_of(l2));

@@ -11,11 +11,16 @@ use serde::Serialize;
 /// The monodrive robot as described by a URDF.
 #[derive(Debug, Clone, Serialize)]
 pub struct Description {
-    /// M1: every link that does not swing with the pendulum \[kg\].
+    /// M1: every link that does not move with d (shaft, wheels, frame) \[kg\].
     pub m1: f64,
-    /// M2: the `motor` joint's subtree (frame + carriage) \[kg\].
+    /// M2: the `carriage_slide` joint's subtree, the mass that moves with d \[kg\].
     pub m2: f64,
-    /// lp: distance of the pendulum COM from the shaft axis at d = 0 \[m\].
+    /// lp: the pendulum's gravity moment arm, |Σ m·c| over the `motor`
+    /// joint's subtree divided by M2, at d = 0 \[m\]. With the frame's COM on
+    /// the shaft axis (the default) it is the carriage's COM distance; a frame
+    /// off the axis lengthens it. Statics and the planar pendulum depend on the
+    /// pendulum only through M1 + M2, M2·lp, the moment M2·d and its inertia
+    /// about the axis, so this lumping is exact for them.
     pub lp: f64,
     /// ls: distance between the two hubs \[m\].
     pub ls: f64,
@@ -27,15 +32,10 @@ pub struct Description {
     pub feet: u32,
     /// Radius of the ball feet \[m\].
     pub foot_radius: f64,
-    /// Sideways shift of the pendulum COM per metre of carriage travel
-    /// (m_carriage / M2: the frame does not move with the carriage).
-    pub carriage_fraction: f64,
     /// Carriage travel, from the `carriage_slide` limits \[m\].
     pub carriage_travel: f64,
     /// d_dot: the carriage's speed limit, from `carriage_slide`'s `<limit velocity>` \[m/s\].
     pub d_dot: f64,
-    /// Mass of the carriage alone \[kg\].
-    pub carriage_mass: f64,
     /// Moment of inertia of the pendulum about the shaft axis at d = 0 \[kg·m²\].
     pub pendulum_inertia: f64,
     /// Inertia of the rolling side (everything but the pendulum) about the
@@ -108,32 +108,30 @@ impl Description {
                 .map(|r| (0..3).map(|c| a[r] * i[r][c] * a[c]).sum::<f64>())
                 .sum()
         };
-        let (mut m1, mut m2, mut m2_com, mut carriage_mass) = (0.0, 0.0, Vector::ZERO, 0.0);
+        let (mut total, mut m2, mut moment) = (0.0, 0.0, Vector::ZERO);
         // Inertias about the shaft axis (y) and the vertical (z) through the shaft
         // midpoint, summed link by link with the parallel-axis theorem.
         let (mut pendulum_inertia, mut rolling_inertia, mut yaw_inertia) = (0.0, 0.0, 0.0);
         for (l, info) in robot.links.iter().enumerate() {
             let c = local_com(l);
             let about_shaft = central(l, Vector::Y) + info.mass * (c.x * c.x + c.z * c.z);
+            total += info.mass;
             if robot.in_subtree(l, motor.child) {
-                m2 += info.mass;
-                m2_com += info.mass * c;
+                moment += info.mass * c;
                 pendulum_inertia += about_shaft;
                 if robot.in_subtree(l, carriage.child) {
-                    carriage_mass += info.mass;
+                    m2 += info.mass;
                 }
             } else {
-                m1 += info.mass;
                 rolling_inertia += about_shaft;
                 yaw_inertia += central(l, Vector::Z) + info.mass * (c.x * c.x + c.y * c.y);
             }
         }
         if m2 <= 0.0 {
             return Err(missing(
-                "the pendulum (the motor joint's subtree) has no mass",
+                "the carriage (the carriage_slide joint's subtree) has no mass",
             ));
         }
-        m2_com /= m2;
         let hub = |w: u32| -> Result<Vector, Error> {
             let l = link(&format!("hub_{w}"))?;
             Ok(root_pose
@@ -184,18 +182,16 @@ impl Description {
                 })
             });
         Ok(Self {
-            m1,
+            m1: total - m2,
             m2,
-            lp: (m2_com.x * m2_com.x + m2_com.z * m2_com.z).sqrt(),
+            lp: (moment.x * moment.x + moment.z * moment.z).sqrt() / m2,
             ls,
             r0: s1.reference,
             k: s1.stiffness,
             feet,
             foot_radius,
-            carriage_fraction: carriage_mass / m2,
             carriage_travel: limits.unwrap_or(f64::INFINITY),
             d_dot: carriage.velocity,
-            carriage_mass,
             pendulum_inertia,
             rolling_inertia,
             yaw_inertia,

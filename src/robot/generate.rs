@@ -55,8 +55,7 @@ fn foot_angle(i: u32, feet: u32) -> f64 {
 pub fn generate_urdf(p: &Params) -> String {
     let mut u = Urdf::default();
     let n = p.feet;
-    let shaft_mass = p.m1 - 2.0 * p.hub_mass - 2.0 * f64::from(n) * p.foot_mass;
-    let carriage_mass = p.m2 - p.frame_mass;
+    let shaft_mass = p.m1 - 2.0 * p.hub_mass - 2.0 * f64::from(n) * p.foot_mass - p.frame_mass;
     let leader = (1..=2).map(leader_joint).collect::<Vec<_>>();
 
     u.line("<?xml version=\"1.0\"?>");
@@ -179,7 +178,7 @@ pub fn generate_urdf(p: &Params) -> String {
     // Pendulum: frame on the motor joint, carriage sliding along it.
     u.link_open("frame");
     u.inertial(
-        [0.0, 0.0, -p.lp],
+        [0.0, 0.0, -p.frame_offset],
         p.frame_mass,
         box_inertia(p.frame_mass, FRAME_BOX),
     );
@@ -201,11 +200,7 @@ pub fn generate_urdf(p: &Params) -> String {
     u.line("  </joint>");
 
     u.link_open("carriage");
-    u.inertial(
-        [0.0, 0.0, -p.lp],
-        carriage_mass,
-        box_inertia(carriage_mass, CARRIAGE_BOX),
-    );
+    u.inertial([0.0, 0.0, -p.lp], p.m2, box_inertia(p.m2, CARRIAGE_BOX));
     u.visual_box([0.0, 0.0, -p.lp], CARRIAGE_BOX, "carriage");
     u.line("  </link>");
     u.line("  <joint name=\"carriage_slide\" type=\"prismatic\">");
