@@ -258,3 +258,26 @@ fn a_urdf_that_is_not_a_monodrive_is_named() {
         .to_string();
     assert!(e.contains("good.urdf") && e.contains("motor"), "{e}");
 }
+
+#[test]
+fn links_of_the_robot_touch_the_world_only() {
+    // At the zero configuration every foot of a wheel sits at its hub, so each ball
+    // overlaps its neighbours: with self-contacts these would be contact pairs.
+    let mut robot = load_urdf_str(
+        &generate_urdf(&Params::default()),
+        "<generated>",
+        &LoadOptions::default(),
+    )
+    .unwrap();
+    let feet = robot.world.colliders.len();
+    assert!(feet >= 32, "{feet} colliders");
+    robot.world.gravity = rapier3d_f64::math::Vector::ZERO;
+    robot.world.step();
+    let touching = robot
+        .world
+        .narrow_phase
+        .contact_pairs()
+        .filter(|pair| pair.has_any_active_contact())
+        .count();
+    assert_eq!(touching, 0, "feet of one wheel touch each other");
+}

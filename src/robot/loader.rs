@@ -636,8 +636,11 @@ fn build(
     }
     loaded.refresh_kinematics();
     // Resolve DoF offsets, then couplings, springs, damping and friction; Rapier's
-    // default 0.1 angular damping on every DoF is zeroed first.
+    // default 0.1 angular damping on every DoF is zeroed first. Links of the robot
+    // touch the world only (Gazebo's `self_collide` default): neighbouring feet of a
+    // shrunken wheel would otherwise be speculative self-contacts of the multibody.
     loaded.multibody_mut().damping_mut().fill(0.0);
+    loaded.multibody_mut().set_self_contacts_enabled(false);
     for (j, joint) in robot.joints.iter().enumerate() {
         let c = index[joint.child.link.as_str()];
         let link_id = loaded.multibody_link_id(c);
