@@ -226,7 +226,7 @@ struct SimArgs {
     #[arg(long, default_value_t = Settings::default().solver_iterations)]
     substeps: usize,
     /// PGS iterations inside each substep (Rapier's `num_internal_pgs_iterations`;
-    /// default: max(4, feet/2 − 4)).
+    /// default: 4).
     #[arg(long)]
     pgs: Option<usize>,
     /// Simulate this URDF instead of the one generated from the parameters.
@@ -490,7 +490,7 @@ fn validate(jobs: Vec<scenario::Job>, output: &OutputArgs) -> Result<bool, Error
 }
 
 fn speed_accuracy(a: &SpeedAccuracyArgs) -> Result<(), Error> {
-    use validate::speed_accuracy::{grid, run_study, write_study};
+    use validate::speed_accuracy::{base_pgs, grid, reference, run_study, write_study};
     let jobs = scenario::select(Some(&a.scenario))?;
     let [job] = jobs.as_slice() else {
         return Err(Error::Argument {
@@ -499,7 +499,7 @@ fn speed_accuracy(a: &SpeedAccuracyArgs) -> Result<(), Error> {
             message: format!("matches {} jobs; expected one", jobs.len()),
         });
     };
-    let study = run_study(job, &grid(job), &|done, total| {
+    let study = run_study(job, reference(base_pgs(job)), &grid(job), &|done, total| {
         eprint!("\rspeed-accuracy: {done}/{total} runs");
     })?;
     eprintln!();

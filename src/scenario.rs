@@ -127,7 +127,7 @@ pub struct DynamicSpec {
     /// Solver substeps per multibody time step.
     #[serde(default = "default_substeps")]
     pub substeps: usize,
-    /// PGS iterations inside each substep (default: max(4, feet/2 − 4)).
+    /// PGS iterations inside each substep (default: `Settings::DEFAULT_PGS_ITERATIONS`).
     pub pgs_iterations: Option<usize>,
     /// Samples per simulated second, both models.
     #[serde(default = "default_log_rate")]

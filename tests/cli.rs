@@ -70,8 +70,20 @@ fn bad_input_exits_non_zero_with_a_message() {
             "parameter pgs = 100: expected a whole number in 1..=64",
         ),
         (
-            &["sim", "--set", "feet=32", "--pgs", "4", "--duration", "0.5"],
-            "simulation diverged at t = 0.0100 s: energy grew",
+            &[
+                "sim",
+                "--dt",
+                "0.01",
+                "--substeps",
+                "1",
+                "--pgs",
+                "1",
+                "--alpha-rate",
+                "1",
+                "--duration",
+                "0.5",
+            ],
+            "simulation diverged at t = 0.2000 s: energy grew",
         ),
         (
             &["speed-accuracy", "--scenario", "fig-3.4"],

@@ -300,10 +300,9 @@ fn a_kinetostatic_scenario_measures_hookes_law_on_the_multibody() {
 
 #[test]
 fn a_diverging_run_is_stopped_reported_and_the_others_go_on() {
-    // The fixture pins too few PGS iterations for its 32 feet per wheel (4
-    // where `Settings::pgs_for_feet` gives 12): the star of mimic couplings
-    // then creates energy at once. A large dt does not do it — Rapier's soft
-    // contacts stay stable at dt = 10 ms.
+    // The fixture pins a coarse solver: one 10 ms substep with one PGS
+    // iteration, which creates energy within 0.2 s. A large dt alone does not
+    // do it: Rapier's soft contacts stay stable at dt = 10 ms.
     let mut jobs = fixture("good/diverging.toml");
     jobs.extend(fixture("good/static.toml"));
     let outputs = validate(&jobs, 2, false, None).unwrap();
@@ -353,13 +352,13 @@ fn the_same_scenario_gives_identical_numbers_twice_and_on_one_or_two_threads() {
 fn the_default_solver_settings_agree_with_the_fine_reference_and_the_study_is_written() {
     use monodrive::validate::speed_accuracy::{reference, run_study, write_study, SolverPoint};
     let jobs = fixture("good/small.toml");
-    let default = SolverPoint::default_settings(jobs[0].scenario.robot.feet);
+    let default = SolverPoint::default_settings();
     let coarse = SolverPoint {
         dt: 5e-3,
         substeps: 1,
         pgs_iterations: 4,
     };
-    let study = run_study(&jobs[0], &[default, coarse], &|_, _| {}).unwrap();
+    let study = run_study(&jobs[0], reference(4), &[default, coarse], &|_, _| {}).unwrap();
     // 16 feet: the robot's 4 PGS iterations.
     assert_eq!(study.reference.point, reference(4));
     assert_eq!(study.reference.outcome, Outcome::Finished);
@@ -404,11 +403,13 @@ fn the_default_solver_settings_agree_with_the_fine_reference_and_the_study_is_wr
 }
 
 #[test]
-fn more_feet_get_more_pgs_iterations_and_stand() {
-    // The diverging fixture without its pinned PGS iterations: 32 feet get
-    // Settings::pgs_for_feet(32) = 12 and walk its 0.5 s.
+fn thirty_two_feet_stand_on_the_default_pgs_iterations() {
+    // With the mimic couplings exact, the 32-foot robot that needed 12 PGS
+    // iterations while they were constraints walks on the default 4.
     let mut jobs = fixture("good/diverging.toml");
-    jobs[0].scenario.dynamic.as_mut().unwrap().pgs_iterations = None;
+    jobs[0].scenario.robot.feet = 32;
+    let spec = jobs[0].scenario.dynamic.as_mut().unwrap();
+    (spec.dt, spec.substeps, spec.pgs_iterations) = (1e-3, 2, None);
     let outputs = validate(&jobs, 1, false, None).unwrap();
     let mb = outputs[0]
         .report
@@ -422,20 +423,25 @@ fn more_feet_get_more_pgs_iterations_and_stand() {
 
 #[test]
 fn a_study_whose_reference_diverges_says_so() {
-    use monodrive::validate::speed_accuracy::{run_study, write_study};
-    // The fixture pins 4 PGS iterations, which the study keeps: 32 feet on
-    // them blow up at once, the reference too.
+    use monodrive::validate::speed_accuracy::{run_study, write_study, SolverPoint};
+    // A reference as coarse as the diverging fixture's own solver (one 10 ms
+    // substep, one PGS iteration) creates energy within 0.2 s.
     let jobs = fixture("good/diverging.toml");
-    let study = run_study(&jobs[0], &[], &|_, _| {}).unwrap();
-    assert!(matches!(
-        study.reference.outcome,
-        Outcome::Diverged { time, .. } if time < 0.1
-    ));
+    let coarse = SolverPoint {
+        dt: 0.01,
+        substeps: 1,
+        pgs_iterations: 1,
+    };
+    let study = run_study(&jobs[0], coarse, &[], &|_, _| {}).unwrap();
+    let Outcome::Diverged { time, .. } = study.reference.outcome else {
+        panic!("the reference ran: {:?}", study.reference.outcome);
+    };
+    assert!(time < 0.25, "diverged at {time} s");
     let dir = std::env::temp_dir().join(format!("monodrive-study-dv-{}", std::process::id()));
     write_study(&dir, &study).unwrap();
     let md = std::fs::read_to_string(dir.join("speed-accuracy.md")).unwrap();
     assert!(
-        md.contains("**The reference diverged at t = 0.010 s"),
+        md.contains(&format!("**The reference diverged at t = {time:.3} s")),
         "{md}"
     );
     std::fs::remove_dir_all(&dir).unwrap();

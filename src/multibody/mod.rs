@@ -34,7 +34,7 @@ pub struct Settings {
     /// Each substep rebuilds the dense multibody mass matrix, which is most of
     /// the cost, so the step rate scales as 1/substeps.
     pub solver_iterations: usize,
-    /// PGS iterations inside each substep; `None`: [`Settings::pgs_for_feet`].
+    /// PGS iterations inside each substep; `None`: [`Settings::DEFAULT_PGS_ITERATIONS`].
     pub internal_pgs_iterations: Option<usize>,
     /// Natural frequency of contacts with the ground \[Hz\]. Rapier's default (60 Hz)
     /// scales with the light foot's mass and lets feet sink; 1000 Hz chatters at dt = 1 ms;
@@ -82,20 +82,18 @@ impl Settings {
         }
     }
 
-    /// PGS iterations for a robot with `feet` per wheel: max(4, N/2 − 4). Each
-    /// leader foot carries a star of N − 1 rigid mimic couplings, which PGS
-    /// resolves more slowly as N grows. Enough to stay stable at
-    /// α̇_d = 1 rad/s, d = 0.3 (measured: 16 feet need 4, 24 need 8 and
-    /// 32 need 12: with 4 and 8 those two blow up, and 16 feet on 2 blow up
-    /// with 4 substeps and walk 6× off the reference with 2).
-    pub fn pgs_for_feet(feet: u32) -> usize {
-        (feet as usize / 2).saturating_sub(4).max(4)
-    }
+    /// PGS iterations per substep whatever the feet per wheel. While the mimic
+    /// couplings were velocity constraints, each leader foot carried a star of
+    /// N − 1 of them and needed max(4, N/2 − 4) iterations (24 feet blew up on
+    /// 4, 32 on 8). Exact couplings leave PGS only the contacts, limits and
+    /// servos: 24 and 32 feet walk at α̇_d = 1 rad/s, d = 0.3 on 4 iterations,
+    /// and on 2 their heading change moves by under 0.1 % (measured).
+    pub const DEFAULT_PGS_ITERATIONS: usize = 4;
 
-    /// The PGS iterations these settings use on a robot with `feet` per wheel.
-    pub fn pgs_iterations(&self, feet: u32) -> usize {
+    /// The PGS iterations these settings use.
+    pub fn pgs_iterations(&self) -> usize {
         self.internal_pgs_iterations
-            .unwrap_or_else(|| Self::pgs_for_feet(feet))
+            .unwrap_or(Self::DEFAULT_PGS_ITERATIONS)
     }
 }
 
@@ -254,7 +252,7 @@ impl MultibodySim {
         let p = &mut w.integration_parameters;
         p.dt = settings.dt;
         p.num_solver_iterations = settings.solver_iterations;
-        p.num_internal_pgs_iterations = settings.pgs_iterations(d.feet);
+        p.num_internal_pgs_iterations = settings.pgs_iterations();
         p.static_contact_softness.natural_frequency = settings.contact_frequency;
         p.contact_softness.natural_frequency = settings.contact_frequency;
         p.normalized_allowed_linear_error = settings.allowed_penetration;

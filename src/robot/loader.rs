@@ -9,7 +9,8 @@
 //!   reported as ignored);
 //! - joint fixed / revolute / continuous / prismatic / planar / floating →
 //!   multibody joint with the joint frame's x axis along `<axis>`, and limits;
-//! - `<mimic joint multiplier offset>` → [`Multibody::add_dof_coupling`];
+//! - `<mimic joint multiplier offset>` → [`Multibody::add_dof_coupling`], exact
+//!   (reduced coordinates) where the tree allows it;
 //! - `<gazebo reference="J"><springStiffness>K</springStiffness><springReference>Q0</springReference>`
 //!   → [`MultibodyJoint::set_spring`] (implicit joint spring);
 //! - `<dynamics damping friction>` → the multibody's per-DoF damping and dry friction;
@@ -641,6 +642,9 @@ fn build(
     // shrunken wheel would otherwise be speculative self-contacts of the multibody.
     loaded.multibody_mut().damping_mut().fill(0.0);
     loaded.multibody_mut().set_self_contacts_enabled(false);
+    // `<mimic>` couplings become exact reduced coordinates where Rapier can take them
+    // (see `Multibody::is_dof_coupling_exact`); the rest stay velocity constraints.
+    loaded.multibody_mut().set_exact_dof_couplings(true);
     for (j, joint) in robot.joints.iter().enumerate() {
         let c = index[joint.child.link.as_str()];
         let link_id = loaded.multibody_link_id(c);

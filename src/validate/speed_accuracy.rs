@@ -29,13 +29,13 @@ pub struct SolverPoint {
 }
 
 impl SolverPoint {
-    /// The setting [`Settings::default`] holds for a robot with `feet` per wheel.
-    pub fn default_settings(feet: u32) -> Self {
+    /// The setting [`Settings::default`] holds.
+    pub fn default_settings() -> Self {
         let s = Settings::default();
         Self {
             dt: s.dt,
             substeps: s.solver_iterations,
-            pgs_iterations: s.pgs_iterations(feet),
+            pgs_iterations: s.pgs_iterations(),
         }
     }
 
@@ -56,10 +56,10 @@ impl SolverPoint {
 }
 
 /// The PGS iterations a study of `job` starts from: the scenario's own, or
-/// the robot's [`Settings::pgs_for_feet`].
+/// [`Settings::DEFAULT_PGS_ITERATIONS`].
 pub fn base_pgs(job: &Job) -> usize {
     let pinned = job.scenario.dynamic.as_ref().and_then(|d| d.pgs_iterations);
-    pinned.unwrap_or_else(|| Settings::pgs_for_feet(job.scenario.robot.feet))
+    pinned.unwrap_or(Settings::DEFAULT_PGS_ITERATIONS)
 }
 
 /// The reference at `pgs` iterations: dt 0.25 ms × 2 substeps, the shortest
@@ -95,7 +95,7 @@ pub fn grid(job: &Job) -> Vec<SolverPoint> {
             });
         }
     }
-    let default = SolverPoint::default_settings(job.scenario.robot.feet);
+    let default = SolverPoint::default_settings();
     for pgs_iterations in [1, 2, 8] {
         let point = SolverPoint {
             pgs_iterations,
@@ -154,11 +154,12 @@ pub struct Study {
     pub default: SolverPoint,
 }
 
-/// Runs the multibody of `job` (a dynamic scenario) at the reference (at
-/// [`base_pgs`]) and at every point of `grid`; `progress` gets (runs done,
-/// runs in all).
+/// Runs the multibody of `job` (a dynamic scenario) at `reference_point` (the
+/// command line's is [`reference`] at [`base_pgs`]) and at every point of
+/// `grid`; `progress` gets (runs done, runs in all).
 pub fn run_study(
     job: &Job,
+    reference_point: SolverPoint,
     grid: &[SolverPoint],
     progress: &dyn Fn(usize, usize),
 ) -> Result<Study, Error> {
@@ -184,7 +185,6 @@ pub fn run_study(
     };
     let total = grid.len() + 1;
     progress(0, total);
-    let reference_point = reference(base_pgs(job));
     let reference = run(reference_point)?;
     progress(1, total);
     let turn_from = spec.settled_at(robot.description.d_dot);
@@ -217,7 +217,7 @@ pub fn run_study(
         job: job.name.clone(),
         reference: row(reference_point, &reference, BTreeMap::new()),
         rows,
-        default: SolverPoint::default_settings(robot.description.feet),
+        default: SolverPoint::default_settings(),
     })
 }
 
