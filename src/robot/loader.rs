@@ -310,63 +310,74 @@ pub fn load_urdf_str(text: &str, file: &str, options: &LoadOptions) -> Result<Lo
     build(&robot, &xml, options)
 }
 
-fn build(
-    robot: &urdf_rs::Robot,
-    xml: &UrdfXml,
-    options: &LoadOptions,
-) -> Result<LoadedRobot, Error> {
-    let err = |tag: &str, name: &str, message: String| xml.error(tag, name, message);
+/// A URDF's checked topology: links and joints by name, each link's parent joint,
+/// the root, each link's child joints, the joints in depth-first order from the
+/// root (parents before children) and each joint's kind.
+struct Tree<'a> {
+    index: HashMap<&'a str, usize>,
+    joint_names: HashMap<&'a str, usize>,
+    parent_joint: Vec<Option<usize>>,
+    root: usize,
+    children: Vec<Vec<usize>>,
+    order: Vec<usize>,
+    kinds: Vec<JointKind>,
+}
 
-    // Links: unique names, finite numbers, physical inertials.
-    let mut index = HashMap::new();
-    for (i, link) in robot.links.iter().enumerate() {
-        if index.insert(link.name.as_str(), i).is_some() {
-            return Err(err(
-                "link",
-                &link.name,
-                "a second link with this name; link names must be unique".into(),
-            ));
-        }
-        check_inertial(link).map_err(|m| err("link", &link.name, m))?;
-    }
-    if robot.links.is_empty() {
-        return Err(err("robot", "", "no <link>; expected at least one".into()));
-    }
+impl<'a> Tree<'a> {
+    /// Checks names, numbers and inertials, and that the joints form one tree.
+    fn check(robot: &'a urdf_rs::Robot, xml: &UrdfXml) -> Result<Self, Error> {
+        let err = |tag: &str, name: &str, message: String| xml.error(tag, name, message);
 
-    // Joints: known links, one parent per link, a single root, no loop.
-    let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
-    let mut joint_names = HashMap::new();
-    for (j, joint) in robot.joints.iter().enumerate() {
-        if joint_names.insert(joint.name.as_str(), j).is_some() {
-            return Err(err(
-                "joint",
-                &joint.name,
-                "a second joint with this name; joint names must be unique".into(),
-            ));
+        // Links: unique names, finite numbers, physical inertials.
+        let mut index = HashMap::new();
+        for (i, link) in robot.links.iter().enumerate() {
+            if index.insert(link.name.as_str(), i).is_some() {
+                return Err(err(
+                    "link",
+                    &link.name,
+                    "a second link with this name; link names must be unique".into(),
+                ));
+            }
+            check_inertial(link).map_err(|m| err("link", &link.name, m))?;
         }
-        let parent = *index.get(joint.parent.link.as_str()).ok_or_else(|| {
-            err(
-                "joint",
-                &joint.name,
-                format!("its parent link {:?} does not exist", joint.parent.link),
-            )
-        })?;
-        let child = *index.get(joint.child.link.as_str()).ok_or_else(|| {
-            err(
-                "joint",
-                &joint.name,
-                format!("its child link {:?} does not exist", joint.child.link),
-            )
-        })?;
-        if parent == child {
-            return Err(err(
-                "joint",
-                &joint.name,
-                "parent and child are the same link".into(),
-            ));
+        if robot.links.is_empty() {
+            return Err(err("robot", "", "no <link>; expected at least one".into()));
         }
-        if let Some(other) = parent_joint[child] {
-            return Err(err(
+
+        // Joints: known links, one parent per link, a single root, no loop.
+        let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
+        let mut joint_names = HashMap::new();
+        for (j, joint) in robot.joints.iter().enumerate() {
+            if joint_names.insert(joint.name.as_str(), j).is_some() {
+                return Err(err(
+                    "joint",
+                    &joint.name,
+                    "a second joint with this name; joint names must be unique".into(),
+                ));
+            }
+            let parent = *index.get(joint.parent.link.as_str()).ok_or_else(|| {
+                err(
+                    "joint",
+                    &joint.name,
+                    format!("its parent link {:?} does not exist", joint.parent.link),
+                )
+            })?;
+            let child = *index.get(joint.child.link.as_str()).ok_or_else(|| {
+                err(
+                    "joint",
+                    &joint.name,
+                    format!("its child link {:?} does not exist", joint.child.link),
+                )
+            })?;
+            if parent == child {
+                return Err(err(
+                    "joint",
+                    &joint.name,
+                    "parent and child are the same link".into(),
+                ));
+            }
+            if let Some(other) = parent_joint[child] {
+                return Err(err(
                 "joint",
                 &joint.name,
                 format!(
@@ -374,10 +385,41 @@ fn build(
                     joint.child.link, robot.joints[other].name
                 ),
             ));
+            }
+            parent_joint[child] = Some(j);
+            check_joint_numbers(joint).map_err(|m| err("joint", &joint.name, m))?;
         }
-        parent_joint[child] = Some(j);
-        check_joint_numbers(joint).map_err(|m| err("joint", &joint.name, m))?;
+        let DepthFirst {
+            root,
+            children,
+            order,
+        } = depth_first_order(robot, xml, &index, &parent_joint)?;
+        let kinds: Vec<JointKind> = robot
+            .joints
+            .iter()
+            .map(|j| kind(&j.joint_type).map_err(|m| err("joint", &j.name, m)))
+            .collect::<Result<_, _>>()?;
+        Ok(Self {
+            index,
+            joint_names,
+            parent_joint,
+            root,
+            children,
+            order,
+            kinds,
+        })
     }
+}
+
+/// The one root link, each link's child joints, and the joints in depth-first order
+/// from the root; a link never reached sits on a loop.
+fn depth_first_order(
+    robot: &urdf_rs::Robot,
+    xml: &UrdfXml,
+    index: &HashMap<&str, usize>,
+    parent_joint: &[Option<usize>],
+) -> Result<DepthFirst, Error> {
+    let err = |tag: &str, name: &str, message: String| xml.error(tag, name, message);
     let roots: Vec<usize> = (0..robot.links.len())
         .filter(|&l| parent_joint[l].is_none())
         .collect();
@@ -430,12 +472,67 @@ fn build(
         ));
     }
 
+    Ok(DepthFirst {
+        root,
+        children,
+        order,
+    })
+}
+
+/// What [`depth_first_order`] finds.
+struct DepthFirst {
+    root: usize,
+    children: Vec<Vec<usize>>,
+    order: Vec<usize>,
+}
+
+/// Builds the multibody in phases: the checks, the bodies, the joints, then DoF
+/// offsets, couplings, springs, damping and friction.
+fn build(
+    robot: &urdf_rs::Robot,
+    xml: &UrdfXml,
+    options: &LoadOptions,
+) -> Result<LoadedRobot, Error> {
+    let tree = Tree::check(robot, xml)?;
+    check_masses(robot, xml, &tree, options)?;
+    let gazebo = xml.gazebo()?;
+    check_references(robot, xml, &tree, &gazebo)?;
+    let (mut world, links, mut ignored) = insert_bodies(robot, &tree, &gazebo, options);
+    let handles = insert_joints(robot, xml, &tree, &mut world, &links, &mut ignored)?;
+    let root = tree.root;
+    let mut loaded = LoadedRobot {
+        world,
+        links,
+        joints: Vec::new(),
+        couplings: Vec::new(),
+        springs: Vec::new(),
+        ignored,
+        root,
+        name: robot.name.clone(),
+    };
+    // Bodies take their mass from `additional_mass_properties` only once recomputed.
+    for link in &loaded.links {
+        let world = &mut loaded.world;
+        world.bodies[link.body].recompute_mass_properties_from_colliders(&world.colliders);
+    }
+    if !loaded.has_multibody() {
+        return Ok(loaded);
+    }
+    configure_multibody(robot, &tree, &gazebo, &handles, &mut loaded);
+    Ok(loaded)
+}
+
+/// Moving links need mass: each rigid cluster (a link plus the links welded to it
+/// by fixed joints) that moves must weigh something, and so must a floating base.
+fn check_masses(
+    robot: &urdf_rs::Robot,
+    xml: &UrdfXml,
+    tree: &Tree,
+    options: &LoadOptions,
+) -> Result<(), Error> {
+    let err = |tag: &str, name: &str, message: String| xml.error(tag, name, message);
+    let (index, children, kinds, root) = (&tree.index, &tree.children, &tree.kinds, tree.root);
     // Moving links need mass: each rigid cluster (a link plus the links welded to it by fixed joints) that moves must weigh something.
-    let kinds: Vec<JointKind> = robot
-        .joints
-        .iter()
-        .map(|j| kind(&j.joint_type).map_err(|m| err("joint", &j.name, m)))
-        .collect::<Result<_, _>>()?;
     let cluster_mass = |l: usize| -> f64 {
         let mut total = 0.0;
         let mut stack = vec![l];
@@ -470,8 +567,19 @@ fn build(
         ));
     }
 
+    Ok(())
+}
+
+/// `<mimic>` and Gazebo spring references name existing 1-DoF joints.
+fn check_references(
+    robot: &urdf_rs::Robot,
+    xml: &UrdfXml,
+    tree: &Tree,
+    gazebo: &super::xml::Gazebo,
+) -> Result<(), Error> {
+    let err = |tag: &str, name: &str, message: String| xml.error(tag, name, message);
+    let (joint_names, kinds) = (&tree.joint_names, &tree.kinds);
     // Mimic and gazebo references.
-    let gazebo = xml.gazebo()?;
     for joint in &robot.joints {
         if let Some(m) = &joint.mimic {
             if m.joint == joint.name {
@@ -534,10 +642,24 @@ fn build(
         }
     }
 
+    Ok(())
+}
+
+/// One dynamic (or, for a fixed base, fixed) body per link at its zero-configuration
+/// world pose, with its `<inertial>` and its colliders; what cannot be simulated is
+/// listed as ignored.
+fn insert_bodies(
+    robot: &urdf_rs::Robot,
+    tree: &Tree,
+    gazebo: &super::xml::Gazebo,
+    options: &LoadOptions,
+) -> (PhysicsWorld, Vec<LoadedLink>, Vec<String>) {
+    let (index, order, root, parent_joint) =
+        (&tree.index, &tree.order, tree.root, &tree.parent_joint);
     // Bodies at their zero-configuration world poses.
     let mut world = PhysicsWorld::new();
     let mut link_pose = vec![Pose::IDENTITY; robot.links.len()];
-    for &j in &order {
+    for &j in order {
         let joint = &robot.joints[j];
         let p = index[joint.parent.link.as_str()];
         let c = index[joint.child.link.as_str()];
@@ -594,9 +716,23 @@ fn build(
         });
     }
 
+    (world, links, ignored)
+}
+
+/// The multibody joints, parents before children.
+fn insert_joints(
+    robot: &urdf_rs::Robot,
+    xml: &UrdfXml,
+    tree: &Tree,
+    world: &mut PhysicsWorld,
+    links: &[LoadedLink],
+    ignored: &mut Vec<String>,
+) -> Result<HashMap<usize, MultibodyJointHandle>, Error> {
+    let err = |tag: &str, name: &str, message: String| xml.error(tag, name, message);
+    let (index, order, kinds) = (&tree.index, &tree.order, &tree.kinds);
     // Joints, parents before children.
     let mut handles: HashMap<usize, MultibodyJointHandle> = HashMap::new();
-    for &j in &order {
+    for &j in order {
         let joint = &robot.joints[j];
         let p = index[joint.parent.link.as_str()];
         let c = index[joint.child.link.as_str()];
@@ -617,24 +753,19 @@ fn build(
         }
     }
 
-    let mut loaded = LoadedRobot {
-        world,
-        links,
-        joints: Vec::new(),
-        couplings: Vec::new(),
-        springs: Vec::new(),
-        ignored,
-        root,
-        name: robot.name.clone(),
-    };
-    // Bodies take their mass from `additional_mass_properties` only once recomputed.
-    for link in &loaded.links {
-        let world = &mut loaded.world;
-        world.bodies[link.body].recompute_mass_properties_from_colliders(&world.colliders);
-    }
-    if !loaded.has_multibody() {
-        return Ok(loaded);
-    }
+    Ok(handles)
+}
+
+/// Resolves the DoF offsets, then the couplings, springs, damping and friction of a
+/// robot that has a multibody.
+fn configure_multibody(
+    robot: &urdf_rs::Robot,
+    tree: &Tree,
+    gazebo: &super::xml::Gazebo,
+    handles: &HashMap<usize, MultibodyJointHandle>,
+    loaded: &mut LoadedRobot,
+) {
+    let (index, kinds) = (&tree.index, &tree.kinds);
     loaded.refresh_kinematics();
     // Resolve DoF offsets, then couplings, springs, damping and friction; Rapier's
     // default 0.1 angular damping on every DoF is zeroed first. Links of the robot
@@ -722,8 +853,7 @@ fn build(
             reference: spring.reference_position,
         });
     }
-    loaded.ignored.extend(gazebo.ignored);
-    Ok(loaded)
+    loaded.ignored.extend(gazebo.ignored.iter().cloned());
 }
 
 fn kind(t: &urdf_rs::JointType) -> Result<JointKind, String> {
