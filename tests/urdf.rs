@@ -281,3 +281,32 @@ fn links_of_the_robot_touch_the_world_only() {
         .count();
     assert_eq!(touching, 0, "feet of one wheel touch each other");
 }
+
+#[test]
+fn third_party_links_keep_their_urdf_inertia() {
+    // The Panda's fingers have two equal moments and collision boxes beside their
+    // origin: the case that Rapier's collider sum used to scramble (vendor/PATCHES.md).
+    for (name, fixed_base) in [("panda.urdf", true), ("double_pendulum.urdf", true)] {
+        let options = LoadOptions {
+            fixed_base,
+            ..LoadOptions::default()
+        };
+        let robot = load_urdf_file(&data("others").join(name), &options).unwrap();
+        for link in robot.links.iter().filter(|l| l.mass > 0.0) {
+            let props = robot.world.bodies[link.body].mass_properties().local_mprops;
+            let inertia = props.reconstruct_inertia_matrix().to_cols_array_2d();
+            let scale = (0..3).map(|a| link.inertia[a][a].abs()).fold(0.0, f64::max);
+            for a in 0..3 {
+                for b in 0..3 {
+                    assert!(
+                        (inertia[b][a] - link.inertia[a][b]).abs() <= 1e-9 * scale,
+                        "{name} {}: I[{a}][{b}] {} vs {}",
+                        link.name,
+                        inertia[b][a],
+                        link.inertia[a][b]
+                    );
+                }
+            }
+        }
+    }
+}

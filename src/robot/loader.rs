@@ -675,7 +675,7 @@ fn insert_bodies(
             RigidBodyBuilder::dynamic()
         };
         let mprops = if mass > 0.0 {
-            MassProperties::with_inertia_matrix(com, mass, mat3(inertia))
+            principal_mass_properties(com, mass, inertia)
         } else {
             MassProperties::default()
         };
@@ -1070,12 +1070,41 @@ fn rpy_matrix(rpy: [f64; 3]) -> [[f64; 3]; 3] {
     ]
 }
 
-fn mat3(rows: [[f64; 3]; 3]) -> rapier3d_f64::math::Matrix {
-    rapier3d_f64::math::Matrix::from_cols_array_2d(&[
-        [rows[0][0], rows[1][0], rows[2][0]],
-        [rows[0][1], rows[1][1], rows[2][1]],
-        [rows[0][2], rows[1][2], rows[2][2]],
-    ])
+/// Mass properties from a COM, a mass and an inertia tensor about the COM (link
+/// frame), diagonalised by nalgebra. Parry's `MassProperties::with_inertia_matrix`
+/// (glamx's eigensolver) pairs the moments with the wrong axes when two are equal:
+/// the Franka Panda fingers' diag(a, a, b) came out as diag(b, a, a).
+fn principal_mass_properties(com: Vector, mass: f64, rows: [[f64; 3]; 3]) -> MassProperties {
+    let diagonal = rows[0][1] == 0.0 && rows[0][2] == 0.0 && rows[1][2] == 0.0;
+    if diagonal {
+        // Already principal: nothing to diagonalise, nothing to round.
+        let moments = Vector::new(rows[0][0], rows[1][1], rows[2][2]).max(Vector::ZERO);
+        return MassProperties::with_principal_inertia_frame(
+            com,
+            mass,
+            moments,
+            Rotation::IDENTITY,
+        );
+    }
+    let eigen = nalgebra::Matrix3::from_fn(|r, c| rows[r][c]).symmetric_eigen();
+    let (mut axes, mut moments) = (eigen.eigenvectors, eigen.eigenvalues);
+    if axes.determinant() < 0.0 {
+        axes.swap_columns(1, 2);
+        moments.swap_rows(1, 2);
+    }
+    let q = nalgebra::UnitQuaternion::from_rotation_matrix(
+        &nalgebra::Rotation3::from_matrix_unchecked(axes),
+    );
+    MassProperties::with_principal_inertia_frame(
+        com,
+        mass,
+        Vector::new(
+            moments[0].max(0.0),
+            moments[1].max(0.0),
+            moments[2].max(0.0),
+        ),
+        Rotation::from_xyzw(q.i, q.j, q.k, q.w),
+    )
 }
 
 /// A URDF `<origin>` as a pose.
