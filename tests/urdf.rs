@@ -43,23 +43,8 @@ fn mass_audit_bodies_equal_the_urdf_inertials() {
             "{}: COM",
             link.name
         );
-        let inertia = props.reconstruct_inertia_matrix().to_cols_array_2d();
-        let scale = link.inertia[0][0]
-            .abs()
-            .max(link.inertia[1][1].abs())
-            .max(link.inertia[2][2].abs());
-        for a in 0..3 {
-            for b in 0..3 {
-                assert!(
-                    (inertia[b][a] - link.inertia[a][b]).abs() <= 1e-9 * scale,
-                    "{}: I[{a}][{b}] {} vs {}",
-                    link.name,
-                    inertia[b][a],
-                    link.inertia[a][b]
-                );
-            }
-        }
     }
+    assert_inertias_are_the_urdfs(&robot, "monodrive");
     let expected = p.m1 + p.m2;
     assert!(
         (total - expected).abs() <= 1e-9 * expected,
@@ -292,20 +277,25 @@ fn third_party_links_keep_their_urdf_inertia() {
             ..LoadOptions::default()
         };
         let robot = load_urdf_file(&data("others").join(name), &options).unwrap();
-        for link in robot.links.iter().filter(|l| l.mass > 0.0) {
-            let props = robot.world.bodies[link.body].mass_properties().local_mprops;
-            let inertia = props.reconstruct_inertia_matrix().to_cols_array_2d();
-            let scale = (0..3).map(|a| link.inertia[a][a].abs()).fold(0.0, f64::max);
-            for a in 0..3 {
-                for b in 0..3 {
-                    assert!(
-                        (inertia[b][a] - link.inertia[a][b]).abs() <= 1e-9 * scale,
-                        "{name} {}: I[{a}][{b}] {} vs {}",
-                        link.name,
-                        inertia[b][a],
-                        link.inertia[a][b]
-                    );
-                }
+        assert_inertias_are_the_urdfs(&robot, name);
+    }
+}
+
+/// Every link with mass has, as its body's inertia, its URDF `<inertial>` tensor (to 1e-9).
+fn assert_inertias_are_the_urdfs(robot: &monodrive::robot::LoadedRobot, what: &str) {
+    for link in robot.links.iter().filter(|l| l.mass > 0.0) {
+        let props = robot.world.bodies[link.body].mass_properties().local_mprops;
+        let inertia = props.reconstruct_inertia_matrix().to_cols_array_2d();
+        let scale = (0..3).map(|a| link.inertia[a][a].abs()).fold(0.0, f64::max);
+        for a in 0..3 {
+            for b in 0..3 {
+                assert!(
+                    (inertia[b][a] - link.inertia[a][b]).abs() <= 1e-9 * scale,
+                    "{what} {}: I[{a}][{b}] {} vs {}",
+                    link.name,
+                    inertia[b][a],
+                    link.inertia[a][b]
+                );
             }
         }
     }
