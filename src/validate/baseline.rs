@@ -22,6 +22,13 @@ pub struct Tolerance {
 }
 
 impl Tolerance {
+    /// A new baseline's default: the same run reproduces every number to the bit,
+    /// so this only absorbs printing and parsing.
+    pub const DEFAULT: Tolerance = Tolerance {
+        relative: 1e-6,
+        absolute: 1e-9,
+    };
+
     /// Whether `new` is within this tolerance of `old`.
     pub fn allows(&self, old: f64, new: f64) -> bool {
         (new - old).abs() <= self.absolute + self.relative * old.abs()
@@ -123,6 +130,19 @@ impl Baseline {
             tolerances,
             scenarios: values(outputs),
         }
+    }
+
+    /// Blesses `outputs` into the baseline at `path`: their entries replace the
+    /// old ones, other jobs' entries and the tolerances are kept; a new file starts
+    /// at [`Tolerance::DEFAULT`].
+    pub fn bless(path: &Path, outputs: &[JobOutput]) -> Result<(), Error> {
+        let mut baseline = if path.exists() {
+            Self::load(path)?
+        } else {
+            Self::of(&[], Tolerance::DEFAULT, BTreeMap::new())
+        };
+        baseline.scenarios.extend(values(outputs));
+        baseline.save(path)
     }
 
     /// Reads a baseline file.

@@ -1,0 +1,237 @@
+//! The command line's types: every subcommand and its arguments (clap).
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use monodrive::multibody::Settings;
+use monodrive::planning::Transitions;
+use monodrive::reduced::kinetostatic::Model;
+use monodrive::reduced::run::Pose;
+use monodrive::reduced::Variant;
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(
+    name = "monodrive",
+    version,
+    about = "Validation harness for the single-actuator scissor-wheel robot"
+)]
+pub(crate) struct Cli {
+    #[command(subcommand)]
+    pub(crate) command: Command,
+}
+
+#[derive(Subcommand)]
+pub(crate) enum Command {
+    /// Print the robot's URDF, generated from its parameters; `urdf check FILE` loads any URDF.
+    Urdf {
+        #[command(subcommand)]
+        check: Option<UrdfCommand>,
+        #[command(flatten)]
+        robot: RobotArgs,
+    },
+    /// Simulate the multibody robot and print a summary.
+    Sim(SimArgs),
+    /// Solve the kinetostatics (eq. 3.1–3.5) at (d, gamma): r1, r2, beta, R1, R2 and the shaft height, exact and linearised.
+    Kinetostatic(KinetostaticArgs),
+    /// Plan the shortest Dubins path between two poses for the robot's minimum turning radius, and the d(t) that drives it.
+    Plan(PlanArgs),
+    /// Run the scenario catalog on both models, compare, judge and write a report (the main job).
+    Validate(ValidateArgs),
+    /// Run one scenario file and write its report.
+    Run(RunArgs),
+    /// Summarise an MCAP log (topics, counts, time range, metadata, verdicts); --check validates it.
+    Inspect(InspectArgs),
+    /// Time the multibody of one scenario at a grid of solver settings, compare each with a fine reference run, and plot speed against accuracy.
+    SpeedAccuracy(SpeedAccuracyArgs),
+}
+
+#[derive(Args)]
+pub(crate) struct SpeedAccuracyArgs {
+    /// The dynamic scenario job (an embedded name, or a file with one job).
+    #[arg(long, default_value = "validity-speed[rate-1-d-0.3]")]
+    pub(crate) scenario: String,
+    /// Directory for speed-accuracy.{md,json,svg}.
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    pub(crate) out: PathBuf,
+}
+
+#[derive(Args)]
+pub(crate) struct ValidateArgs {
+    /// Which scenarios: a glob of files (`scenarios/fig-4*.toml`) or of the
+    /// embedded catalog's names (`fig-3.*`); default: the whole embedded catalog.
+    #[arg(long, value_name = "GLOB")]
+    pub(crate) scenarios: Option<String>,
+    #[command(flatten)]
+    pub(crate) output: OutputArgs,
+}
+
+#[derive(Args)]
+pub(crate) struct RunArgs {
+    /// The scenario file.
+    pub(crate) scenario: PathBuf,
+    #[command(flatten)]
+    pub(crate) output: OutputArgs,
+}
+
+#[derive(Args)]
+pub(crate) struct OutputArgs {
+    /// Directory for report.md, report.json and the plots.
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    pub(crate) out: PathBuf,
+    /// Worker threads (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    pub(crate) jobs: usize,
+    /// No progress bars.
+    #[arg(long)]
+    pub(crate) quiet: bool,
+    /// Do not write the MCAP logs (DIR/logs/<scenario>.mcap).
+    #[arg(long)]
+    pub(crate) no_logs: bool,
+    /// Compare every metric with this baseline (baselines/*.json); exit 2 when one moved.
+    #[arg(long, value_name = "FILE")]
+    pub(crate) baseline: Option<PathBuf>,
+    /// Rewrite the baseline's entries for the scenarios run (after an intended change).
+    #[arg(long, requires = "baseline")]
+    pub(crate) bless: bool,
+}
+
+#[derive(Args)]
+pub(crate) struct InspectArgs {
+    /// The MCAP log.
+    pub(crate) file: PathBuf,
+    /// Validate the file's structure: magic, CRCs, statistics and indexes
+    /// against the messages, every message decoded with its schema.
+    #[arg(long)]
+    pub(crate) check: bool,
+    /// Print JSON.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+#[derive(Args)]
+pub(crate) struct KinetostaticArgs {
+    /// Carriage position [m] (positive towards wheel 2).
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) d: f64,
+    /// Pendulum angle from straight down [rad].
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub(crate) gamma: f64,
+    /// Which solution to print (default: all).
+    #[arg(long, value_enum)]
+    pub(crate) variant: Option<Model>,
+    /// Print JSON.
+    #[arg(long)]
+    pub(crate) json: bool,
+    #[command(flatten)]
+    pub(crate) robot: RobotArgs,
+}
+
+#[derive(Args)]
+pub(crate) struct PlanArgs {
+    /// Start pose X,Y,THETA [m, m, rad].
+    #[arg(long, value_parser = parse_pose, allow_hyphen_values = true, default_value = "0,0,0")]
+    pub(crate) from: Pose,
+    /// Goal pose X,Y,THETA [m, m, rad].
+    #[arg(long, value_parser = parse_pose, allow_hyphen_values = true)]
+    pub(crate) to: Pose,
+    /// Whose minimum turning radius and steering to plan with.
+    #[arg(long, value_enum, default_value_t = Variant::Derived)]
+    pub(crate) variant: Variant,
+    /// Carriage transitions: steps or ramps at d_dot.
+    #[arg(long, value_enum, default_value_t = Transitions::Real)]
+    pub(crate) transitions: Transitions,
+    /// Print JSON.
+    #[arg(long)]
+    pub(crate) json: bool,
+    #[command(flatten)]
+    pub(crate) robot: RobotArgs,
+}
+
+fn parse_pose(s: &str) -> Result<Pose, String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| {
+            format!(
+                "{e}: expected X,Y,THETA (three numbers: metres, metres, radians), e.g. 1,0.5,1.57"
+            )
+        })?;
+    match v[..] {
+        [x, y, theta] if v.iter().all(|n| n.is_finite()) => Ok(Pose { x, y, theta }),
+        _ => Err(format!(
+            "got {} value(s): expected X,Y,THETA (three finite numbers: metres, metres, radians), e.g. 1,0.5,1.57",
+            v.len()
+        )),
+    }
+}
+
+#[derive(Subcommand)]
+pub(crate) enum UrdfCommand {
+    /// Load a URDF into Rapier and print its link tree, bodies, DoFs, mass, couplings, springs and what was ignored.
+    Check {
+        /// The URDF file.
+        file: PathBuf,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Args)]
+pub(crate) struct RobotArgs {
+    /// Robot parameters from a TOML file (the names of `--set`).
+    #[arg(long, value_name = "FILE")]
+    pub(crate) params: Option<PathBuf>,
+    /// Override one parameter, e.g. `--set feet=12` (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub(crate) set: Vec<String>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub(crate) enum Law {
+    /// Thesis 4.1 step 7, literally (no mass matrix).
+    Thesis,
+    /// Computed torque on the pendulum joint.
+    ComputedTorque,
+}
+
+#[derive(Args)]
+pub(crate) struct SimArgs {
+    /// Simulated seconds of drive (after the carriage has settled).
+    #[arg(long, default_value_t = 20.0)]
+    pub(crate) duration: f64,
+    /// Carriage position held during the drive [m].
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub(crate) d: f64,
+    /// Slope of alpha_d(t) [rad/s] (the thesis: 0.1).
+    #[arg(long, default_value_t = 0.1, allow_hyphen_values = true)]
+    pub(crate) alpha_rate: f64,
+    /// Motor torque law.
+    #[arg(long, value_enum, default_value_t = Law::Thesis)]
+    pub(crate) law: Law,
+    /// Controller gain w [rad/s].
+    #[arg(long, default_value_t = 10.0)]
+    pub(crate) w: f64,
+    /// Time step [s].
+    #[arg(long, default_value_t = Settings::default().dt)]
+    pub(crate) dt: f64,
+    /// Solver substeps per time step (Rapier's `num_solver_iterations`).
+    #[arg(long, default_value_t = Settings::default().solver_iterations)]
+    pub(crate) substeps: usize,
+    /// PGS iterations inside each substep (Rapier's `num_internal_pgs_iterations`;
+    /// default: 4).
+    #[arg(long)]
+    pub(crate) pgs: Option<usize>,
+    /// Simulate this URDF instead of the one generated from the parameters.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["params", "set"])]
+    pub(crate) urdf: Option<PathBuf>,
+    #[command(flatten)]
+    pub(crate) robot: RobotArgs,
+    /// Print JSON.
+    #[arg(long)]
+    pub(crate) json: bool,
+    /// Also write the run to this JSON file: its drive (d, alpha_rate, law,
+    /// drive_start, dt, g, carriage_w) and every sample (`State`, every 10 steps).
+    #[arg(long, value_name = "FILE")]
+    pub(crate) samples: Option<PathBuf>,
+}

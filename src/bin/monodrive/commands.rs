@@ -1,0 +1,49 @@
+//! Dispatch: one module per subcommand, each with a `run`.
+
+mod inspect;
+mod kinetostatic;
+mod plan;
+mod sim;
+mod speed_accuracy;
+mod urdf;
+mod validate;
+
+use crate::cli::{Cli, Command, RobotArgs};
+use monodrive::params::Params;
+use monodrive::{scenario, Error};
+
+/// Runs the command; false when a validation's verdicts or a log's check were
+/// not as expected.
+pub(crate) fn run(cli: Cli) -> Result<bool, Error> {
+    match cli.command {
+        Command::Validate(a) => validate::run(scenario::select(a.scenarios.as_deref())?, &a.output),
+        Command::Run(a) => validate::run(scenario::load_files(&[a.scenario])?, &a.output),
+        Command::Inspect(a) => inspect::run(&a),
+        Command::SpeedAccuracy(a) => speed_accuracy::run(&a).map(|()| true),
+        Command::Urdf { check, robot } => urdf::run(check, &robot).map(|()| true),
+        Command::Sim(a) => sim::run(&a).map(|()| true),
+        Command::Kinetostatic(a) => kinetostatic::run(&a).map(|()| true),
+        Command::Plan(a) => plan::run(&a).map(|()| true),
+    }
+}
+
+/// The robot's parameters: the defaults, then `--params FILE`, then each `--set`.
+pub(crate) fn params(args: &RobotArgs) -> Result<Params, Error> {
+    let mut p = match &args.params {
+        Some(path) => Params::from_toml_file(path)?,
+        None => Params::default(),
+    };
+    for s in &args.set {
+        p.set(s)?;
+    }
+    p.validate()?;
+    Ok(p)
+}
+
+/// Prints `value` as pretty JSON.
+pub(crate) fn print_json(value: &impl serde::Serialize) {
+    println!(
+        "{}",
+        serde_json::to_string_pretty(value).expect("serialisable")
+    );
+}

@@ -1,0 +1,64 @@
+//! `monodrive plan`: the shortest Dubins word and the d(t) that drives it.
+
+use super::{params, print_json};
+use crate::cli::PlanArgs;
+use monodrive::planning::{carriage_profile, dubins, THESIS_DRIVE};
+use monodrive::reduced::kinetostatic::Kinetostatic;
+use monodrive::reduced::steering::Steering;
+use monodrive::robot::{generate_urdf, Description};
+use monodrive::Error;
+
+/// Plans from `--from` to `--to` on the variant's minimum turning radius.
+pub(crate) fn run(a: &PlanArgs) -> Result<(), Error> {
+    let p = params(&a.robot)?;
+    let desc = Description::from_urdf(&generate_urdf(&p), "<generated>")?;
+    let (variant, transitions) = (a.variant, a.transitions);
+    let kin = Kinetostatic::from_description(&desc, p.g);
+    let radius = Steering::new(&kin, variant)?
+        .turning_radius(desc.carriage_travel)
+        .abs();
+    let plan = dubins::shortest(a.from, a.to, radius)?;
+    let profile = carriage_profile(
+        &desc,
+        p.g,
+        a.from,
+        &plan.commands,
+        transitions,
+        variant,
+        (&THESIS_DRIVE.0, THESIS_DRIVE.1),
+        1e5,
+    )?;
+    if a.json {
+        let out = serde_json::json!({ "plan": plan, "profile": profile });
+        print_json(&out);
+    } else {
+        println!(
+            "{} for minimum turning radius {:.4} m ({}): total length {:.4} m",
+            plan.word,
+            plan.radius,
+            variant.as_str(),
+            plan.length
+        );
+        for s in &plan.segments {
+            println!("  {}  {:.4} m", s.kind, s.length);
+        }
+        println!(
+            "d(t) at d_dot = {} m/s (alpha_d = 0.1 t, thesis motor law), from the planar model:",
+            profile.d_dot
+        );
+        for (t, d) in &profile.targets {
+            println!("  from t = {t:9.3} s  head for d = {d:+.3} m");
+        }
+        match profile.finished_at {
+            Some(t) => println!(
+                "done at t = {t:.3} s at ({:.4}, {:.4}, {:.4})",
+                profile.end.x, profile.end.y, profile.end.theta
+            ),
+            None => println!(
+                "not done within the time limit; reached ({:.4}, {:.4}, {:.4})",
+                profile.end.x, profile.end.y, profile.end.theta
+            ),
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,84 @@
+//! `monodrive sim`: one multibody run on a ramped motor and a held carriage.
+
+use super::{params, print_json};
+use crate::cli::{Law, SimArgs};
+use monodrive::control::MotorLaw;
+use monodrive::multibody::{simulate, SimRequest};
+use monodrive::params::Params;
+use monodrive::robot::generate_urdf;
+use monodrive::Error;
+
+/// Simulates, writes `--samples` if asked, and prints the run's summary.
+pub(crate) fn run(a: &SimArgs) -> Result<(), Error> {
+    let (urdf, file, g) = match &a.urdf {
+        Some(path) => (
+            std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?,
+            path.display().to_string(),
+            Params::default().g,
+        ),
+        None => {
+            let p = params(&a.robot)?;
+            (generate_urdf(&p), "<generated>".to_string(), p.g)
+        }
+    };
+    let law = match a.law {
+        Law::Thesis => MotorLaw::Thesis { w: a.w },
+        Law::ComputedTorque => MotorLaw::ComputedTorque { w: a.w },
+    };
+    let mut request = SimRequest {
+        duration: a.duration,
+        d: a.d,
+        alpha_rate: a.alpha_rate,
+        law,
+        ..SimRequest::default()
+    };
+    request.settings.dt = a.dt;
+    request.settings.solver_iterations = a.substeps;
+    request.settings.internal_pgs_iterations = a.pgs;
+    request.settings.g = g;
+    let run = simulate(&urdf, &file, &request)?;
+    if let Some(path) = &a.samples {
+        let settings = &request.settings;
+        let json = serde_json::json!({
+            "d": request.d,
+            "alpha_rate": request.alpha_rate,
+            "law": request.law,
+            "drive_start": run.drive_start,
+            "dt": settings.dt,
+            "g": settings.g,
+            "carriage_w": settings.carriage_w,
+            "samples": run.samples,
+        })
+        .to_string();
+        std::fs::write(path, json).map_err(|e| Error::io(path, e))?;
+    }
+    let s = &run.summary;
+    if a.json {
+        print_json(s);
+    } else {
+        println!("drive from t = {:.3} s to {:.3} s; averages over {} whole foot cycles from {:.3} s to {:.3} s", run.drive_start, s.duration, s.foot_cycles, s.window_start, s.window_end);
+        println!("distance            {:.4} m", s.distance);
+        println!(
+            "net speed           {:.5} m/s  ({:.4} × c2·phi_dot)",
+            s.net_speed, s.speed_ratio
+        );
+        println!(
+            "heading change      {:.3}°  ({:.3}°/m)",
+            s.heading_change_deg, s.heading_per_metre_deg
+        );
+        println!(
+            "r1, r2              {:.5} m, {:.5} m   (spring lengths {:.5}, {:.5} m)",
+            s.r1, s.r2, s.q1, s.q2
+        );
+        println!("loads R1, R2        {:.3} N, {:.3} N", s.load1, s.load2);
+        match (s.turning_radius, s.cone_radius) {
+            (Some(t), Some(c)) => println!(
+                "turning radius      {t:.4} m  (cone formula from measured radii: {c:.4} m)"
+            ),
+            _ => println!("turning radius      straight"),
+        }
+        println!("max coupling error  {:.3e} m", s.max_coupling_error);
+        println!("max contact slip    {:.3e} m/s", s.max_slip);
+    }
+    Ok(())
+}
