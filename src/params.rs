@@ -230,6 +230,15 @@ impl Params {
         }
     }
 
+    /// The shaft's own mass: what is left of M1 once the hubs, the feet and the
+    /// frame are taken out \[kg\].
+    pub fn shaft_mass(&self) -> f64 {
+        self.m1
+            - 2.0 * self.hub_mass
+            - 2.0 * f64::from(self.feet) * self.foot_mass
+            - self.frame_mass
+    }
+
     /// Checks every parameter against its range, and the ranges that depend on
     /// other parameters (the shaft must keep a positive mass, the carriage must
     /// stay between the wheels, the feet must fit in the wheel).
@@ -253,14 +262,13 @@ impl Params {
                 });
             }
         }
-        let parts =
-            2.0 * self.hub_mass + 2.0 * f64::from(self.feet) * self.foot_mass + self.frame_mass;
-        if parts >= self.m1 {
+        if self.shaft_mass() <= 0.0 {
             return Err(Error::Param {
                 name: "m1",
                 value: self.m1,
                 expected: format!(
-                    "more than the hubs, feet and frame it contains (2·hub_mass + 2·feet·foot_mass + frame_mass = {parts} kg)"
+                    "more than the hubs, feet and frame it contains (2·hub_mass + 2·feet·foot_mass + frame_mass = {} kg)",
+                    self.m1 - self.shaft_mass()
                 ),
             });
         }

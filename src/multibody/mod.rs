@@ -31,8 +31,9 @@ pub struct Settings {
     /// Gravity \[m/s²\] (along −z).
     pub g: f64,
     /// Rapier solver iterations per step (substeps of its TGS-soft solver).
-    /// Each substep rebuilds the dense multibody mass matrix, which is most of
-    /// the cost, so the step rate scales as 1/substeps.
+    /// Each substep rebuilds and factors the multibody's mass matrix (in tree
+    /// order, `vendor/PATCHES.md`), most of the cost, so the step rate scales
+    /// as about 1/substeps.
     pub solver_iterations: usize,
     /// PGS iterations inside each substep; `None`: [`Settings::DEFAULT_PGS_ITERATIONS`].
     pub internal_pgs_iterations: Option<usize>,

@@ -55,7 +55,7 @@ fn foot_angle(i: u32, feet: u32) -> f64 {
 pub fn generate_urdf(p: &Params) -> String {
     let mut u = Urdf::default();
     let n = p.feet;
-    let shaft_mass = p.m1 - 2.0 * p.hub_mass - 2.0 * f64::from(n) * p.foot_mass - p.frame_mass;
+    let shaft_mass = p.shaft_mass();
     let leader = (1..=2).map(leader_joint).collect::<Vec<_>>();
 
     u.line("<?xml version=\"1.0\"?>");
