@@ -509,29 +509,12 @@ impl MultibodySim {
             }
         }
 
-        // Energies.
-        let g = self.settings.g;
-        let (mut kinetic, mut potential) = (0.0, 0.0);
-        for link in &self.robot.links {
-            let b = &bodies[link.body];
-            let v = b.linvel();
-            let w = b.angvel();
-            let r = rapier3d_f64::math::Matrix::from_quat(*b.rotation());
-            let i = rapier3d_f64::math::Matrix::from_cols_array_2d(&link.inertia).transpose();
-            let w_local = r.transpose() * w;
-            kinetic += 0.5 * link.mass * v.dot(v) + 0.5 * w_local.dot(i * w_local);
-            potential += link.mass * g * b.center_of_mass().z;
-        }
+        let (kinetic, potential) = self.robot.energies(self.settings.g);
         let q = |w: usize| {
             self.robot
                 .joint_position(&self.robot.joints[self.wheels[w].feet[0]])
         };
         let (q1, q2) = (q(0), q(1));
-        for s in &self.robot.springs {
-            let j = self.robot.joint(&s.joint).expect("spring joint");
-            let x = self.robot.joint_position(j) - s.reference;
-            potential += 0.5 * s.stiffness * x * x;
-        }
         let mut coupling_error = 0.0f64;
         for (w, wheel) in self.wheels.iter().enumerate() {
             let lead = if w == 0 { q1 } else { q2 };

@@ -278,6 +278,29 @@ impl LoadedRobot {
         self.refresh_kinematics();
     }
 
+    /// The robot's kinetic energy `Σ ½·m·v² + ½·ωᵀ·I·ω` (each link's COM velocity, its
+    /// URDF inertia in the body frame) and potential energy `Σ m·g·z + ½·k·(q − q₀)²`
+    /// (gravity `g` along −z and the Gazebo joint springs) \[J\].
+    pub fn energies(&self, g: f64) -> (f64, f64) {
+        let bodies = &self.world.bodies;
+        let (mut kinetic, mut potential) = (0.0, 0.0);
+        for link in &self.links {
+            let b = &bodies[link.body];
+            let v = b.linvel();
+            let r = rapier3d_f64::math::Matrix::from_quat(*b.rotation());
+            let i = rapier3d_f64::math::Matrix::from_cols_array_2d(&link.inertia).transpose();
+            let w_local = r.transpose() * b.angvel();
+            kinetic += 0.5 * link.mass * v.dot(v) + 0.5 * w_local.dot(i * w_local);
+            potential += link.mass * g * b.center_of_mass().z;
+        }
+        for s in &self.springs {
+            let j = self.joint(&s.joint).expect("a loaded spring names a loaded joint");
+            let x = self.joint_position(j) - s.reference;
+            potential += 0.5 * s.stiffness * x * x;
+        }
+        (kinetic, potential)
+    }
+
     /// Re-runs forward kinematics from the root body's pose and moves every
     /// body to match the joint coordinates (this also resolves a fixed base's
     /// root joint, so DoF offsets are final).

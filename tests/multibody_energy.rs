@@ -1,0 +1,131 @@
+//! The multibody's mechanical energy (issue 12), on the default robot with its
+//! shaft held, in the air, every joint's damping and dry friction removed:
+//!
+//! - the pendulum's free swing conserves T + V in the exact dynamics; Rapier's
+//!   semi-implicit Euler substeps keep it to first order in the step;
+//! - the scissor feet oscillating on their spring (no gravity) lose energy exactly
+//!   as backward Euler predicts, because Rapier's joint spring is implicit
+//!   (`dt²·k` on the mass-matrix diagonal): `E(t)/E(0) = (1 + ω²h²)^(−t/h)`,
+//!   `ω² = k / (N·m_foot)` (each wheel's N feet move as one coordinate), `h` the
+//!   substep. At the default step that is a numerical damping of `k·h` on the
+//!   leader foot, 0.125 N·s/m beside the URDF's 10.
+
+use monodrive::multibody::Settings;
+use monodrive::params::Params;
+use monodrive::robot::{generate_urdf, load_urdf_str, LoadOptions, LoadedRobot};
+use rapier3d_f64::math::Vector;
+
+/// How the swing starts.
+struct Swing {
+    gravity: f64,
+    /// Pendulum angle out of the vertical \[rad\].
+    pendulum: f64,
+    /// Every foot's rate, each wheel's feet together \[m/s\].
+    feet_rate: [f64; 2],
+}
+
+/// The default robot on a fixed shaft, every foot at its spring's rest length
+/// (inside its limits), taking `swing` with substeps of `h`, after one substep
+/// (the bodies take the generalized velocities at a step).
+fn swinging_robot(swing: &Swing, h: f64) -> LoadedRobot {
+    let urdf = generate_urdf(&Params::default());
+    let options = LoadOptions {
+        fixed_base: true,
+        ..LoadOptions::default()
+    };
+    let mut robot = load_urdf_str(&urdf, "<generated>", &options).unwrap();
+    robot.world.gravity = Vector::new(0.0, 0.0, -swing.gravity);
+    robot.world.integration_parameters.dt = h;
+    robot.world.integration_parameters.num_solver_iterations = 1;
+    let mb = robot.multibody_mut();
+    mb.damping_mut().fill(0.0);
+    mb.frictions_mut().fill(0.0);
+
+    let rest = robot.springs[0].reference;
+    let feet: Vec<(usize, f64)> = robot
+        .joints
+        .iter()
+        .filter(|j| j.name.starts_with("foot_"))
+        .map(|j| {
+            let wheel = usize::from(j.name.starts_with("foot_2"));
+            (j.dof, swing.feet_rate[wheel])
+        })
+        .collect();
+    let mut disp = vec![0.0; robot.ndofs()];
+    for &(dof, _) in &feet {
+        disp[dof] = rest;
+    }
+    disp[robot.joint("motor").unwrap().dof] = swing.pendulum;
+    robot.displace(&disp);
+    let mut v = robot.multibody_mut().generalized_velocity_mut();
+    for (dof, rate) in feet {
+        v[dof] = rate;
+    }
+    robot.world.step();
+    robot
+}
+
+/// T + V after each of `steps` substeps of `h`, the first at the start.
+fn energy_series(swing: &Swing, h: f64, steps: usize) -> Vec<f64> {
+    let mut robot = swinging_robot(swing, h);
+    let mut series = Vec::with_capacity(steps + 1);
+    let energy = |robot: &LoadedRobot| {
+        let (kinetic, potential) = robot.energies(swing.gravity);
+        kinetic + potential
+    };
+    series.push(energy(&robot));
+    for _ in 0..steps {
+        robot.world.step();
+        series.push(energy(&robot));
+    }
+    series
+}
+
+const PENDULUM: Swing = Swing {
+    gravity: 9.81,
+    pendulum: 0.4,
+    feet_rate: [0.0, 0.0],
+};
+
+/// The largest |T + V − E₀| over 2 s of the pendulum's swing from 0.4 rad, over
+/// the energy of the swing, m₂·g·lp·(1 − cos 0.4) as a scale.
+fn pendulum_energy_error(h: f64) -> f64 {
+    let series = energy_series(&PENDULUM, h, (2.0 / h).round() as usize);
+    let worst = series.iter().map(|e| (e - series[0]).abs()).fold(0.0, f64::max);
+    let p = Params::default();
+    worst / (p.m2 * p.g * p.lp * (1.0 - PENDULUM.pendulum.cos()))
+}
+
+#[test]
+fn the_pendulum_swing_conserves_energy_to_first_order_in_the_step() {
+    let h = Settings::default().dt / Settings::default().solver_iterations as f64;
+    let errors = [h, h / 2.0, h / 4.0].map(pendulum_energy_error);
+    println!("energy error over the swing energy at h, h/2, h/4: {errors:?}");
+    assert!(errors[0] < 0.01, "{:.3e} at the default step", errors[0]);
+    for pair in errors.windows(2) {
+        let order = (pair[0] / pair[1]).log2();
+        assert!((0.9..1.1).contains(&order), "order {order:.3}: {errors:?}");
+    }
+}
+
+#[test]
+fn the_implicit_foot_spring_loses_energy_as_backward_euler_predicts() {
+    let p = Params::default();
+    let omega2 = p.k / (f64::from(p.feet) * p.foot_mass);
+    let swing = Swing {
+        gravity: 0.0,
+        pendulum: 0.0,
+        feet_rate: [0.2, -0.1],
+    };
+    for h in [0.5e-3, 0.25e-3_f64] {
+        let steps = (1.0 / h).round() as usize;
+        let series = energy_series(&swing, h, steps);
+        let measured = series[steps] / series[0];
+        let predicted = (1.0 + omega2 * h * h).powf(-(steps as f64));
+        println!("h = {h:e}: E(1 s)/E(0) = {measured:.5}, backward Euler {predicted:.5}");
+        assert!(
+            (measured / predicted - 1.0).abs() < 0.02,
+            "h = {h:e}: {measured:.5} against {predicted:.5}"
+        );
+    }
+}
