@@ -459,6 +459,21 @@ impl Job {
     }
 }
 
+/// Refuses a name with control characters (an ANSI escape would be printed raw
+/// to the terminal) or none at all.
+fn printable_name(field: &str, name: &str) -> Result<(), String> {
+    if name.trim().is_empty() {
+        return Err(format!("{field}: expected a non-empty name"));
+    }
+    match name.chars().find(|c| c.is_control()) {
+        Some(c) => Err(format!(
+            "{field} {name:?}: expected printable characters, found {:?}",
+            c
+        )),
+        None => Ok(()),
+    }
+}
+
 impl Scenario {
     /// Parses a scenario file's text (`file` names it in errors) into its jobs:
     /// one, or one per `[[case]]`.
@@ -469,6 +484,7 @@ impl Scenario {
         };
         let base: Scenario = toml::from_str(text).map_err(|e| toml_error(e.to_string()))?;
         base.check().map_err(|m| toml_error(m.to_string()))?;
+        printable_name("name", &base.name).map_err(toml_error)?;
         if base.case.is_empty() {
             return Ok(vec![Job {
                 name: base.name.clone(),
@@ -500,17 +516,23 @@ impl Scenario {
                 .try_into()
                 .map_err(|e: toml::de::Error| in_case(e.message().to_string()))?;
             scenario.check().map_err(|m| in_case(m.to_string()))?;
-            let name = format!("{}[{case_name}]", base.name);
-            if jobs.iter().any(|j: &Job| j.name == name) {
-                return Err(toml_error(format!("two cases are named {case_name:?}")));
-            }
-            jobs.push(Job {
-                name,
+            printable_name("case name", &case_name).map_err(toml_error)?;
+            let job = Job {
+                name: format!("{}[{case_name}]", base.name),
                 file: file.to_string(),
                 scenario,
                 source: text.to_string(),
                 case: Some(case_name),
-            });
+            };
+            if let Some(other) = jobs.iter().find(|j: &&Job| j.stem() == job.stem()) {
+                return Err(toml_error(format!(
+                    "cases {:?} and {:?} would write the same files (logs/{}.mcap): expected case names that differ in a letter, digit or '-'",
+                    other.case.as_deref().unwrap_or_default(),
+                    job.case.as_deref().unwrap_or_default(),
+                    job.stem()
+                )));
+            }
+            jobs.push(job);
         }
         Ok(jobs)
     }
