@@ -11,6 +11,7 @@ pub mod error;
 pub mod frames;
 pub mod metrics;
 pub mod multibody;
+pub mod output;
 pub mod params;
 pub mod planning;
 pub mod recording;

@@ -216,7 +216,7 @@ fn plan_drives_from_the_start_pose_to_the_goal_with_perfect_steps() {
 }
 
 #[test]
-fn validate_exits_2_when_a_verdict_is_not_the_expected_one() {
+fn validate_exits_3_when_a_verdict_is_not_the_expected_one() {
     let out = std::env::temp_dir().join(format!("monodrive-cli-{}", std::process::id()));
     let out_arg = out.to_str().unwrap();
     let status = Command::new(env!("CARGO_BIN_EXE_monodrive"))
@@ -231,7 +231,7 @@ fn validate_exits_2_when_a_verdict_is_not_the_expected_one() {
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&status.stdout);
-    assert_eq!(status.status.code(), Some(2), "{stdout}");
+    assert_eq!(status.status.code(), Some(3), "{stdout}");
     assert!(
         stdout.contains("not as expected") && stdout.contains("heading_final"),
         "{stdout}"

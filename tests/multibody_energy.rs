@@ -91,7 +91,10 @@ const PENDULUM: Swing = Swing {
 /// the energy of the swing, m₂·g·lp·(1 − cos 0.4) as a scale.
 fn pendulum_energy_error(h: f64) -> f64 {
     let series = energy_series(&PENDULUM, h, (2.0 / h).round() as usize);
-    let worst = series.iter().map(|e| (e - series[0]).abs()).fold(0.0, f64::max);
+    let worst = series
+        .iter()
+        .map(|e| (e - series[0]).abs())
+        .fold(0.0, f64::max);
     let p = Params::default();
     worst / (p.m2 * p.g * p.lp * (1.0 - PENDULUM.pendulum.cos()))
 }

@@ -234,7 +234,7 @@ fn a_small_scenario_runs_end_to_end_and_writes_its_report() {
     let jobs = fixture("good/small.toml");
     let out = std::env::temp_dir().join(format!("monodrive-validate-{}", std::process::id()));
     let outputs = validate(&jobs, 2, false, None).unwrap();
-    monodrive::validate::report::write(&out, &outputs, 0.0).unwrap();
+    monodrive::validate::report::write(&out, &outputs, 0.0, false, &[]).unwrap();
     let report = &outputs[0].report;
     assert!(report.error.is_none(), "{:?}", report.error);
     assert_eq!(report.judgements.len(), 2);

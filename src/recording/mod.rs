@@ -93,12 +93,25 @@ pub fn error_topic(run: RunId) -> String {
 /// viewer that seeks finds them \[s\].
 const REFRESH: f64 = 5.0;
 
-/// Writes one job's log to `path` (replacing it).
+/// `e` and its sources, outermost first, joined by ": ".
+fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut text = e.to_string();
+    let mut source = e.source();
+    while let Some(s) = source {
+        text.push_str(": ");
+        text.push_str(&s.to_string());
+        source = s.source();
+    }
+    text
+}
+
+/// Writes one job's log to `path` (replacing it atomically: a reader sees the old
+/// log or the complete new one).
 pub fn write_job(path: &Path, out: &JobOutput) -> Result<(), Error> {
-    let io = |e: std::io::Error| Error::io(path, e);
+    // The whole chain: "No space left on device" sits under the MCAP writer's own message.
     let fox = |e: foxglove::FoxgloveError| Error::Io {
         file: path.display().to_string(),
-        message: format!("MCAP: {e}"),
+        message: format!("MCAP: {}", error_chain(&e)),
     };
     let Some(robot) = &out.robot else {
         return Err(Error::Io {
@@ -117,7 +130,7 @@ pub fn write_job(path: &Path, out: &JobOutput) -> Result<(), Error> {
     let options = McapWriteOptions::default()
         .compression(Some(McapCompression::Zstd))
         .compression_threads(0);
-    let file = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
+    let file = crate::output::AtomicFile::create(path)?;
     let mcap = ctx
         .mcap_writer_with_options(options)
         .create(file)
@@ -390,7 +403,5 @@ pub fn write_job(path: &Path, out: &JobOutput) -> Result<(), Error> {
         })
         .map_err(fox)?;
     }
-    let mut file = mcap.close().map_err(fox)?;
-    std::io::Write::flush(&mut file).map_err(io)?;
-    Ok(())
+    mcap.close().map_err(fox)?.commit()
 }

@@ -294,7 +294,9 @@ impl LoadedRobot {
             potential += link.mass * g * b.center_of_mass().z;
         }
         for s in &self.springs {
-            let j = self.joint(&s.joint).expect("a loaded spring names a loaded joint");
+            let j = self
+                .joint(&s.joint)
+                .expect("a loaded spring names a loaded joint");
             let x = self.joint_position(j) - s.reference;
             potential += 0.5 * s.stiffness * x * x;
         }

@@ -157,7 +157,7 @@ impl Baseline {
     /// Writes it, pretty-printed with a final newline.
     pub fn save(&self, path: &Path) -> Result<(), Error> {
         let text = serde_json::to_string_pretty(self).expect("baselines serialise") + "\n";
-        std::fs::write(path, text).map_err(|e| Error::io(path, e))
+        crate::output::write_atomically(path, text.as_bytes())
     }
 
     /// What moved between the baseline and `outputs`. Jobs the run does not

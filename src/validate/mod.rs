@@ -340,6 +340,23 @@ pub fn validate(
     progress: bool,
     logs: Option<&std::path::Path>,
 ) -> Result<Vec<JobOutput>, Error> {
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let outputs = validate_until(jobs, threads, progress, logs, &never)?;
+    Ok(outputs.into_iter().flatten().collect())
+}
+
+/// As [`validate`], but once `stop` is set no further job starts: the running
+/// ones finish (and write their logs), and each job that never started is
+/// `None`.
+pub fn validate_until(
+    jobs: &[Job],
+    threads: usize,
+    progress: bool,
+    logs: Option<&std::path::Path>,
+    stop: &std::sync::atomic::AtomicBool,
+) -> Result<Vec<Option<JobOutput>>, Error> {
+    use std::sync::atomic::Ordering;
+    check_distinct_stems(jobs)?;
     if let Some(dir) = logs {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     }
@@ -375,6 +392,9 @@ pub fn validate(
             .par_iter()
             .with_max_len(1)
             .map(|&i| {
+                if stop.load(Ordering::SeqCst) {
+                    return (i, None);
+                }
                 let job = &jobs[i];
                 let bar = bars.insert_before(&overall, ProgressBar::new(1000));
                 bar.set_style(style.clone());
@@ -390,7 +410,7 @@ pub fn validate(
                 bar.finish_and_clear();
                 bars.remove(&bar);
                 overall.inc(1);
-                (i, out)
+                (i, Some(out))
             })
             .collect::<Vec<_>>()
     });
@@ -399,9 +419,28 @@ pub fn validate(
     Ok(outputs.into_iter().map(|(_, o)| o).collect())
 }
 
+/// Refuses, before anything runs, two jobs whose names map to the same log and
+/// plot file names ([`Job::stem`]), which would overwrite each other's files.
+fn check_distinct_stems(jobs: &[Job]) -> Result<(), Error> {
+    let mut seen = std::collections::HashMap::new();
+    for job in jobs {
+        if let Some(other) = seen.insert(job.stem(), &job.name) {
+            return Err(Error::Argument {
+                flag: "--scenarios",
+                value: job.name.clone(),
+                message: format!(
+                    "this job and {other:?} would both write logs/{}.mcap; give one scenario or case another name",
+                    job.stem()
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// A job's expected wall time, for scheduling only: the multibody's
-/// simulated seconds, its step cost growing with the square of the feet
-/// (Rapier's dense multibody mass matrix).
+/// simulated seconds, its step cost growing about linearly with the feet
+/// (`cargo bench --bench multibody`: N^0.9 over 4–32 feet).
 fn estimated_cost(job: &Job) -> f64 {
     let s = &job.scenario;
     if !s.runs().contains(&RunId::Multibody) {
@@ -412,7 +451,7 @@ fn estimated_cost(job: &Job) -> f64 {
         (_, Some(d)) => d.multibody_duration.unwrap_or(d.duration),
         _ => 0.0,
     };
-    simulated * (f64::from(s.robot.feet) / 16.0).powi(2)
+    simulated * f64::from(s.robot.feet) / 16.0
 }
 
 /// Whether every output's verdicts are as expected.

@@ -84,7 +84,18 @@ fn legend_and_write<'a, CT: CoordTranslate>(
     root.present().map_err(|e| err(e.to_string()))
 }
 
+/// Draws `lines` into the SVG file `path`, written atomically.
 fn chart(
+    path: &Path,
+    title: &str,
+    axes: (&str, &str),
+    lines: &[Line],
+    equal: bool,
+) -> Result<(), Error> {
+    crate::output::write_through(path, |temp| draw_chart(temp, title, axes, lines, equal))
+}
+
+fn draw_chart(
     path: &Path,
     title: &str,
     axes: (&str, &str),
@@ -147,6 +158,18 @@ pub struct Series {
 /// series in its own colour, each point tagged, and an optional labelled
 /// horizontal reference line.
 pub fn log_x_scatter(
+    path: &Path,
+    title: &str,
+    axes: (&str, &str),
+    series: &[Series],
+    line: Option<(&str, f64)>,
+) -> Result<(), Error> {
+    crate::output::write_through(path, |temp| {
+        draw_log_x_scatter(temp, title, axes, series, line)
+    })
+}
+
+fn draw_log_x_scatter(
     path: &Path,
     title: &str,
     axes: (&str, &str),

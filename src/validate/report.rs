@@ -5,6 +5,7 @@
 use super::findings::{self, Findings};
 use super::{plots, JobOutput};
 use crate::error::Error;
+use crate::output::{write_atomically, Manifest};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -62,40 +63,67 @@ pub fn summary_table(outputs: &[JobOutput]) -> String {
 struct ReportJson<'a> {
     version: &'static str,
     wall_seconds: f64,
+    /// Whether the run was interrupted (SIGINT/SIGTERM) before every job ran.
+    interrupted: bool,
+    /// The jobs that never started, when interrupted.
+    not_run: &'a [String],
     findings: &'a Findings,
     scenarios: Vec<&'a super::JobReport>,
 }
 
-/// Writes `dir/report.json`, `dir/report.md` and `dir/plots/*.svg`.
-pub fn write(dir: &Path, outputs: &[JobOutput], wall_seconds: f64) -> Result<(), Error> {
-    let io = |p: &Path| {
-        let p = p.to_path_buf();
-        move |e| Error::io(&p, e)
-    };
+/// Writes `dir/plots/*.svg`, then `dir/report.json` and `dir/report.md` last;
+/// returns the [`Manifest`] of the run's files: these, and the logs under
+/// `dir/logs` when `logged`. An interrupted run's report says INTERRUPTED and
+/// lists `not_run`, the jobs that never started.
+pub fn write(
+    dir: &Path,
+    outputs: &[JobOutput],
+    wall_seconds: f64,
+    logged: bool,
+    not_run: &[String],
+) -> Result<Manifest, Error> {
     let plot_dir = dir.join("plots");
-    if plot_dir.is_dir() {
-        // Plots of an earlier run must not pass for this one's.
-        std::fs::remove_dir_all(&plot_dir).map_err(io(&plot_dir))?;
+    std::fs::create_dir_all(&plot_dir).map_err(|e| Error::io(&plot_dir, e))?;
+    let mut manifest = Manifest::default();
+    let mut plots_of = Vec::new();
+    for o in outputs {
+        let plots = plots::scenario_plots(&plot_dir, o)?;
+        for p in &plots {
+            manifest.add(Path::new("plots").join(p));
+        }
+        plots_of.push(plots);
+        if logged && o.robot.is_some() {
+            manifest.add(Path::new("logs").join(format!("{}.mcap", o.job.stem())));
+        }
     }
-    std::fs::create_dir_all(&plot_dir).map_err(io(&plot_dir))?;
     let findings = findings::findings(outputs);
     let json = ReportJson {
         version: env!("CARGO_PKG_VERSION"),
         wall_seconds,
+        interrupted: !not_run.is_empty(),
+        not_run,
         findings: &findings,
         scenarios: outputs.iter().map(|o| &o.report).collect(),
     };
-    let path = dir.join("report.json");
     let text = serde_json::to_string_pretty(&json).expect("reports serialise");
-    std::fs::write(&path, text).map_err(io(&path))?;
-    let mut plots_of = Vec::new();
-    for o in outputs {
-        plots_of.push(plots::scenario_plots(&plot_dir, o)?);
+    write_atomically(&dir.join("report.json"), text.as_bytes())?;
+    let mut md = markdown(outputs, &findings, &plots_of, wall_seconds);
+    if !not_run.is_empty() {
+        md = interrupted_banner(not_run) + &md;
     }
-    let path = dir.join("report.md");
-    std::fs::write(&path, markdown(outputs, &findings, &plots_of, wall_seconds))
-        .map_err(io(&path))?;
-    Ok(())
+    write_atomically(&dir.join("report.md"), md.as_bytes())?;
+    manifest.add("report.json");
+    manifest.add("report.md");
+    Ok(manifest)
+}
+
+/// The first lines of an interrupted run's report.
+fn interrupted_banner(not_run: &[String]) -> String {
+    format!(
+        "> **INTERRUPTED**: {} scenario run(s) did not start: {}. The verdicts below are those of the runs that finished.\n\n",
+        not_run.len(),
+        not_run.join(", ")
+    )
 }
 
 fn markdown(

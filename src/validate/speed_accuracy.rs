@@ -231,11 +231,8 @@ impl StudyRow {
 pub fn write_study(dir: &Path, study: &Study) -> Result<Vec<String>, Error> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let json = dir.join("speed-accuracy.json");
-    std::fs::write(
-        &json,
-        serde_json::to_string_pretty(study).expect("serialisable"),
-    )
-    .map_err(|e| Error::io(&json, e))?;
+    let text = serde_json::to_string_pretty(study).expect("serialisable");
+    crate::output::write_atomically(&json, text.as_bytes())?;
     let svg = dir.join("speed-accuracy.svg");
     let base = study.reference.point.pgs_iterations;
     let floor_point = noise_floor(base);
@@ -303,7 +300,7 @@ pub fn write_study(dir: &Path, study: &Study) -> Result<Vec<String>, Error> {
         floor.map(|y| (floor_label.as_str(), y)),
     )?;
     let md = dir.join("speed-accuracy.md");
-    std::fs::write(&md, markdown(study)).map_err(|e| Error::io(&md, e))?;
+    crate::output::write_atomically(&md, markdown(study).as_bytes())?;
     Ok([md, json, svg]
         .iter()
         .map(|p| p.display().to_string())

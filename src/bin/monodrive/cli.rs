@@ -12,14 +12,38 @@ use std::path::PathBuf;
 #[command(
     name = "monodrive",
     version,
-    about = "Validation harness for the single-actuator scissor-wheel robot"
+    about = "Validation harness for the single-actuator scissor-wheel robot",
+    after_help = EXIT_CODES
 )]
 pub(crate) struct Cli {
     #[command(subcommand)]
     pub(crate) command: Command,
 }
 
+impl Cli {
+    /// Parses the process's arguments. Negative numbers are values in every
+    /// subcommand (`--dt -1` then fails on its range, naming it, not in clap).
+    pub(crate) fn parse_args() -> Self {
+        use clap::{CommandFactory, FromArgMatches};
+        fn negative_numbers(command: clap::Command) -> clap::Command {
+            let mut command = command.allow_negative_numbers(true);
+            for sub in command.get_subcommands_mut() {
+                *sub = negative_numbers(std::mem::take(sub));
+            }
+            command
+        }
+        let matches = negative_numbers(Self::command()).get_matches();
+        Self::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+    }
+}
+
+/// The exit statuses, as `main` gives them.
+const EXIT_CODES: &str = "Exit status: 0 all as expected; 1 error (bad input, I/O); 2 usage \
+(bad arguments); 3 a verdict not as expected; 4 a metric moved beyond the baseline; \
+5 `inspect --check` found a problem; 130 interrupted (SIGINT/SIGTERM).";
+
 #[derive(Subcommand)]
+#[command(subcommand_required = true)]
 pub(crate) enum Command {
     /// Print the robot's URDF, generated from its parameters; `urdf check FILE` loads any URDF.
     Urdf {
@@ -86,7 +110,7 @@ pub(crate) struct OutputArgs {
     /// Do not write the MCAP logs (DIR/logs/<scenario>.mcap).
     #[arg(long)]
     pub(crate) no_logs: bool,
-    /// Compare every metric with this baseline (baselines/*.json); exit 2 when one moved.
+    /// Compare every metric with this baseline (baselines/*.json); exit 4 when one moved.
     #[arg(long, value_name = "FILE")]
     pub(crate) baseline: Option<PathBuf>,
     /// Rewrite the baseline's entries for the scenarios run (after an intended change).

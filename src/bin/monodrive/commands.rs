@@ -12,18 +12,33 @@ use crate::cli::{Cli, Command, RobotArgs};
 use monodrive::params::Params;
 use monodrive::{scenario, Error};
 
-/// Runs the command; false when a validation's verdicts or a log's check were
-/// not as expected.
-pub(crate) fn run(cli: Cli) -> Result<bool, Error> {
+/// How a command that ran without error ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Outcome {
+    /// All as expected.
+    Ok,
+    /// A validation's verdict was not the expected one.
+    NotAsExpected,
+    /// A metric moved beyond its baseline's tolerance.
+    BaselineMoved,
+    /// `inspect --check` found a problem in the log.
+    CheckFailed,
+    /// A validation was interrupted (SIGINT or SIGTERM) before every job ran.
+    Interrupted,
+}
+
+/// Runs the command.
+pub(crate) fn run(cli: Cli) -> Result<Outcome, Error> {
+    let done = |()| Outcome::Ok;
     match cli.command {
         Command::Validate(a) => validate::run(scenario::select(a.scenarios.as_deref())?, &a.output),
         Command::Run(a) => validate::run(scenario::load_files(&[a.scenario])?, &a.output),
         Command::Inspect(a) => inspect::run(&a),
-        Command::SpeedAccuracy(a) => speed_accuracy::run(&a).map(|()| true),
-        Command::Urdf { check, robot } => urdf::run(check, &robot).map(|()| true),
-        Command::Sim(a) => sim::run(&a).map(|()| true),
-        Command::Kinetostatic(a) => kinetostatic::run(&a).map(|()| true),
-        Command::Plan(a) => plan::run(&a).map(|()| true),
+        Command::SpeedAccuracy(a) => speed_accuracy::run(&a).map(done),
+        Command::Urdf { check, robot } => urdf::run(check, &robot).map(done),
+        Command::Sim(a) => sim::run(&a).map(done),
+        Command::Kinetostatic(a) => kinetostatic::run(&a).map(done),
+        Command::Plan(a) => plan::run(&a).map(done),
     }
 }
 

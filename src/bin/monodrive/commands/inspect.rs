@@ -1,12 +1,12 @@
 //! `monodrive inspect`: an MCAP log's summary, and with `--check` its check.
 
-use super::print_json;
+use super::{print_json, Outcome};
 use crate::cli::InspectArgs;
 use monodrive::recording::inspect;
 use monodrive::Error;
 
-/// Prints a log's summary, or with --check its check; false when the check finds problems.
-pub(crate) fn run(a: &InspectArgs) -> Result<bool, Error> {
+/// Prints a log's summary, or with --check its check.
+pub(crate) fn run(a: &InspectArgs) -> Result<Outcome, Error> {
     let summary = inspect::summarise(&a.file)?;
     let check = a.check.then(|| inspect::check(&a.file)).transpose()?;
     if a.json {
@@ -31,5 +31,9 @@ pub(crate) fn run(a: &InspectArgs) -> Result<bool, Error> {
             }
         }
     }
-    Ok(check.is_none_or(|c| c.problems.is_empty()))
+    Ok(if check.is_none_or(|c| c.problems.is_empty()) {
+        Outcome::Ok
+    } else {
+        Outcome::CheckFailed
+    })
 }

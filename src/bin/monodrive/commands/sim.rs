@@ -50,7 +50,7 @@ pub(crate) fn run(a: &SimArgs) -> Result<(), Error> {
             "samples": run.samples,
         })
         .to_string();
-        std::fs::write(path, json).map_err(|e| Error::io(path, e))?;
+        monodrive::output::write_atomically(path, json.as_bytes())?;
     }
     let s = &run.summary;
     if a.json {
