@@ -258,3 +258,29 @@ fn validate_and_run_name_what_is_wrong_with_their_arguments() {
         "{stderr}"
     );
 }
+
+#[test]
+fn inspect_check_diagnoses_a_truncated_log_with_exit_5() {
+    let dir = std::env::temp_dir().join(format!("monodrive-cli-trunc-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_monodrive"))
+        .args(["run", "tests/data/scenarios/good/static.toml", "--quiet", "--out"])
+        .arg(&dir)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let log = dir.join("logs/static.mcap");
+    let bytes = std::fs::read(&log).unwrap();
+    let truncated = dir.join("truncated.mcap");
+    std::fs::write(&truncated, &bytes[..bytes.len() * 2 / 3]).unwrap();
+    let check = Command::new(env!("CARGO_BIN_EXE_monodrive"))
+        .args(["inspect", "--check"])
+        .arg(&truncated)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&check.stdout);
+    assert_eq!(check.status.code(), Some(5), "{stdout}");
+    assert!(stdout.contains("truncated"), "{stdout}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -255,3 +255,51 @@ fn check_finds_truncation_and_corruption_and_inspect_names_a_bad_file() {
         std::fs::remove_file(p).unwrap();
     }
 }
+
+#[test]
+fn every_single_byte_flip_of_a_log_is_reported() {
+    // Fig. 3.4's log (kinetostatics only, 43 KB): small enough to flip every byte.
+    let fig_3_4 = monodrive::scenario::catalog(Some("fig-3.4"))
+        .unwrap()
+        .remove(0);
+    let (_, path) = logged(&fig_3_4, "flips.mcap");
+    let bytes = std::fs::read(&path).unwrap();
+    assert!(monodrive::recording::framing::problems(&bytes).is_empty());
+    for at in 0..bytes.len() {
+        let mut damaged = bytes.clone();
+        damaged[at] ^= 0x24;
+        assert!(
+            !monodrive::recording::framing::problems(&damaged).is_empty(),
+            "a flip at byte {at} of {} went unnoticed",
+            bytes.len()
+        );
+    }
+    std::fs::remove_file(path).unwrap();
+}
+
+#[test]
+fn a_claimed_chunk_size_beyond_the_file_is_refused_without_allocating_it() {
+    let (_, path) = logged(&job("small.toml"), "claims.mcap");
+    let mut bytes = std::fs::read(&path).unwrap();
+    // The first chunk: magic, header record, then the chunk (opcode 0x06) whose
+    // uncompressed_size follows its opcode, length and two timestamps.
+    let header_len = u64::from_le_bytes(bytes[9..17].try_into().unwrap()) as usize;
+    let chunk = mcap::MAGIC.len() + 9 + header_len;
+    assert_eq!(bytes[chunk], 0x06, "a chunk follows the header");
+    let size_at = chunk + 9 + 16;
+    for claim in [1u64 << 31, 0x0031_0000_0000_0000] {
+        bytes[size_at..size_at + 8].copy_from_slice(&claim.to_le_bytes());
+        let damaged = temp("claims-damaged.mcap");
+        std::fs::write(&damaged, &bytes).unwrap();
+        let report = inspect::check(&damaged).unwrap();
+        assert!(
+            report
+                .problems
+                .iter()
+                .any(|p| p.contains(&format!("claims {claim} bytes uncompressed, more than"))),
+            "claim {claim}: {:?}",
+            report.problems
+        );
+    }
+    std::fs::remove_file(path).unwrap();
+}

@@ -185,14 +185,22 @@ pub struct CheckReport {
 
 /// Checks a log's structure; problems are listed, not raised, so that one
 /// run reports them all. I/O errors and unreadable files are errors.
+///
+/// The file's framing is checked first ([`super::framing::problems`]: magic,
+/// record lengths, the data-section, summary and chunk CRCs, the summary
+/// offsets), with every length bounded by the file's size, so that a damaged
+/// length cannot make a reader allocate what the file cannot hold. A file whose
+/// framing is damaged is reported as such and read no further.
 pub fn check(path: &Path) -> Result<CheckReport, Error> {
     let bytes = read(path)?;
-    let mut problems = Vec::new();
-    if !bytes.starts_with(mcap::MAGIC) {
-        problems.push("no MCAP magic at the start".into());
-    }
-    if !bytes.ends_with(mcap::MAGIC) {
-        problems.push("no MCAP magic at the end (truncated?)".into());
+    let mut problems = super::framing::problems(&bytes);
+    if !problems.is_empty() {
+        return Ok(CheckReport {
+            messages: 0,
+            decoded: 0,
+            indexed: 0,
+            problems,
+        });
     }
     let summary = match mcap::Summary::read(&bytes) {
         Ok(Some(s)) => Some(s),

@@ -18,6 +18,7 @@
 //!
 //! Metadata records `scenario`, `parameters`, `verdicts`; attachments: the URDF and the scenario file.
 
+pub mod framing;
 pub mod inspect;
 pub mod scene;
 

@@ -7,13 +7,20 @@ use monodrive::Error;
 
 /// Prints a log's summary, or with --check its check.
 pub(crate) fn run(a: &InspectArgs) -> Result<Outcome, Error> {
-    let summary = inspect::summarise(&a.file)?;
     let check = a.check.then(|| inspect::check(&a.file)).transpose()?;
+    // A damaged file gets its check's diagnosis, not the summary reader's error.
+    let summary = match (inspect::summarise(&a.file), &check) {
+        (Ok(summary), _) => Some(summary),
+        (Err(_), Some(c)) if !c.problems.is_empty() => None,
+        (Err(e), _) => return Err(e),
+    };
     if a.json {
         let out = serde_json::json!({ "summary": summary, "check": check });
         print_json(&out);
     } else {
-        print!("{summary}");
+        if let Some(summary) = &summary {
+            print!("{summary}");
+        }
         if let Some(c) = &check {
             println!(
                 "check: {} messages read, {} decoded with their schema, {} index entries; {}",

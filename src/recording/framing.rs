@@ -1,0 +1,214 @@
+//! An MCAP file's framing, checked byte by byte before any reader trusts it
+//! (issue 15): every record's length within the file, every chunk decompressed
+//! into no more than it claims (a claim bounded by the file's size) with its CRC,
+//! the data-section and summary CRCs, and the summary-offset records. mcap's own
+//! readers allocate a chunk's claimed size and can spin on a damaged zstd frame,
+//! so `inspect --check` runs this first and reads no further when it fails.
+//!
+//! Layout (MCAP specification): magic, then records `opcode: u8, length: u64 LE,
+//! body`; the data section ends with a DataEnd record, the summary section
+//! follows, then the Footer record and the magic again.
+
+/// How much larger than the whole file a chunk may claim to decompress to (zstd
+/// on these logs gains 5–20×), and the most any chunk may claim \[bytes\].
+const MAX_COMPRESSION_RATIO: u64 = 256;
+const MAX_CHUNK: u64 = 1 << 30;
+
+const CHUNK: u8 = 0x06;
+const DATA_END: u8 = 0x0F;
+const SUMMARY_OFFSET: u8 = 0x0E;
+const FOOTER: u8 = 0x02;
+/// The footer record: opcode, length, summary_start, summary_offset_start, summary_crc.
+const FOOTER_LEN: usize = 1 + 8 + 8 + 8 + 4;
+
+/// One record: where it starts, its opcode, where its body starts and ends.
+#[derive(Debug, Clone, Copy)]
+struct Record {
+    at: usize,
+    opcode: u8,
+    body: usize,
+    end: usize,
+}
+
+/// Little-endian reads that fail past the end instead of panicking.
+fn u32_at(bytes: &[u8], at: usize) -> Option<u32> {
+    Some(u32::from_le_bytes(
+        bytes.get(at..at.checked_add(4)?)?.try_into().ok()?,
+    ))
+}
+
+fn u64_at(bytes: &[u8], at: usize) -> Option<u64> {
+    Some(u64::from_le_bytes(
+        bytes.get(at..at.checked_add(8)?)?.try_into().ok()?,
+    ))
+}
+
+/// The records from `from` up to `to`, or what is wrong with their framing.
+fn records(bytes: &[u8], from: usize, to: usize) -> Result<Vec<Record>, String> {
+    let mut out = Vec::new();
+    let mut at = from;
+    while at < to {
+        let length = u64_at(bytes, at + 1)
+            .ok_or_else(|| format!("record at byte {at}: its length runs past the file"))?;
+        let end = (at as u64 + 9)
+            .checked_add(length)
+            .filter(|&end| end <= to as u64)
+            .ok_or_else(|| format!("record at byte {at}: length {length} runs past byte {to}"))?
+            as usize;
+        out.push(Record {
+            at,
+            opcode: bytes[at],
+            body: at + 9,
+            end,
+        });
+        at = end;
+    }
+    Ok(out)
+}
+
+/// Everything wrong with the file's framing; empty when it is sound.
+pub fn problems(bytes: &[u8]) -> Vec<String> {
+    let magic = mcap::MAGIC;
+    if !bytes.starts_with(magic) {
+        return vec!["no MCAP magic at the start".into()];
+    }
+    if !bytes.ends_with(magic) || bytes.len() < 2 * magic.len() + FOOTER_LEN {
+        return vec!["no MCAP magic at the end (truncated?)".into()];
+    }
+    let footer = bytes.len() - magic.len() - FOOTER_LEN;
+    if bytes[footer] != FOOTER || u64_at(bytes, footer + 1) != Some(20) {
+        return vec![format!("no footer record at byte {footer}")];
+    }
+    let summary_start = u64_at(bytes, footer + 9).unwrap_or(0);
+    let offsets_start = u64_at(bytes, footer + 17).unwrap_or(0);
+    let summary_crc = u32_at(bytes, footer + 25).unwrap_or(0);
+    let data_end = if summary_start == 0 {
+        footer
+    } else if summary_start as usize <= footer && summary_start >= magic.len() as u64 {
+        summary_start as usize
+    } else {
+        return vec![format!(
+            "the footer's summary_start {summary_start} lies outside the file"
+        )];
+    };
+    let data = match records(bytes, magic.len(), data_end) {
+        Ok(r) => r,
+        Err(e) => return vec![format!("data section: {e}")],
+    };
+    let mut problems = Vec::new();
+    for r in &data {
+        if r.opcode == CHUNK {
+            problems.extend(chunk_problem(bytes, r));
+        }
+    }
+    match data.last() {
+        Some(r) if r.opcode == DATA_END => {
+            let saved = u32_at(bytes, r.body).unwrap_or(0);
+            let computed = crc32fast::hash(&bytes[..r.at]);
+            if saved != 0 && saved != computed {
+                problems.push(format!(
+                    "data section CRC {saved:#010x}, computed {computed:#010x}"
+                ));
+            }
+        }
+        _ => problems.push("the data section does not end with a DataEnd record".into()),
+    }
+    let summary_from = if summary_start == 0 { footer } else { data_end };
+    let computed = crc32fast::hash(&bytes[summary_from..footer + 25]);
+    if summary_crc != 0 && summary_crc != computed {
+        problems.push(format!(
+            "summary CRC {summary_crc:#010x}, computed {computed:#010x}"
+        ));
+    }
+    if summary_start != 0 {
+        match records(bytes, data_end, footer) {
+            Ok(summary) => problems.extend(offset_problems(bytes, &summary, offsets_start)),
+            Err(e) => problems.push(format!("summary section: {e}")),
+        }
+    }
+    problems
+}
+
+/// A chunk whose claimed size is beyond the bound, whose records do not
+/// decompress into exactly that size, or whose CRC does not match.
+fn chunk_problem(bytes: &[u8], r: &Record) -> Option<String> {
+    let at = r.at;
+    let fields = || -> Option<(u64, u32, &[u8], &[u8])> {
+        let size = u64_at(bytes, r.body + 16)?;
+        let crc = u32_at(bytes, r.body + 24)?;
+        let name_len = u32_at(bytes, r.body + 28)? as usize;
+        let name_at = r.body + 32;
+        let name = bytes.get(name_at..name_at.checked_add(name_len)?)?;
+        let data_at = name_at + name_len;
+        let data_len = usize::try_from(u64_at(bytes, data_at)?).ok()?;
+        let data = bytes.get(data_at + 8..(data_at + 8).checked_add(data_len)?)?;
+        (data_at + 8 + data_len <= r.end).then_some((size, crc, name, data))
+    };
+    let Some((size, crc, compression, data)) = fields() else {
+        return Some(format!(
+            "chunk at byte {at}: its header runs past the record"
+        ));
+    };
+    let bound = (bytes.len() as u64)
+        .saturating_mul(MAX_COMPRESSION_RATIO)
+        .min(MAX_CHUNK);
+    if size > bound {
+        return Some(format!(
+            "chunk at byte {at}: claims {size} bytes uncompressed, more than {bound} (the file is {} bytes)",
+            bytes.len()
+        ));
+    }
+    let content = match compression {
+        b"" => data.to_vec(),
+        b"zstd" => match zstd::bulk::decompress(data, size as usize) {
+            Ok(c) => c,
+            Err(e) => return Some(format!("chunk at byte {at}: zstd: {e}")),
+        },
+        other => {
+            return Some(format!(
+                "chunk at byte {at}: compression {:?} is not supported",
+                String::from_utf8_lossy(other)
+            ))
+        }
+    };
+    if content.len() as u64 != size {
+        return Some(format!(
+            "chunk at byte {at}: decompresses to {} bytes, claims {size}",
+            content.len()
+        ));
+    }
+    let computed = crc32fast::hash(&content);
+    (crc != 0 && crc != computed)
+        .then(|| format!("chunk at byte {at}: CRC {crc:#010x}, computed {computed:#010x}"))
+}
+
+/// Each summary-offset record must point at a run of whole records of its
+/// group's opcode within the summary section.
+fn offset_problems(bytes: &[u8], summary: &[Record], offsets_start: u64) -> Vec<String> {
+    let mut problems = Vec::new();
+    for r in summary {
+        if r.opcode != SUMMARY_OFFSET || (r.at as u64) < offsets_start {
+            continue;
+        }
+        let group = bytes[r.body];
+        let (Some(start), Some(length)) = (u64_at(bytes, r.body + 1), u64_at(bytes, r.body + 9))
+        else {
+            problems.push(format!("summary offset at byte {}: truncated", r.at));
+            continue;
+        };
+        let end = start.saturating_add(length);
+        let first = summary.iter().position(|s| s.at as u64 == start);
+        let last = summary.iter().position(|s| s.end as u64 == end);
+        let whole = match (first, last) {
+            (Some(a), Some(b)) if a <= b => summary[a..=b].iter().all(|s| s.opcode == group),
+            _ => false,
+        };
+        if !whole {
+            problems.push(format!(
+                "summary offset at byte {}: bytes {start}…{end} are not whole records of opcode {group:#04x}",
+                r.at
+            ));
+        }
+    }
+    problems
+}
