@@ -264,7 +264,12 @@ fn inspect_check_diagnoses_a_truncated_log_with_exit_5() {
     let dir = std::env::temp_dir().join(format!("monodrive-cli-trunc-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_monodrive"))
-        .args(["run", "tests/data/scenarios/good/static.toml", "--quiet", "--out"])
+        .args([
+            "run",
+            "tests/data/scenarios/good/static.toml",
+            "--quiet",
+            "--out",
+        ])
         .arg(&dir)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()

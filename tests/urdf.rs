@@ -216,6 +216,24 @@ fn bad_urdfs_are_rejected_with_file_element_and_expectation() {
             "inf_mass.urdf",
             "<link> \"arm\": <inertial> has a non-finite number",
         ),
+        (
+            "triangle_inertia.urdf",
+            "break the triangle inequality (a + b ≥ c)",
+        ),
+        (
+            "negative_effort.urdf",
+            "<joint> \"shoulder\": <limit effort=-10 velocity=1>: expected limits ≥ 0",
+        ),
+        ("huge_mass.urdf", "<link> \"arm\": <inertial> has a mass beyond 1e6 kg"),
+        (
+            "mimic_huge.urdf",
+            "<joint> \"slide\": <mimic multiplier=1e308 offset=0e0>: expected a finite multiplier within ±1e6",
+        ),
+        (
+            "mimic_on_floating.urdf",
+            "<joint> \"slide\": has a <mimic> but is a Floating joint; expected a 1-DoF joint",
+        ),
+        ("deep.urdf", "deep.urdf:8: XML: elements nested more than 64 deep"),
     ];
     for (file, expected) in cases {
         let message = load_error(&format!("bad/{file}"));
@@ -299,4 +317,40 @@ fn assert_inertias_are_the_urdfs(robot: &monodrive::robot::LoadedRobot, what: &s
             }
         }
     }
+}
+
+#[test]
+fn oversized_urdfs_are_refused_before_they_are_built() {
+    let refusal = |text: &str, file: &str| {
+        load_urdf_str(text, file, &LoadOptions::default())
+            .err()
+            .unwrap_or_else(|| panic!("{file} was loaded"))
+            .to_string()
+    };
+    // 20,000 levels deep (250 KB) overflowed the XML parser's stack.
+    let deep = format!(
+        "<robot name=\"deep\">{}{}</robot>",
+        "<a>".repeat(20_000),
+        "</a>".repeat(20_000)
+    );
+    let e = refusal(&deep, "deep.urdf");
+    assert!(e.contains("nested more than 64 deep"), "{e}");
+    // Beyond the size bound, refused without parsing.
+    let huge = format!("<robot name=\"huge\">{}</robot>", " ".repeat(65 << 20));
+    let e = refusal(&huge, "huge.urdf");
+    assert!(
+        e.contains("expected a URDF of at most 67108864 bytes"),
+        "{e}"
+    );
+    // A 1,001-link chain.
+    let mut chain = String::from("<robot name=\"chain\">");
+    for i in 0..1001 {
+        chain += &format!("<link name=\"l{i}\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>");
+        if i > 0 {
+            chain += &format!("<joint name=\"j{i}\" type=\"revolute\"><parent link=\"l{}\"/><child link=\"l{i}\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>", i - 1);
+        }
+    }
+    chain += "</robot>";
+    let e = refusal(&chain, "chain.urdf");
+    assert!(e.contains("has 1001 links; expected at most 1000"), "{e}");
 }

@@ -27,6 +27,15 @@ use serde::Serialize;
 use std::collections::HashMap;
 use std::path::Path;
 
+/// Bounds on a URDF's numbers, beyond which it describes no robot this harness
+/// can simulate: masses \[kg\], coordinates, lengths and inertias (in m and
+/// kg·m²), mimic multipliers.
+const MAX_MASS: f64 = 1e6;
+const MAX_COORDINATE: f64 = 1e6;
+const MAX_MIMIC: f64 = 1e6;
+/// The most links a URDF may have (a 10,000-link chain took 4.7 GB).
+const MAX_LINKS: usize = 1000;
+
 /// How a URDF is loaded.
 #[derive(Debug, Clone)]
 pub struct LoadOptions {
@@ -352,6 +361,16 @@ impl<'a> Tree<'a> {
     /// Checks names, numbers and inertials, and that the joints form one tree.
     fn check(robot: &'a urdf_rs::Robot, xml: &UrdfXml) -> Result<Self, Error> {
         let err = |tag: &str, name: &str, message: String| xml.error(tag, name, message);
+        if robot.links.len() > MAX_LINKS {
+            return Err(err(
+                "robot",
+                &robot.name,
+                format!(
+                    "has {} links; expected at most {MAX_LINKS} (each link is a body of the multibody)",
+                    robot.links.len()
+                ),
+            ));
+        }
 
         // Links: unique names, finite numbers, physical inertials.
         let mut index = HashMap::new();
@@ -634,13 +653,23 @@ fn check_references(
             if robot.joints[leader].mimic.is_some() {
                 return Err(err("joint", &joint.name, format!("<mimic> names joint {:?}, which itself mimics another joint; expected a leader", m.joint)));
             }
-            let finite =
-                m.multiplier.unwrap_or(1.0).is_finite() && m.offset.unwrap_or(0.0).is_finite();
-            if !finite {
+            let (multiplier, offset) = (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0));
+            if !(multiplier.abs() <= MAX_MIMIC && offset.abs() <= MAX_COORDINATE) {
                 return Err(err(
                     "joint",
                     &joint.name,
-                    "<mimic> multiplier and offset must be finite numbers".into(),
+                    format!("<mimic multiplier={multiplier:e} offset={offset:e}>: expected a finite multiplier within ±{MAX_MIMIC:e} and offset within ±{MAX_COORDINATE:e}"),
+                ));
+            }
+            let follower = joint_names[joint.name.as_str()];
+            if kinds[follower].ndofs() != 1 {
+                return Err(err(
+                    "joint",
+                    &joint.name,
+                    format!(
+                        "has a <mimic> but is a {:?} joint; expected a 1-DoF joint",
+                        kinds[follower]
+                    ),
                 ));
             }
         }
@@ -954,6 +983,17 @@ fn check_joint_numbers(joint: &urdf_rs::Joint) -> Result<(), String> {
     if l.lower.is_nan() || l.upper.is_nan() || l.effort.is_nan() || l.velocity.is_nan() {
         return Err("<limit> has NaN; expected numbers".into());
     }
+    if l.effort < 0.0 || l.velocity < 0.0 {
+        return Err(format!(
+            "<limit effort={} velocity={}>: expected limits ≥ 0",
+            l.effort, l.velocity
+        ));
+    }
+    if numbers.clone().any(|x| x.abs() > MAX_COORDINATE) {
+        return Err(format!(
+            "<origin> or <axis> has a number beyond ±{MAX_COORDINATE:e}; expected a robot's dimensions in m"
+        ));
+    }
     if l.lower.is_finite() && l.upper.is_finite() && l.lower > l.upper {
         return Err(format!(
             "<limit lower={} upper={}>: expected lower ≤ upper",
@@ -998,6 +1038,11 @@ fn check_inertial(link: &urdf_rs::Link) -> Result<(), String> {
             i.mass.value
         ));
     }
+    if i.mass.value > MAX_MASS || numbers.clone().any(|x| x.abs() > MAX_COORDINATE) {
+        return Err(format!(
+            "<inertial> has a mass beyond {MAX_MASS:e} kg or a number beyond ±{MAX_COORDINATE:e}; expected a robot's masses, inertias and dimensions"
+        ));
+    }
     if i.mass.value > 0.0 {
         let t = &i.inertia;
         // Sylvester's criterion: all leading principal minors positive.
@@ -1009,6 +1054,19 @@ fn check_inertial(link: &urdf_rs::Link) -> Result<(), String> {
             return Err(format!(
                 "<inertia ixx={} ixy={} ixz={} iyy={} iyz={} izz={}> is not positive definite; expected a physical inertia tensor",
                 t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz
+            ));
+        }
+        // A rigid body's principal moments obey the triangle inequality, a + b ≥ c
+        // (equality for a flat plate), up to rounding.
+        let tensor = nalgebra::Matrix3::new(
+            t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
+        );
+        let mut moments: Vec<f64> = tensor.symmetric_eigenvalues().iter().copied().collect();
+        moments.sort_by(f64::total_cmp);
+        if moments[0] + moments[1] < moments[2] * (1.0 - 1e-9) {
+            return Err(format!(
+                "<inertia ixx={} ixy={} ixz={} iyy={} iyz={} izz={}>: principal moments {:.6e}, {:.6e}, {:.6e} break the triangle inequality (a + b ≥ c); expected a rigid body's inertia",
+                t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz, moments[0], moments[1], moments[2]
             ));
         }
     }

@@ -33,9 +33,60 @@ pub struct Gazebo {
     pub ignored: Vec<String>,
 }
 
+/// The largest URDF the loader reads \[bytes\], and the deepest element nesting
+/// (a URDF is 2–4 deep; parsers recurse on nesting, so 20,000 levels overflowed
+/// the stack).
+pub const MAX_URDF_BYTES: usize = 64 << 20;
+pub const MAX_XML_DEPTH: usize = 64;
+
+/// Refuses, before any parsing, a URDF larger than [`MAX_URDF_BYTES`] or nested
+/// deeper than [`MAX_XML_DEPTH`] (counted over start and end tags; comments,
+/// declarations and processing instructions do not nest).
+fn check_size_and_depth(text: &str, file: &str) -> Result<(), Error> {
+    let refuse = |line: usize, message: String| Error::Urdf {
+        file: file.to_string(),
+        line: u32::try_from(line).ok(),
+        element: "XML".into(),
+        message,
+    };
+    if text.len() > MAX_URDF_BYTES {
+        return Err(refuse(
+            1,
+            format!(
+                "{} bytes; expected a URDF of at most {MAX_URDF_BYTES} bytes",
+                text.len()
+            ),
+        ));
+    }
+    let bytes = text.as_bytes();
+    let (mut depth, mut line) = (0usize, 1usize);
+    for (i, &b) in bytes.iter().enumerate() {
+        match b {
+            b'\n' => line += 1,
+            b'<' => match bytes.get(i + 1) {
+                Some(b'/') => depth = depth.saturating_sub(1),
+                Some(b'!' | b'?') | None => {}
+                Some(_) => {
+                    depth += 1;
+                    if depth > MAX_XML_DEPTH {
+                        return Err(refuse(
+                            line,
+                            format!("elements nested more than {MAX_XML_DEPTH} deep; expected a URDF's few levels"),
+                        ));
+                    }
+                }
+            },
+            b'>' if i > 0 && bytes[i - 1] == b'/' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
 impl<'a> UrdfXml<'a> {
     /// Parses the XML; a malformed file is an error with its line and column.
     pub fn parse(text: &'a str, file: &str) -> Result<Self, Error> {
+        check_size_and_depth(text, file)?;
         let doc = roxmltree::Document::parse(text).map_err(|e| {
             let pos = e.pos();
             Error::Urdf {
