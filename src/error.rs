@@ -22,7 +22,7 @@ pub enum Error {
         message: String,
     },
     /// A parameter is out of its range.
-    #[error("parameter {name} = {value}: expected {expected}")]
+    #[error("parameter {name} = {}: expected {expected}", compact(*value))]
     Param {
         /// The parameter's name.
         name: &'static str,
@@ -92,6 +92,16 @@ pub enum Error {
     /// A reduced model's integration failed.
     #[error("reduced model: {0}")]
     Integration(#[from] crate::reduced::ode::OdeError),
+}
+
+/// A number as a person reads it: plain, or in exponent form when very large or
+/// small (1e300, not three hundred digits).
+fn compact(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e9).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
 }
 
 impl Error {

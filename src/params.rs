@@ -98,6 +98,9 @@ pub struct Spec {
     pub doc: &'static str,
     /// Lower bound; upper bounds that depend on other parameters are checked in [`Params::validate`].
     pub lower: Bound,
+    /// Upper bound (inclusive): beyond it the parameter describes no robot this
+    /// harness can build or simulate (1e300 kg, a million feet).
+    pub upper: f64,
 }
 
 impl Params {
@@ -108,63 +111,108 @@ impl Params {
             "kg",
             "shaft + both wheels, feet included (M1)",
             Bound::Above(0.0),
+            1e3,
         ),
         spec(
             "m2",
             "kg",
             "pendulum: frame + carriage (M2)",
             Bound::Above(0.0),
+            1e3,
         ),
         spec(
             "ls",
             "m",
             "track between the wheel planes (ls)",
             Bound::Above(0.0),
+            100.0,
         ),
-        spec("k", "N/m", "wheel spring stiffness (k)", Bound::Above(0.0)),
-        spec("r0", "m", "unloaded wheel radius (r0)", Bound::Above(0.0)),
+        spec(
+            "k",
+            "N/m",
+            "wheel spring stiffness (k)",
+            Bound::Above(0.0),
+            1e7,
+        ),
+        spec(
+            "r0",
+            "m",
+            "unloaded wheel radius (r0)",
+            Bound::Above(0.0),
+            10.0,
+        ),
         spec(
             "lp",
             "m",
             "pendulum COM distance from the axis (lp)",
             Bound::Above(0.0),
+            10.0,
         ),
-        spec("g", "m/s^2", "gravity", Bound::Above(0.0)),
-        spec("feet", "-", "feet per wheel (N)", Bound::AtLeast(3.0)),
-        spec("foot_radius", "m", "ball-foot radius", Bound::Above(0.0)),
-        spec("foot_mass", "kg", "mass of one foot", Bound::Above(0.0)),
-        spec("hub_mass", "kg", "mass of one hub", Bound::Above(0.0)),
+        spec("g", "m/s^2", "gravity", Bound::Above(0.0), 100.0),
+        spec(
+            "feet",
+            "-",
+            "feet per wheel (N)",
+            Bound::AtLeast(3.0),
+            256.0,
+        ),
+        spec(
+            "foot_radius",
+            "m",
+            "ball-foot radius",
+            Bound::Above(0.0),
+            1.0,
+        ),
+        spec(
+            "foot_mass",
+            "kg",
+            "mass of one foot",
+            Bound::Above(0.0),
+            100.0,
+        ),
+        spec("hub_mass", "kg", "mass of one hub", Bound::Above(0.0), 1e3),
         spec(
             "frame_mass",
             "kg",
             "mass of the frame (part of M1)",
             Bound::Above(0.0),
+            1e3,
         ),
         spec(
             "frame_offset",
             "m",
             "frame COM distance from the shaft axis",
             Bound::AtLeast(0.0),
+            10.0,
         ),
         spec(
             "foot_damping",
             "N*s/m",
             "damping on the leader foot",
             Bound::AtLeast(0.0),
+            1e6,
         ),
         spec(
             "friction",
             "-",
             "foot-ground friction coefficient",
             Bound::AtLeast(0.0),
+            10.0,
         ),
         spec(
             "carriage_travel",
             "m",
             "carriage travel |d| max",
             Bound::Above(0.0),
+            50.0,
         ),
-        spec("d_dot", "m/s", "carriage speed limit", Bound::Above(0.0)),
+        spec(
+            "d_dot",
+            "m/s",
+            "carriage speed limit",
+            Bound::Above(0.0),
+            100.0,
+        ),
     ];
 
     /// Reads parameters from a TOML file; absent fields keep their defaults.
@@ -212,12 +260,12 @@ impl Params {
         let parsed = match (value.parse::<i64>(), value.parse::<f64>()) {
             (Ok(i), _) => toml::Value::Integer(i),
             (_, Ok(x)) => toml::Value::Float(x),
-            _ => return Err(bad(format!("{name} must be {kind}, got {value:?}"))),
+            _ => return Err(bad(must_be(name, kind, value))),
         };
         table.insert(name.to_string(), parsed);
         *self = table
             .try_into()
-            .map_err(|_| bad(format!("{name} must be {kind}, got {value:?}")))?;
+            .map_err(|_| bad(must_be(name, kind, value)))?;
         Ok(())
     }
 
@@ -245,20 +293,16 @@ impl Params {
     pub fn validate(&self) -> Result<(), Error> {
         for spec in Self::SPECS {
             let value = self.get(spec.name).expect("every spec names a field");
-            let ok = value.is_finite()
+            let ok = value <= spec.upper
                 && match spec.lower {
                     Bound::Above(b) => value > b,
                     Bound::AtLeast(b) => value >= b,
                 };
             if !ok {
-                let range = match spec.lower {
-                    Bound::Above(b) => format!("a finite number > {b}"),
-                    Bound::AtLeast(b) => format!("a finite number ≥ {b}"),
-                };
                 return Err(Error::Param {
                     name: spec.name,
                     value,
-                    expected: format!("{range} [{}] ({})", spec.unit, spec.doc),
+                    expected: format!("a finite number {} ({})", spec.range(), spec.doc),
                 });
             }
         }
@@ -293,12 +337,40 @@ impl Params {
     }
 }
 
-const fn spec(name: &'static str, unit: &'static str, doc: &'static str, lower: Bound) -> Spec {
+/// "NAME must be KIND RANGE [UNIT], got VALUE".
+fn must_be(name: &str, kind: &str, value: &str) -> String {
+    let range = Params::SPECS
+        .iter()
+        .find(|s| s.name == name)
+        .map(|s| format!(" {}", s.range()))
+        .unwrap_or_default();
+    format!("{name} must be {kind}{range}, got {value:?}")
+}
+
+impl Spec {
+    /// Its range and unit, e.g. "> 0 and ≤ 1000 [kg]".
+    pub fn range(&self) -> String {
+        let lower = match self.lower {
+            Bound::Above(b) => format!("> {b}"),
+            Bound::AtLeast(b) => format!("≥ {b}"),
+        };
+        format!("{lower} and ≤ {} [{}]", self.upper, self.unit)
+    }
+}
+
+const fn spec(
+    name: &'static str,
+    unit: &'static str,
+    doc: &'static str,
+    lower: Bound,
+    upper: f64,
+) -> Spec {
     Spec {
         name,
         unit,
         doc,
         lower,
+        upper,
     }
 }
 

@@ -568,8 +568,17 @@ impl Scenario {
                         "a non-empty list of finite angles [rad]",
                     );
                 }
-                if !positive(s.hold) {
-                    return bad("kinetostatic.hold", "a finite time > 0 [s]");
+                if s.d.len() * s.gamma.len() > MAX_POINTS {
+                    return bad(
+                        "kinetostatic.gamma",
+                        &format!("at most {MAX_POINTS} (d, gamma) points in all"),
+                    );
+                }
+                if !(positive(s.hold) && s.hold <= MAX_DURATION) {
+                    return bad(
+                        "kinetostatic.hold",
+                        &format!("a finite time > 0 and ≤ {MAX_DURATION} s"),
+                    );
                 }
                 if !(positive(s.dt) && s.dt <= 0.01) {
                     return bad("kinetostatic.dt", "a time step in (0, 0.01] s");
@@ -715,11 +724,20 @@ impl Scenario {
     }
 }
 
+/// The longest run a scenario may ask for (chapter 5's longest plan is 150 s)
+/// \[s\], the fastest α_d ramp \[rad/s\], and the most kinetostatic points.
+const MAX_DURATION: f64 = 3600.0;
+const MAX_ALPHA_RATE: f64 = 1000.0;
+const MAX_POINTS: usize = 10_000;
+
 fn check_dynamic(s: &DynamicSpec, travel: f64) -> Result<(), (&'static str, String)> {
     let within = |d: f64| within_travel(d, travel);
     let travel_text = || travel_expected(travel);
-    if !positive(s.duration) {
-        return Err(("duration", "a finite time > 0 [s]".into()));
+    if !(positive(s.duration) && s.duration <= MAX_DURATION) {
+        return Err((
+            "duration",
+            format!("a finite time > 0 and ≤ {MAX_DURATION} s"),
+        ));
     }
     if let Some(m) = s.multibody_duration {
         if !(positive(m) && m <= s.duration) {
@@ -762,8 +780,11 @@ fn check_dynamic(s: &DynamicSpec, travel: f64) -> Result<(), (&'static str, Stri
     }
     match &s.alpha {
         AlphaProfile::Ramp { rate, start } => {
-            if !(rate.is_finite() && start.is_finite()) {
-                return Err(("alpha", "a finite rate and start".into()));
+            if !(rate.abs() <= MAX_ALPHA_RATE && start.is_finite()) {
+                return Err((
+                    "alpha",
+                    format!("a finite start and a rate within ±{MAX_ALPHA_RATE} rad/s"),
+                ));
             }
         }
         AlphaProfile::Constant { value } => {

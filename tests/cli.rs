@@ -41,7 +41,7 @@ fn urdf_check_reports_the_default_robot() {
 
 #[test]
 fn bad_input_exits_non_zero_with_a_message() {
-    let cases: [(&[&str], &str); 13] = [
+    let cases: [(&[&str], &str); 20] = [
         (
             &["sim", "--set", "k=10", "--duration", "0.1"],
             "the robot cannot stand: at d = 0 m",
@@ -59,7 +59,35 @@ fn bad_input_exits_non_zero_with_a_message() {
         ),
         (
             &["sim", "--dt", "0.1", "--duration", "0.1"],
-            "parameter dt = 0.1: expected a time step in (0, 0.01] s",
+            "parameter dt = 0.1: expected a time step in [1e-6, 0.01] s",
+        ),
+        (
+            &["sim", "--dt", "-1"],
+            "parameter dt = -1: expected a time step in [1e-6, 0.01] s",
+        ),
+        (
+            &["sim", "--dt", "1e-12"],
+            "parameter dt = 1e-12: expected a time step in [1e-6, 0.01] s",
+        ),
+        (
+            &["sim", "--duration", "-5"],
+            "parameter duration = -5: expected a finite number > 0",
+        ),
+        (
+            &["sim", "--duration", "1e12"],
+            "parameter duration = 1e12: expected at most 1e8 steps",
+        ),
+        (
+            &["validate", "--jobs", "100000"],
+            "--jobs \"100000\": expected at most 256 worker threads",
+        ),
+        (
+            &["urdf", "--set", "feet=1000000"],
+            "parameter feet = 1000000: expected a finite number ≥ 3 and ≤ 256",
+        ),
+        (
+            &["urdf", "--set", "m1=1e308"],
+            "parameter m1 = 1e308: expected a finite number > 0 and ≤ 1000 [kg]",
         ),
         (
             &["sim", "--substeps", "0", "--duration", "0.1"],

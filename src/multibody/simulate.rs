@@ -40,6 +40,11 @@ impl Default for SimRequest {
     }
 }
 
+/// The most steps one `sim` may take (about 2.5 h of wall time at the default
+/// settings), and the shortest step it accepts \[s\].
+const MAX_STEPS: f64 = 1e8;
+const MIN_DT: f64 = 1e-6;
+
 impl SimRequest {
     /// Checks the request against the robot it will run on.
     pub fn validate(&self, robot: &Description) -> Result<(), Error> {
@@ -66,8 +71,20 @@ impl SimRequest {
             return bad("w", w, "a finite number > 0 [rad/s]".into());
         }
         let dt = self.settings.dt;
-        if !(dt.is_finite() && dt > 0.0 && dt <= 0.01) {
-            return bad("dt", dt, "a time step in (0, 0.01] s".into());
+        if !(dt.is_finite() && (MIN_DT..=0.01).contains(&dt)) {
+            return bad("dt", dt, format!("a time step in [{MIN_DT:e}, 0.01] s"));
+        }
+        let steps = self.duration / self.settings.dt;
+        if steps > MAX_STEPS {
+            return bad(
+                "duration",
+                self.duration,
+                format!(
+                    "at most {MAX_STEPS:e} steps of dt = {} s, {:.0} s (a run that long takes hours)",
+                    self.settings.dt,
+                    MAX_STEPS * self.settings.dt
+                ),
+            );
         }
         for (name, n) in [
             ("substeps", Some(self.settings.solver_iterations)),

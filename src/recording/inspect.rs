@@ -192,17 +192,21 @@ pub struct CheckReport {
 /// length cannot make a reader allocate what the file cannot hold. A file whose
 /// framing is damaged is reported as such and read no further.
 pub fn check(path: &Path) -> Result<CheckReport, Error> {
-    let bytes = read(path)?;
-    let mut problems = super::framing::problems(&bytes);
+    Ok(check_bytes(&read(path)?))
+}
+
+/// [`check`] of a log's bytes.
+pub fn check_bytes(bytes: &[u8]) -> CheckReport {
+    let mut problems = super::framing::problems(bytes);
     if !problems.is_empty() {
-        return Ok(CheckReport {
+        return CheckReport {
             messages: 0,
             decoded: 0,
             indexed: 0,
             problems,
-        });
+        };
     }
-    let summary = match mcap::Summary::read(&bytes) {
+    let summary = match mcap::Summary::read(bytes) {
         Ok(Some(s)) => Some(s),
         Ok(None) => {
             problems.push("no summary section".into());
@@ -218,7 +222,7 @@ pub fn check(path: &Path) -> Result<CheckReport, Error> {
     let (mut first, mut last) = (u64::MAX, 0u64);
     // One decoding problem reported per channel.
     let mut undecodable = std::collections::BTreeSet::new();
-    match mcap::MessageStream::new(&bytes) {
+    match mcap::MessageStream::new(bytes) {
         Err(e) => problems.push(format!("cannot read messages: {e}")),
         Ok(stream) => {
             for m in stream {
@@ -275,7 +279,7 @@ pub fn check(path: &Path) -> Result<CheckReport, Error> {
             problems.push("no chunk indexes".into());
         }
         for index in &summary.chunk_indexes {
-            match summary.read_message_indexes(&bytes, index) {
+            match summary.read_message_indexes(bytes, index) {
                 Err(e) => problems.push(format!(
                     "chunk at {}: message index: {e}",
                     index.chunk_start_offset
@@ -301,20 +305,20 @@ pub fn check(path: &Path) -> Result<CheckReport, Error> {
             ));
         }
         for index in &summary.attachment_indexes {
-            if let Err(e) = mcap::read::attachment(&bytes, index) {
+            if let Err(e) = mcap::read::attachment(bytes, index) {
                 problems.push(format!("attachment {}: {e}", index.name));
             }
         }
         for index in &summary.metadata_indexes {
-            if let Err(e) = mcap::read::metadata(&bytes, index) {
+            if let Err(e) = mcap::read::metadata(bytes, index) {
                 problems.push(format!("metadata {}: {e}", index.name));
             }
         }
     }
-    Ok(CheckReport {
+    CheckReport {
         messages,
         decoded,
         indexed,
         problems,
-    })
+    }
 }

@@ -357,6 +357,13 @@ pub fn validate_until(
 ) -> Result<Vec<Option<JobOutput>>, Error> {
     use std::sync::atomic::Ordering;
     check_distinct_stems(jobs)?;
+    if threads > MAX_THREADS {
+        return Err(Error::Argument {
+            flag: "--jobs",
+            value: threads.to_string(),
+            message: format!("expected at most {MAX_THREADS} worker threads (0: one per core)"),
+        });
+    }
     if let Some(dir) = logs {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     }
@@ -418,6 +425,9 @@ pub fn validate_until(
     outputs.sort_by_key(|(i, _)| *i);
     Ok(outputs.into_iter().map(|(_, o)| o).collect())
 }
+
+/// The most worker threads `validate` starts (`--jobs 100000` hung the machine).
+const MAX_THREADS: usize = 256;
 
 /// Refuses, before anything runs, two jobs whose names map to the same log and
 /// plot file names ([`Job::stem`]), which would overwrite each other's files.
