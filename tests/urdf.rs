@@ -234,6 +234,10 @@ fn bad_urdfs_are_rejected_with_file_element_and_expectation() {
             "<joint> \"slide\": has a <mimic> but is a Floating joint; expected a 1-DoF joint",
         ),
         ("deep.urdf", "deep.urdf:8: XML: elements nested more than 64 deep"),
+        (
+            "xmlns_prefix.urdf",
+            "xmlns_prefix.urdf:2: <robot>: declares the reserved prefix xmlns",
+        ),
     ];
     for (file, expected) in cases {
         let message = load_error(&format!("bad/{file}"));

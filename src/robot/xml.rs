@@ -96,6 +96,20 @@ impl<'a> UrdfXml<'a> {
                 message: format!("malformed XML: {e}"),
             }
         })?;
+        // The prefix `xmlns` is bound by definition and must not be declared
+        // (Namespaces in XML 1.0, §3); roxmltree accepts `xmlns:xmlns=…`, and
+        // urdf-rs's XML writer then panics on the file (found by fuzzing).
+        if let Some(node) = doc
+            .descendants()
+            .find(|n| n.namespaces().any(|ns| ns.name() == Some("xmlns")))
+        {
+            return Err(Error::Urdf {
+                file: file.to_string(),
+                line: Some(doc.text_pos_at(node.range().start).row),
+                element: format!("<{}>", node.tag_name().name()),
+                message: "declares the reserved prefix xmlns (xmlns:xmlns=…); expected well-formed XML namespaces".into(),
+            });
+        }
         if doc.root_element().tag_name().name() != "robot" {
             return Err(Error::Urdf {
                 file: file.to_string(),
