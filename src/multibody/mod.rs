@@ -52,10 +52,11 @@ pub struct Settings {
 }
 
 impl Default for Settings {
-    /// For trajectories: 1 ms × 2 substeps, at 1.8× the step rate of 4. Against
-    /// a 0.25 ms × 2 reference it is at the noise floor on α_d = 1·t, d = 0.3
-    /// (2.7 mm where 4 substeps give 11.6), and 1.7 mm against 0.7 with 8 feet:
-    /// below a tenth of the gaps the harness judges (`monodrive speed-accuracy`).
+    /// For trajectories: 1 ms × 2 substeps × 4 PGS, at 1.6× the step rate of 4
+    /// substeps. Against a 0.25 ms × 2 reference on α_d = 1·t, d = 0.3 it walks
+    /// 14.6 mm RMS off, within 1.3× of the noise floor (11.2 mm, how far the walk
+    /// on discrete feet amplifies any perturbation), as 4 substeps do (14.5 mm);
+    /// 1 substep (10.9 mm) creates twice the energy (`monodrive speed-accuracy`).
     fn default() -> Self {
         Self {
             dt: 1e-3,
