@@ -31,6 +31,17 @@ fn the_fast_subset_matches_the_committed_baseline_and_a_perturbation_is_caught()
     let jobs = subset();
     assert_eq!(jobs.len(), SUBSET.len());
     let outputs = validate(&jobs, 2, false, None).unwrap();
+    // Exact couplings: every follower foot sits on its leader to rounding (issue 12).
+    for o in &outputs {
+        for run in o.report.runs.iter().filter(|r| r.run == "multibody") {
+            assert!(
+                run.constraint_drift <= 1e-12,
+                "{}: coupling drift {:e} m",
+                o.report.name,
+                run.constraint_drift
+            );
+        }
+    }
     let drifts = baseline.compare(&outputs);
     let listed: Vec<String> = drifts.iter().map(|d| d.to_string()).collect();
     assert!(
