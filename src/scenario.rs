@@ -45,6 +45,10 @@ pub struct Scenario {
     /// needs a `name` and overrides any of the scenario's tables.
     #[serde(default, skip_serializing)]
     pub case: Vec<toml::Table>,
+    /// Lift the caps on durations, holds (3600 s) and kinetostatic points
+    /// (10,000) 100-fold, for a scenario meant to be that large.
+    #[serde(default)]
+    pub allow_large: bool,
 }
 
 /// Static equilibria: the multibody holds each (d, γ) in turn — the carriage
@@ -568,16 +572,17 @@ impl Scenario {
                         "a non-empty list of finite angles [rad]",
                     );
                 }
-                if s.d.len() * s.gamma.len() > MAX_POINTS {
+                let caps = Caps::of(self.allow_large);
+                if s.d.len() * s.gamma.len() > caps.points {
                     return bad(
                         "kinetostatic.gamma",
-                        &format!("at most {MAX_POINTS} (d, gamma) points in all"),
+                        &format!("at most {} (d, gamma) points in all", caps.points),
                     );
                 }
-                if !(positive(s.hold) && s.hold <= MAX_DURATION) {
+                if !(positive(s.hold) && s.hold <= caps.duration) {
                     return bad(
                         "kinetostatic.hold",
-                        &format!("a finite time > 0 and ≤ {MAX_DURATION} s"),
+                        &format!("a finite time > 0 and ≤ {} s", caps.duration),
                     );
                 }
                 if !(positive(s.dt) && s.dt <= 0.01) {
@@ -601,10 +606,12 @@ impl Scenario {
                 true
             }
             (None, Some(s)) => {
-                check_dynamic(s, travel).map_err(|(field, expected)| CheckError {
-                    field: format!("dynamic.{field}"),
-                    expected,
-                })?;
+                check_dynamic(s, travel, Caps::of(self.allow_large)).map_err(
+                    |(field, expected)| CheckError {
+                        field: format!("dynamic.{field}"),
+                        expected,
+                    },
+                )?;
                 false
             }
             _ => {
@@ -724,19 +731,38 @@ impl Scenario {
     }
 }
 
-/// The longest run a scenario may ask for (chapter 5's longest plan is 150 s)
-/// \[s\], the fastest α_d ramp \[rad/s\], and the most kinetostatic points.
-const MAX_DURATION: f64 = 3600.0;
+/// The fastest α_d ramp a scenario may ask for \[rad/s\].
 const MAX_ALPHA_RATE: f64 = 1000.0;
-const MAX_POINTS: usize = 10_000;
 
-fn check_dynamic(s: &DynamicSpec, travel: f64) -> Result<(), (&'static str, String)> {
+/// How large a scenario may be: its longest run or hold \[s\] (chapter 5's
+/// longest plan is 150 s) and its most kinetostatic points; 100 times that
+/// with `allow_large = true`.
+#[derive(Debug, Clone, Copy)]
+struct Caps {
+    duration: f64,
+    points: usize,
+}
+
+impl Caps {
+    fn of(allow_large: bool) -> Self {
+        let scale = if allow_large { 100 } else { 1 };
+        Self {
+            duration: 3600.0 * scale as f64,
+            points: 10_000 * scale,
+        }
+    }
+}
+
+fn check_dynamic(s: &DynamicSpec, travel: f64, caps: Caps) -> Result<(), (&'static str, String)> {
     let within = |d: f64| within_travel(d, travel);
     let travel_text = || travel_expected(travel);
-    if !(positive(s.duration) && s.duration <= MAX_DURATION) {
+    if !(positive(s.duration) && s.duration <= caps.duration) {
         return Err((
             "duration",
-            format!("a finite time > 0 and ≤ {MAX_DURATION} s"),
+            format!(
+                "a finite time > 0 and ≤ {} s (allow_large = true lifts the cap)",
+                caps.duration
+            ),
         ));
     }
     if let Some(m) = s.multibody_duration {

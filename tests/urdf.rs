@@ -357,4 +357,12 @@ fn oversized_urdfs_are_refused_before_they_are_built() {
     chain += "</robot>";
     let e = refusal(&chain, "chain.urdf");
     assert!(e.contains("has 1001 links; expected at most 1000"), "{e}");
+    // A robot known to be that large, by name.
+    let large = LoadOptions {
+        fixed_base: true,
+        allow_large: true,
+        ..LoadOptions::default()
+    };
+    let robot = load_urdf_str(&chain, "chain.urdf", &large).unwrap();
+    assert_eq!(robot.links.len(), 1001);
 }

@@ -446,3 +446,20 @@ fn a_study_whose_reference_diverges_says_so() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_scenario_beyond_the_caps_runs_only_when_it_says_allow_large() {
+    let text = std::fs::read_to_string(data("bad/huge_duration.toml")).unwrap();
+    let text = text.replace("duration = 1e300", "duration = 7200.0");
+    let Err(refused) = monodrive::scenario::Scenario::parse(&text, "long.toml") else {
+        panic!("a 7200 s scenario was accepted");
+    };
+    let refused = refused.to_string();
+    assert!(
+        refused.contains("≤ 3600 s (allow_large = true lifts the cap)"),
+        "{refused}"
+    );
+    let allowed = text.replace("thesis = ", "allow_large = true\nthesis = ");
+    let jobs = monodrive::scenario::Scenario::parse(&allowed, "long.toml").unwrap();
+    assert_eq!(jobs[0].scenario.dynamic.as_ref().unwrap().duration, 7200.0);
+}

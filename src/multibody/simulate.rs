@@ -25,6 +25,8 @@ pub struct SimRequest {
     pub settings: Settings,
     /// Keep one sample every this many steps.
     pub sample_every: usize,
+    /// Lift the step cap 100-fold and the URDF's size caps (`--allow-large`).
+    pub allow_large: bool,
 }
 
 impl Default for SimRequest {
@@ -36,6 +38,7 @@ impl Default for SimRequest {
             law: MotorLaw::Thesis { w: 10.0 },
             settings: Settings::default(),
             sample_every: 10,
+            allow_large: false,
         }
     }
 }
@@ -74,15 +77,20 @@ impl SimRequest {
         if !(dt.is_finite() && (MIN_DT..=0.01).contains(&dt)) {
             return bad("dt", dt, format!("a time step in [{MIN_DT:e}, 0.01] s"));
         }
+        let max_steps = if self.allow_large {
+            100.0 * MAX_STEPS
+        } else {
+            MAX_STEPS
+        };
         let steps = self.duration / self.settings.dt;
-        if steps > MAX_STEPS {
+        if steps > max_steps {
             return bad(
                 "duration",
                 self.duration,
                 format!(
-                    "at most {MAX_STEPS:e} steps of dt = {} s, {:.0} s (a run that long takes hours)",
+                    "at most {max_steps:e} steps of dt = {} s, {:.0} s (a run that long takes hours; --allow-large lifts the cap)",
                     self.settings.dt,
-                    MAX_STEPS * self.settings.dt
+                    max_steps * self.settings.dt
                 ),
             );
         }
@@ -110,7 +118,11 @@ pub struct SimRun {
 
 /// Runs the robot of `urdf` (`file` names it in errors).
 pub fn simulate(urdf: &str, file: &str, request: &SimRequest) -> Result<SimRun, Error> {
-    let robot = load_urdf_str(urdf, file, &LoadOptions::default())?;
+    let options = LoadOptions {
+        allow_large: request.allow_large,
+        ..LoadOptions::default()
+    };
+    let robot = load_urdf_str(urdf, file, &options)?;
     let description = Description::from_loaded(&robot, file)?;
     request.validate(&description)?;
     let carriage = CarriagePlan::hold(request.d, description.d_dot);

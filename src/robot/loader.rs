@@ -33,8 +33,10 @@ use std::path::Path;
 const MAX_MASS: f64 = 1e6;
 const MAX_COORDINATE: f64 = 1e6;
 const MAX_MIMIC: f64 = 1e6;
-/// The most links a URDF may have (a 10,000-link chain took 4.7 GB).
+/// The most links a URDF may have (a 10,000-link chain took 4.7 GB), and with
+/// [`LoadOptions::allow_large`].
 const MAX_LINKS: usize = 1000;
+const MAX_LINKS_LARGE: usize = 100_000;
 
 /// How a URDF is loaded.
 #[derive(Debug, Clone)]
@@ -43,6 +45,9 @@ pub struct LoadOptions {
     pub fixed_base: bool,
     /// Friction of colliders whose link has no `<gazebo><mu1>`.
     pub default_friction: f64,
+    /// Lift the size caps (a URDF's bytes and links) 16- and 100-fold, for a
+    /// robot known to be that large (`--allow-large`).
+    pub allow_large: bool,
 }
 
 impl Default for LoadOptions {
@@ -50,6 +55,7 @@ impl Default for LoadOptions {
         Self {
             fixed_base: false,
             default_friction: 1.0,
+            allow_large: false,
         }
     }
 }
@@ -334,7 +340,7 @@ pub fn load_urdf_file(path: &Path, options: &LoadOptions) -> Result<LoadedRobot,
 
 /// Loads URDF text; `file` names it in errors.
 pub fn load_urdf_str(text: &str, file: &str, options: &LoadOptions) -> Result<LoadedRobot, Error> {
-    let xml = UrdfXml::parse(text, file)?;
+    let xml = UrdfXml::parse(text, file, options.allow_large)?;
     let robot = urdf_rs::read_from_string(text).map_err(|e| Error::Urdf {
         file: file.to_string(),
         line: None,
@@ -359,14 +365,19 @@ struct Tree<'a> {
 
 impl<'a> Tree<'a> {
     /// Checks names, numbers and inertials, and that the joints form one tree.
-    fn check(robot: &'a urdf_rs::Robot, xml: &UrdfXml) -> Result<Self, Error> {
+    fn check(robot: &'a urdf_rs::Robot, xml: &UrdfXml, allow_large: bool) -> Result<Self, Error> {
         let err = |tag: &str, name: &str, message: String| xml.error(tag, name, message);
-        if robot.links.len() > MAX_LINKS {
+        let max_links = if allow_large {
+            MAX_LINKS_LARGE
+        } else {
+            MAX_LINKS
+        };
+        if robot.links.len() > max_links {
             return Err(err(
                 "robot",
                 &robot.name,
                 format!(
-                    "has {} links; expected at most {MAX_LINKS} (each link is a body of the multibody)",
+                    "has {} links; expected at most {max_links} (each link is a body of the multibody; --allow-large lifts the cap)",
                     robot.links.len()
                 ),
             ));
@@ -537,7 +548,7 @@ fn build(
     xml: &UrdfXml,
     options: &LoadOptions,
 ) -> Result<LoadedRobot, Error> {
-    let tree = Tree::check(robot, xml)?;
+    let tree = Tree::check(robot, xml, options.allow_large)?;
     check_masses(robot, xml, &tree, options)?;
     let gazebo = xml.gazebo()?;
     check_references(robot, xml, &tree, &gazebo)?;

@@ -33,27 +33,32 @@ pub struct Gazebo {
     pub ignored: Vec<String>,
 }
 
-/// The largest URDF the loader reads \[bytes\], and the deepest element nesting
-/// (a URDF is 2–4 deep; parsers recurse on nesting, so 20,000 levels overflowed
-/// the stack).
+/// The largest URDF the loader reads \[bytes\] (16 times that with
+/// `allow_large`), and the deepest element nesting (a URDF is 2–4 deep; parsers
+/// recurse on nesting, so 20,000 levels overflowed the stack: no flag lifts it).
 pub const MAX_URDF_BYTES: usize = 64 << 20;
 pub const MAX_XML_DEPTH: usize = 64;
 
 /// Refuses, before any parsing, a URDF larger than [`MAX_URDF_BYTES`] or nested
 /// deeper than [`MAX_XML_DEPTH`] (counted over start and end tags; comments,
 /// declarations and processing instructions do not nest).
-fn check_size_and_depth(text: &str, file: &str) -> Result<(), Error> {
+fn check_size_and_depth(text: &str, file: &str, allow_large: bool) -> Result<(), Error> {
+    let max_bytes = if allow_large {
+        16 * MAX_URDF_BYTES
+    } else {
+        MAX_URDF_BYTES
+    };
     let refuse = |line: usize, message: String| Error::Urdf {
         file: file.to_string(),
         line: u32::try_from(line).ok(),
         element: "XML".into(),
         message,
     };
-    if text.len() > MAX_URDF_BYTES {
+    if text.len() > max_bytes {
         return Err(refuse(
             1,
             format!(
-                "{} bytes; expected a URDF of at most {MAX_URDF_BYTES} bytes",
+                "{} bytes; expected a URDF of at most {max_bytes} bytes (--allow-large lifts the cap)",
                 text.len()
             ),
         ));
@@ -84,9 +89,10 @@ fn check_size_and_depth(text: &str, file: &str) -> Result<(), Error> {
 }
 
 impl<'a> UrdfXml<'a> {
-    /// Parses the XML; a malformed file is an error with its line and column.
-    pub fn parse(text: &'a str, file: &str) -> Result<Self, Error> {
-        check_size_and_depth(text, file)?;
+    /// Parses the XML; a malformed file is an error with its line and column, a
+    /// file beyond the size or depth caps one naming the cap.
+    pub fn parse(text: &'a str, file: &str, allow_large: bool) -> Result<Self, Error> {
+        check_size_and_depth(text, file, allow_large)?;
         let doc = roxmltree::Document::parse(text).map_err(|e| {
             let pos = e.pos();
             Error::Urdf {

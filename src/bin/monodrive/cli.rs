@@ -198,6 +198,9 @@ pub(crate) enum UrdfCommand {
         /// Print JSON.
         #[arg(long)]
         json: bool,
+        /// Load a URDF beyond the size caps (64 MiB, 1000 links).
+        #[arg(long)]
+        allow_large: bool,
     },
 }
 
@@ -254,6 +257,9 @@ pub(crate) struct SimArgs {
     /// Print JSON.
     #[arg(long)]
     pub(crate) json: bool,
+    /// Run beyond the caps: 1e8 steps, a URDF of 64 MiB or 1000 links.
+    #[arg(long)]
+    pub(crate) allow_large: bool,
     /// Also write the run to this JSON file: its drive (d, alpha_rate, law,
     /// drive_start, dt, g, carriage_w) and every sample (`State`, every 10 steps).
     #[arg(long, value_name = "FILE")]

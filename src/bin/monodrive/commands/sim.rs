@@ -30,6 +30,7 @@ pub(crate) fn run(a: &SimArgs) -> Result<(), Error> {
         d: a.d,
         alpha_rate: a.alpha_rate,
         law,
+        allow_large: a.allow_large,
         ..SimRequest::default()
     };
     request.settings.dt = a.dt;

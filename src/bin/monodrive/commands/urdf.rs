@@ -9,8 +9,16 @@ use monodrive::Error;
 pub(crate) fn run(check: Option<UrdfCommand>, robot: &RobotArgs) -> Result<(), Error> {
     match check {
         None => print!("{}", generate_urdf(&params(robot)?)),
-        Some(UrdfCommand::Check { file, json }) => {
-            let robot = load_urdf_file(&file, &LoadOptions::default())?;
+        Some(UrdfCommand::Check {
+            file,
+            json,
+            allow_large,
+        }) => {
+            let options = LoadOptions {
+                allow_large,
+                ..LoadOptions::default()
+            };
+            let robot = load_urdf_file(&file, &options)?;
             let report = CheckReport::new(&robot);
             if json {
                 print_json(&report);
