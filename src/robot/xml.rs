@@ -36,8 +36,8 @@ pub struct Gazebo {
 /// The largest URDF the loader reads \[bytes\] (16 times that with
 /// `allow_large`), and the deepest element nesting (a URDF is 2–4 deep; parsers
 /// recurse on nesting, so 20,000 levels overflowed the stack: no flag lifts it).
-pub const MAX_URDF_BYTES: usize = 64 << 20;
-pub const MAX_XML_DEPTH: usize = 64;
+const MAX_URDF_BYTES: usize = 64 << 20;
+const MAX_XML_DEPTH: usize = 64;
 
 /// Refuses, before any parsing, a URDF larger than [`MAX_URDF_BYTES`] or nested
 /// deeper than [`MAX_XML_DEPTH`] (counted over start and end tags; comments,
