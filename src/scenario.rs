@@ -559,50 +559,14 @@ impl Scenario {
             expected: e.to_string(),
         })?;
         let travel = self.robot.carriage_travel;
-        let within = |d: f64| within_travel(d, travel);
-        let travel_text = travel_expected(travel);
         let kinetostatic = match (&self.kinetostatic, &self.dynamic) {
             (Some(s), None) => {
-                if s.d.is_empty() || !s.d.iter().all(|&d| within(d)) {
-                    return bad("kinetostatic.d", &travel_text);
-                }
-                if s.gamma.is_empty() || !s.gamma.iter().all(|g| g.is_finite()) {
-                    return bad(
-                        "kinetostatic.gamma",
-                        "a non-empty list of finite angles [rad]",
-                    );
-                }
-                let caps = Caps::of(self.allow_large);
-                if s.d.len() * s.gamma.len() > caps.points {
-                    return bad(
-                        "kinetostatic.gamma",
-                        &format!("at most {} (d, gamma) points in all", caps.points),
-                    );
-                }
-                if !(positive(s.hold) && s.hold <= caps.duration) {
-                    return bad(
-                        "kinetostatic.hold",
-                        &format!("a finite time > 0 and ≤ {} s", caps.duration),
-                    );
-                }
-                if !(positive(s.dt) && s.dt <= 0.01) {
-                    return bad("kinetostatic.dt", "a time step in (0, 0.01] s");
-                }
-                let [lo, hi] = s.gamma_range;
-                if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                    return bad(
-                        "kinetostatic.gamma_range",
-                        "[low, high] with low < high [rad]",
-                    );
-                }
-                for r in &s.reference {
-                    if r.d.is_empty() || !r.d.iter().all(|&d| within(d)) {
-                        return bad("kinetostatic.reference.d", &travel_text);
-                    }
-                    if !(r.min.is_finite() && r.max.is_finite() && r.min <= r.max) {
-                        return bad("kinetostatic.reference", "finite min ≤ max");
-                    }
-                }
+                check_kinetostatic(s, travel, Caps::of(self.allow_large)).map_err(
+                    |(field, expected)| CheckError {
+                        field: format!("kinetostatic.{field}"),
+                        expected,
+                    },
+                )?;
                 true
             }
             (None, Some(s)) => {
@@ -753,6 +717,56 @@ impl Caps {
     }
 }
 
+/// A `[kinetostatic]` table's checks; the field is relative to it.
+fn check_kinetostatic(
+    s: &StaticSpec,
+    travel: f64,
+    caps: Caps,
+) -> Result<(), (&'static str, String)> {
+    let within = |d: f64| within_travel(d, travel);
+    if s.d.is_empty() || !s.d.iter().all(|&d| within(d)) {
+        return Err(("d", travel_expected(travel)));
+    }
+    if s.gamma.is_empty() || !s.gamma.iter().all(|g| g.is_finite()) {
+        return Err(("gamma", "a non-empty list of finite angles [rad]".into()));
+    }
+    if s.d.len() * s.gamma.len() > caps.points {
+        return Err((
+            "gamma",
+            format!(
+                "at most {} (d, gamma) points in all (allow_large = true lifts the cap)",
+                caps.points
+            ),
+        ));
+    }
+    if !(positive(s.hold) && s.hold <= caps.duration) {
+        return Err((
+            "hold",
+            format!(
+                "a finite time > 0 and ≤ {} s (allow_large = true lifts the cap)",
+                caps.duration
+            ),
+        ));
+    }
+    if !(positive(s.dt) && s.dt <= 0.01) {
+        return Err(("dt", "a time step in (0, 0.01] s".into()));
+    }
+    let [lo, hi] = s.gamma_range;
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(("gamma_range", "[low, high] with low < high [rad]".into()));
+    }
+    for r in &s.reference {
+        if r.d.is_empty() || !r.d.iter().all(|&d| within(d)) {
+            return Err(("reference.d", travel_expected(travel)));
+        }
+        if !(r.min.is_finite() && r.max.is_finite() && r.min <= r.max) {
+            return Err(("reference", "finite min ≤ max".into()));
+        }
+    }
+    Ok(())
+}
+
+/// A `[dynamic]` table's checks; the field is relative to it.
 fn check_dynamic(s: &DynamicSpec, travel: f64, caps: Caps) -> Result<(), (&'static str, String)> {
     let within = |d: f64| within_travel(d, travel);
     let travel_text = || travel_expected(travel);
