@@ -253,3 +253,53 @@ fn a_full_disk_says_so_and_leaves_the_previous_run_as_it_was() {
         );
     }
 }
+
+#[test]
+fn a_second_interrupt_exits_at_once_and_leaves_the_previous_run_as_it_was() {
+    let out = scratch("interrupt-twice");
+    let first = run_small(&out);
+    assert!(first.status.success());
+    let report = std::fs::read(out.join("report.json")).unwrap();
+    let log = std::fs::read(out.join("logs/small.mcap")).unwrap();
+    let child = Command::new(env!("CARGO_BIN_EXE_monodrive"))
+        .args([
+            "validate",
+            "--quiet",
+            "--jobs",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let pid = child.id() as libc::pid_t;
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let started = std::time::Instant::now();
+    for _ in 0..2 {
+        // SAFETY: signals the child, which is still running (its output is piped).
+        assert_eq!(unsafe { libc::kill(pid, libc::SIGINT) }, 0);
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    let done = child.wait_with_output().unwrap();
+    assert_eq!(done.status.code(), Some(130));
+    assert!(
+        started.elapsed() < std::time::Duration::from_secs(2),
+        "the second signal did not stop the run at once"
+    );
+    // Nothing of the stopped run was published.
+    assert_eq!(std::fs::read(out.join("report.json")).unwrap(), report);
+    assert_eq!(std::fs::read(out.join("logs/small.mcap")).unwrap(), log);
+    assert_eq!(std::fs::read_dir(out.join("logs")).unwrap().count(), 1);
+    // The next run clears what the stopped one left (its lock, its staging).
+    let next = run_small(&out);
+    assert!(
+        next.status.success(),
+        "{}",
+        String::from_utf8_lossy(&next.stderr)
+    );
+    assert!(!out.join(".monodrive-staging").exists());
+    std::fs::remove_dir_all(&out).unwrap();
+}
