@@ -303,3 +303,21 @@ fn a_claimed_chunk_size_beyond_the_file_is_refused_without_allocating_it() {
     }
     std::fs::remove_file(path).unwrap();
 }
+
+#[test]
+fn an_attachment_whose_fields_overrun_its_record_is_reported_not_a_panic() {
+    // Found by the `inspect` fuzz target: CRCs zeroed (not available), an
+    // attachment record shorter than its fields say; mcap's parser sliced past it.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/bad/attachment_fields.mcap");
+    let report = inspect::check(&path).unwrap();
+    assert!(
+        report
+            .problems
+            .iter()
+            .any(|p| p.contains("its fields do not fill the record")),
+        "{:?}",
+        report.problems
+    );
+    let err = inspect::summarise(&path).unwrap_err().to_string();
+    assert!(err.contains("damaged: attachment at byte"), "{err}");
+}

@@ -15,6 +15,10 @@ const MAX_COMPRESSION_RATIO: u64 = 256;
 const MAX_CHUNK: u64 = 1 << 30;
 
 const CHUNK: u8 = 0x06;
+const ATTACHMENT: u8 = 0x09;
+const ATTACHMENT_INDEX: u8 = 0x0A;
+const METADATA: u8 = 0x0C;
+const METADATA_INDEX: u8 = 0x0D;
 const DATA_END: u8 = 0x0F;
 const SUMMARY_OFFSET: u8 = 0x0E;
 const FOOTER: u8 = 0x02;
@@ -97,8 +101,10 @@ pub fn problems(bytes: &[u8]) -> Vec<String> {
     };
     let mut problems = Vec::new();
     for r in &data {
-        if r.opcode == CHUNK {
-            problems.extend(chunk_problem(bytes, r));
+        match r.opcode {
+            CHUNK => problems.extend(chunk_problem(bytes, r)),
+            ATTACHMENT => problems.extend(attachment_problem(bytes, r)),
+            _ => {}
         }
     }
     match data.last() {
@@ -122,7 +128,10 @@ pub fn problems(bytes: &[u8]) -> Vec<String> {
     }
     if summary_start != 0 {
         match records(bytes, data_end, footer) {
-            Ok(summary) => problems.extend(offset_problems(bytes, &summary, offsets_start)),
+            Ok(summary) => {
+                problems.extend(offset_problems(bytes, &summary, offsets_start));
+                problems.extend(index_problems(bytes, &summary, &data));
+            }
             Err(e) => problems.push(format!("summary section: {e}")),
         }
     }
@@ -180,6 +189,53 @@ fn chunk_problem(bytes: &[u8], r: &Record) -> Option<String> {
     let computed = crc32fast::hash(&content);
     (crc != 0 && crc != computed)
         .then(|| format!("chunk at byte {at}: CRC {crc:#010x}, computed {computed:#010x}"))
+}
+
+/// An attachment record's fields must fill its body exactly: log and create
+/// times, name, media type, data and CRC (mcap's parser slices by them).
+fn attachment_problem(bytes: &[u8], r: &Record) -> Option<String> {
+    let fits = || -> Option<bool> {
+        let name_len = u32_at(bytes, r.body + 16)? as usize;
+        let media_at = (r.body + 20).checked_add(name_len)?;
+        let media_len = u32_at(bytes, media_at)? as usize;
+        let data_at = (media_at + 4).checked_add(media_len)?;
+        let data_len = usize::try_from(u64_at(bytes, data_at)?).ok()?;
+        Some((data_at + 8).checked_add(data_len)?.checked_add(4)? == r.end)
+    };
+    (fits() != Some(true)).then(|| {
+        format!(
+            "attachment at byte {}: its fields do not fill the record",
+            r.at
+        )
+    })
+}
+
+/// Each attachment and metadata index must point at a whole record of its kind
+/// in the data section (its offset and length).
+fn index_problems(bytes: &[u8], summary: &[Record], data: &[Record]) -> Vec<String> {
+    let mut problems = Vec::new();
+    for r in summary {
+        let kind = match r.opcode {
+            ATTACHMENT_INDEX => ATTACHMENT,
+            METADATA_INDEX => METADATA,
+            _ => continue,
+        };
+        let (Some(offset), Some(length)) = (u64_at(bytes, r.body), u64_at(bytes, r.body + 8))
+        else {
+            problems.push(format!("index at byte {}: truncated", r.at));
+            continue;
+        };
+        let whole = data
+            .iter()
+            .any(|d| d.at as u64 == offset && (d.end - d.at) as u64 == length && d.opcode == kind);
+        if !whole {
+            problems.push(format!(
+                "index at byte {}: bytes {offset}…+{length} are not a record of opcode {kind:#04x}",
+                r.at
+            ));
+        }
+    }
+    problems
 }
 
 /// Each summary-offset record must point at a run of whole records of its

@@ -98,6 +98,13 @@ fn bad(path: &Path, message: String) -> Error {
 /// Reads a log's summary section (and its metadata and attachment records).
 pub fn summarise(path: &Path) -> Result<LogSummary, Error> {
     let bytes = read(path)?;
+    // mcap's readers trust the framing (and can panic or allocate on a damaged one).
+    if let Some(problem) = super::framing::problems(&bytes).first() {
+        return Err(bad(
+            path,
+            format!("damaged: {problem} (inspect --check lists all)"),
+        ));
+    }
     let summary = mcap::Summary::read(&bytes)
         .map_err(|e| bad(path, e.to_string()))?
         .ok_or_else(|| bad(path, "it has no summary section".into()))?;
