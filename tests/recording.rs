@@ -305,19 +305,31 @@ fn a_claimed_chunk_size_beyond_the_file_is_refused_without_allocating_it() {
 }
 
 #[test]
-fn an_attachment_whose_fields_overrun_its_record_is_reported_not_a_panic() {
-    // Found by the `inspect` fuzz target: CRCs zeroed (not available), an
-    // attachment record shorter than its fields say; mcap's parser sliced past it.
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/bad/attachment_fields.mcap");
-    let report = inspect::check(&path).unwrap();
-    assert!(
-        report
-            .problems
-            .iter()
-            .any(|p| p.contains("its fields do not fill the record")),
-        "{:?}",
-        report.problems
-    );
-    let err = inspect::summarise(&path).unwrap_err().to_string();
-    assert!(err.contains("damaged: attachment at byte"), "{err}");
+fn damaged_logs_found_by_fuzzing_are_reported_not_a_panic_or_an_abort() {
+    // Found by the `inspect` fuzz target, on files whose CRCs are zeroed ("not
+    // available"): an attachment record shorter than its fields say (mcap's
+    // parser sliced past it), and a record inside a chunk claiming 1.4e17 bytes
+    // (mcap's linear reader tried to reserve them).
+    for (file, expected) in [
+        (
+            "attachment_fields.mcap",
+            "attachment at byte 41230: its fields do not fill the record",
+        ),
+        (
+            "chunk_record_overrun.mcap",
+            "chunk at byte 66, inside: record at byte 37340",
+        ),
+    ] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/data/bad")
+            .join(file);
+        let report = inspect::check(&path).unwrap();
+        assert!(
+            report.problems.iter().any(|p| p.contains(expected)),
+            "{file}: {:?}",
+            report.problems
+        );
+        let err = inspect::summarise(&path).unwrap_err().to_string();
+        assert!(err.contains("damaged:"), "{file}: {err}");
+    }
 }

@@ -95,12 +95,23 @@ pub fn problems(bytes: &[u8]) -> Vec<String> {
             "the footer's summary_start {summary_start} lies outside the file"
         )];
     };
-    let data = match records(bytes, magic.len(), data_end) {
+    // Every record up to the footer, as a linear reader walks them; the data
+    // section is those before `summary_start`.
+    let all = match records(bytes, magic.len(), footer) {
         Ok(r) => r,
-        Err(e) => return vec![format!("data section: {e}")],
+        Err(e) => return vec![format!("records: {e}")],
     };
+    let split = all.partition_point(|r| r.at < data_end);
+    if all.get(split).is_some_and(|r| r.at != data_end)
+        || (split == all.len() && data_end != footer)
+    {
+        return vec![format!(
+            "the footer's summary_start {summary_start} is not a record boundary"
+        )];
+    }
+    let (data, summary) = all.split_at(split);
     let mut problems = Vec::new();
-    for r in &data {
+    for r in &all {
         match r.opcode {
             CHUNK => problems.extend(chunk_problem(bytes, r)),
             ATTACHMENT => problems.extend(attachment_problem(bytes, r)),
@@ -126,20 +137,20 @@ pub fn problems(bytes: &[u8]) -> Vec<String> {
             "summary CRC {summary_crc:#010x}, computed {computed:#010x}"
         ));
     }
-    if summary_start != 0 {
-        match records(bytes, data_end, footer) {
-            Ok(summary) => {
-                problems.extend(offset_problems(bytes, &summary, offsets_start));
-                problems.extend(index_problems(bytes, &summary, &data));
-            }
-            Err(e) => problems.push(format!("summary section: {e}")),
-        }
+    if summary
+        .iter()
+        .any(|r| matches!(r.opcode, CHUNK | ATTACHMENT | METADATA | DATA_END))
+    {
+        problems.push("the summary section holds a data record".into());
     }
+    problems.extend(offset_problems(bytes, summary, offsets_start));
+    problems.extend(index_problems(bytes, summary, data));
     problems
 }
 
 /// A chunk whose claimed size is beyond the bound, whose records do not
-/// decompress into exactly that size, or whose CRC does not match.
+/// decompress into exactly that size, whose CRC does not match, or whose
+/// records inside overrun its content.
 fn chunk_problem(bytes: &[u8], r: &Record) -> Option<String> {
     let at = r.at;
     let fields = || -> Option<(u64, u32, &[u8], &[u8])> {
@@ -187,8 +198,15 @@ fn chunk_problem(bytes: &[u8], r: &Record) -> Option<String> {
         ));
     }
     let computed = crc32fast::hash(&content);
-    (crc != 0 && crc != computed)
-        .then(|| format!("chunk at byte {at}: CRC {crc:#010x}, computed {computed:#010x}"))
+    if crc != 0 && crc != computed {
+        return Some(format!(
+            "chunk at byte {at}: CRC {crc:#010x}, computed {computed:#010x}"
+        ));
+    }
+    // The records inside: a reader reserves what each one's length claims.
+    records(&content, 0, content.len())
+        .err()
+        .map(|e| format!("chunk at byte {at}, inside: {e}"))
 }
 
 /// An attachment record's fields must fill its body exactly: log and create
