@@ -123,10 +123,9 @@ fn a_run_replaces_what_runs_wrote_and_nothing_else() {
     std::fs::remove_dir_all(&out).unwrap();
 }
 
-#[test]
-fn an_interrupted_validate_leaves_valid_logs_and_an_interrupted_report() {
-    let out = scratch("interrupt");
-    let child = Command::new(env!("CARGO_BIN_EXE_monodrive"))
+/// The whole catalog on one thread into `out`, running in the background.
+fn spawn_catalog(out: &Path) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_monodrive"))
         .args([
             "validate",
             "--quiet",
@@ -139,7 +138,13 @@ fn an_interrupted_validate_leaves_valid_logs_and_an_interrupted_report() {
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
-        .unwrap();
+        .unwrap()
+}
+
+#[test]
+fn an_interrupted_validate_leaves_valid_logs_and_an_interrupted_report() {
+    let out = scratch("interrupt");
+    let child = spawn_catalog(&out);
     std::thread::sleep(std::time::Duration::from_millis(1500));
     // SAFETY: sends SIGINT to the child, which is still running (its output is piped).
     let sent = unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
@@ -261,20 +266,7 @@ fn a_second_interrupt_exits_at_once_and_leaves_the_previous_run_as_it_was() {
     assert!(first.status.success());
     let report = std::fs::read(out.join("report.json")).unwrap();
     let log = std::fs::read(out.join("logs/small.mcap")).unwrap();
-    let child = Command::new(env!("CARGO_BIN_EXE_monodrive"))
-        .args([
-            "validate",
-            "--quiet",
-            "--jobs",
-            "1",
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = spawn_catalog(&out);
     let pid = child.id() as libc::pid_t;
     std::thread::sleep(std::time::Duration::from_millis(1500));
     let started = std::time::Instant::now();
