@@ -699,12 +699,13 @@ impl Scenario {
 const MAX_ALPHA_RATE: f64 = 1000.0;
 
 /// How large a scenario may be: its longest run or hold \[s\] (chapter 5's
-/// longest plan is 150 s) and its most kinetostatic points; 100 times that
-/// with `allow_large = true`.
+/// longest plan is 150 s), its most kinetostatic points, and its most steps
+/// ([`Settings::MAX_STEPS`]); 100 times that with `allow_large = true`.
 #[derive(Debug, Clone, Copy)]
 struct Caps {
     duration: f64,
     points: usize,
+    steps: f64,
 }
 
 impl Caps {
@@ -713,6 +714,7 @@ impl Caps {
         Self {
             duration: 3600.0 * scale as f64,
             points: 10_000 * scale,
+            steps: Settings::MAX_STEPS * scale as f64,
         }
     }
 }
@@ -748,8 +750,18 @@ fn check_kinetostatic(
             ),
         ));
     }
-    if !(positive(s.dt) && s.dt <= 0.01) {
-        return Err(("dt", "a time step in (0, 0.01] s".into()));
+    if !Settings::DT_RANGE.contains(&s.dt) {
+        return Err(("dt", Settings::dt_expected()));
+    }
+    let steps = (s.d.len() * s.gamma.len()) as f64 * s.hold / s.dt;
+    if steps > caps.steps {
+        return Err((
+            "hold",
+            format!(
+                "at most {:e} steps in all, points × hold / dt (allow_large = true lifts the cap)",
+                caps.steps
+            ),
+        ));
     }
     let [lo, hi] = s.gamma_range;
     if !(lo.is_finite() && hi.is_finite() && lo < hi) {
@@ -787,8 +799,17 @@ fn check_dynamic(s: &DynamicSpec, travel: f64, caps: Caps) -> Result<(), (&'stat
             ));
         }
     }
-    if !(positive(s.dt) && s.dt <= 0.01) {
-        return Err(("dt", "a time step in (0, 0.01] s".into()));
+    if !Settings::DT_RANGE.contains(&s.dt) {
+        return Err(("dt", Settings::dt_expected()));
+    }
+    if s.duration / s.dt > caps.steps {
+        return Err((
+            "duration",
+            format!(
+                "at most {:e} steps of dt = {} s (allow_large = true lifts the cap)",
+                caps.steps, s.dt
+            ),
+        ));
     }
     for (field, n) in [
         ("substeps", Some(s.substeps)),

@@ -92,6 +92,23 @@ impl Settings {
     /// and on 2 their heading change moves by under 0.1 % (measured).
     pub const DEFAULT_PGS_ITERATIONS: usize = 4;
 
+    /// The time steps a run may take \[s\]: beyond 10 ms the feet tunnel, and below
+    /// 1 µs a run of any length takes hours. Scenarios and `sim` check against it.
+    pub const DT_RANGE: std::ops::RangeInclusive<f64> = 1e-6..=0.01;
+
+    /// The most steps one run may take (about 2.5 h of wall time at the default
+    /// settings); 100 times that where a run says it is meant to be large.
+    pub const MAX_STEPS: f64 = 1e8;
+
+    /// What [`Self::DT_RANGE`] expects, for error messages.
+    pub fn dt_expected() -> String {
+        format!(
+            "a time step in [{:e}, {}] s",
+            Self::DT_RANGE.start(),
+            Self::DT_RANGE.end()
+        )
+    }
+
     /// The PGS iterations these settings use.
     pub fn pgs_iterations(&self) -> usize {
         self.internal_pgs_iterations

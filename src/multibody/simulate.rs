@@ -43,11 +43,6 @@ impl Default for SimRequest {
     }
 }
 
-/// The most steps one `sim` may take (about 2.5 h of wall time at the default
-/// settings), and the shortest step it accepts \[s\].
-const MAX_STEPS: f64 = 1e8;
-const MIN_DT: f64 = 1e-6;
-
 impl SimRequest {
     /// Checks the request against the robot it will run on.
     pub fn validate(&self, robot: &Description) -> Result<(), Error> {
@@ -74,13 +69,13 @@ impl SimRequest {
             return bad("w", w, "a finite number > 0 [rad/s]".into());
         }
         let dt = self.settings.dt;
-        if !(dt.is_finite() && (MIN_DT..=0.01).contains(&dt)) {
-            return bad("dt", dt, format!("a time step in [{MIN_DT:e}, 0.01] s"));
+        if !Settings::DT_RANGE.contains(&dt) {
+            return bad("dt", dt, Settings::dt_expected());
         }
         let max_steps = if self.allow_large {
-            100.0 * MAX_STEPS
+            100.0 * Settings::MAX_STEPS
         } else {
-            MAX_STEPS
+            Settings::MAX_STEPS
         };
         let steps = self.duration / self.settings.dt;
         if steps > max_steps {
