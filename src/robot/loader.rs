@@ -1069,9 +1069,8 @@ fn check_inertial(link: &urdf_rs::Link) -> Result<(), String> {
         }
         // A rigid body's principal moments obey the triangle inequality, a + b ≥ c
         // (equality for a flat plate), up to rounding.
-        let tensor = nalgebra::Matrix3::new(
-            t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
-        );
+        let rows = inertia_rows(t);
+        let tensor = nalgebra::Matrix3::from_fn(|r, c| rows[r][c]);
         let mut moments: Vec<f64> = tensor.symmetric_eigenvalues().iter().copied().collect();
         moments.sort_by(f64::total_cmp);
         if moments[0] + moments[1] < moments[2] * (1.0 - 1e-9) {
@@ -1120,16 +1119,20 @@ fn check_inertial(link: &urdf_rs::Link) -> Result<(), String> {
     Ok(())
 }
 
+/// A URDF `<inertia>` as the rows of its symmetric tensor.
+fn inertia_rows(t: &urdf_rs::Inertia) -> [[f64; 3]; 3] {
+    [
+        [t.ixx, t.ixy, t.ixz],
+        [t.ixy, t.iyy, t.iyz],
+        [t.ixz, t.iyz, t.izz],
+    ]
+}
+
 /// Mass, COM and inertia tensor (about the COM, in the link frame):
 /// I_link = R · I_inertial · Rᵀ with R from `<inertial><origin rpy>`.
 fn link_inertial(link: &urdf_rs::Link) -> (f64, Vector, [[f64; 3]; 3]) {
     let i = &link.inertial;
-    let t = &i.inertia;
-    let local = [
-        [t.ixx, t.ixy, t.ixz],
-        [t.ixy, t.iyy, t.iyz],
-        [t.ixz, t.iyz, t.izz],
-    ];
+    let local = inertia_rows(&i.inertia);
     let r = rpy_matrix(i.origin.rpy.0);
     let mut out = [[0.0; 3]; 3];
     for a in 0..3 {
