@@ -95,16 +95,50 @@ fn bad(path: &Path, message: String) -> Error {
     }
 }
 
+/// A log read once, with its framing checked once ([`super::framing::problems`]),
+/// for [`Log::summary`] and [`Log::check`] to share.
+pub struct Log {
+    path: std::path::PathBuf,
+    bytes: Vec<u8>,
+    framing: Vec<String>,
+}
+
+impl Log {
+    /// Reads the file at `path` and checks its framing.
+    pub fn read(path: &Path) -> Result<Self, Error> {
+        let bytes = read(path)?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            framing: super::framing::problems(&bytes),
+            bytes,
+        })
+    }
+
+    /// Its summary; an error naming the first framing problem if there is one
+    /// (mcap's readers trust the framing, and can panic or allocate on a damaged one).
+    pub fn summary(&self) -> Result<LogSummary, Error> {
+        if let Some(problem) = self.framing.first() {
+            return Err(bad(
+                &self.path,
+                format!("damaged: {problem} (inspect --check lists all)"),
+            ));
+        }
+        summary_of(&self.bytes, &self.path)
+    }
+
+    /// Its check ([`check`]).
+    pub fn check(&self) -> CheckReport {
+        check_framed(&self.bytes, self.framing.clone())
+    }
+}
+
 /// Reads a log's summary section (and its metadata and attachment records).
 pub fn summarise(path: &Path) -> Result<LogSummary, Error> {
-    let bytes = read(path)?;
-    // mcap's readers trust the framing (and can panic or allocate on a damaged one).
-    if let Some(problem) = super::framing::problems(&bytes).first() {
-        return Err(bad(
-            path,
-            format!("damaged: {problem} (inspect --check lists all)"),
-        ));
-    }
+    Log::read(path)?.summary()
+}
+
+/// The summary of a log whose framing is sound.
+fn summary_of(bytes: &[u8], path: &Path) -> Result<LogSummary, Error> {
     let summary = mcap::Summary::read(&bytes)
         .map_err(|e| bad(path, e.to_string()))?
         .ok_or_else(|| bad(path, "it has no summary section".into()))?;
@@ -199,12 +233,17 @@ pub struct CheckReport {
 /// length cannot make a reader allocate what the file cannot hold. A file whose
 /// framing is damaged is reported as such and read no further.
 pub fn check(path: &Path) -> Result<CheckReport, Error> {
-    Ok(check_bytes(&read(path)?))
+    Ok(Log::read(path)?.check())
 }
 
 /// [`check`] of a log's bytes.
 pub fn check_bytes(bytes: &[u8]) -> CheckReport {
-    let mut problems = super::framing::problems(bytes);
+    check_framed(bytes, super::framing::problems(bytes))
+}
+
+/// The check of a log given its framing's problems: reads no further if any.
+fn check_framed(bytes: &[u8], framing: Vec<String>) -> CheckReport {
+    let mut problems = framing;
     if !problems.is_empty() {
         return CheckReport {
             messages: 0,

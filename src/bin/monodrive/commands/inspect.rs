@@ -7,9 +7,10 @@ use monodrive::Error;
 
 /// Prints a log's summary, or with --check its check.
 pub(crate) fn run(a: &InspectArgs) -> Result<Outcome, Error> {
-    let check = a.check.then(|| inspect::check(&a.file)).transpose()?;
+    let log = inspect::Log::read(&a.file)?;
+    let check = a.check.then(|| log.check());
     // A damaged file gets its check's diagnosis, not the summary reader's error.
-    let summary = match (inspect::summarise(&a.file), &check) {
+    let summary = match (log.summary(), &check) {
         (Ok(summary), _) => Some(summary),
         (Err(_), Some(c)) if !c.problems.is_empty() => None,
         (Err(e), _) => return Err(e),
