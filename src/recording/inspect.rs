@@ -139,7 +139,7 @@ pub fn summarise(path: &Path) -> Result<LogSummary, Error> {
 
 /// The summary of a log whose framing is sound.
 fn summary_of(bytes: &[u8], path: &Path) -> Result<LogSummary, Error> {
-    let summary = mcap::Summary::read(&bytes)
+    let summary = mcap::Summary::read(bytes)
         .map_err(|e| bad(path, e.to_string()))?
         .ok_or_else(|| bad(path, "it has no summary section".into()))?;
     let stats = summary
@@ -163,12 +163,12 @@ fn summary_of(bytes: &[u8], path: &Path) -> Result<LogSummary, Error> {
     topics.sort_by(|a, b| a.topic.cmp(&b.topic));
     let mut metadata = BTreeMap::new();
     for index in &summary.metadata_indexes {
-        let m = mcap::read::metadata(&bytes, index).map_err(|e| bad(path, e.to_string()))?;
+        let m = mcap::read::metadata(bytes, index).map_err(|e| bad(path, e.to_string()))?;
         metadata.insert(m.name, m.metadata);
     }
     let mut attachments = Vec::new();
     for index in &summary.attachment_indexes {
-        let a = mcap::read::attachment(&bytes, index).map_err(|e| bad(path, e.to_string()))?;
+        let a = mcap::read::attachment(bytes, index).map_err(|e| bad(path, e.to_string()))?;
         attachments.push((a.name, a.media_type, a.data.len()));
     }
     Ok(LogSummary {
