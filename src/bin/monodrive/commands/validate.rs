@@ -47,13 +47,19 @@ pub(crate) fn run(jobs: Vec<scenario::Job>, output: &OutputArgs) -> Result<Outco
         );
         return Ok(Outcome::Interrupted);
     }
-    if !validate::all_as_expected(&outputs) {
-        return Ok(Outcome::NotAsExpected);
-    }
-    match &output.baseline {
-        Some(path) if !check_baseline(path, &outputs, output.bless)? => Ok(Outcome::BaselineMoved),
-        _ => Ok(Outcome::Ok),
-    }
+    // The baseline is compared (or blessed) whatever the verdicts, as before the
+    // exit codes were told apart; an unexpected verdict outranks a moved metric.
+    let moved = match &output.baseline {
+        Some(path) => !check_baseline(path, &outputs, output.bless)?,
+        None => false,
+    };
+    Ok(if !validate::all_as_expected(&outputs) {
+        Outcome::NotAsExpected
+    } else if moved {
+        Outcome::BaselineMoved
+    } else {
+        Outcome::Ok
+    })
 }
 
 /// A flag set by the first SIGINT or SIGTERM; the second exits with 130.
