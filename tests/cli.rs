@@ -247,6 +247,8 @@ fn plan_drives_from_the_start_pose_to_the_goal_with_perfect_steps() {
 fn validate_exits_3_when_a_verdict_is_not_the_expected_one() {
     let out = std::env::temp_dir().join(format!("monodrive-cli-{}", std::process::id()));
     let out_arg = out.to_str().unwrap();
+    // Blessing still happens: the baseline records what was run, verdicts aside.
+    let baseline = std::env::temp_dir().join(format!("monodrive-cli-{}.json", std::process::id()));
     let status = Command::new(env!("CARGO_BIN_EXE_monodrive"))
         .args([
             "run",
@@ -254,6 +256,9 @@ fn validate_exits_3_when_a_verdict_is_not_the_expected_one() {
             "--quiet",
             "--out",
             out_arg,
+            "--baseline",
+            baseline.to_str().unwrap(),
+            "--bless",
         ])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
@@ -265,7 +270,10 @@ fn validate_exits_3_when_a_verdict_is_not_the_expected_one() {
         "{stdout}"
     );
     assert!(out.join("report.md").is_file() && out.join("report.json").is_file());
+    let blessed = std::fs::read_to_string(&baseline).unwrap();
+    assert!(blessed.contains("\"unexpected\""), "{blessed}");
     std::fs::remove_dir_all(&out).unwrap();
+    std::fs::remove_file(&baseline).unwrap();
 }
 
 #[test]
