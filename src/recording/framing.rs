@@ -130,8 +130,9 @@ pub fn problems(bytes: &[u8]) -> Vec<String> {
         }
         _ => problems.push("the data section does not end with a DataEnd record".into()),
     }
-    let summary_from = if summary_start == 0 { footer } else { data_end };
-    let computed = crc32fast::hash(&bytes[summary_from..footer + 25]);
+    // The summary CRC covers the summary section (empty when there is none,
+    // `data_end` then being the footer) and the footer's first two fields.
+    let computed = crc32fast::hash(&bytes[data_end..footer + 25]);
     if summary_crc != 0 && summary_crc != computed {
         problems.push(format!(
             "summary CRC {summary_crc:#010x}, computed {computed:#010x}"
