@@ -2,7 +2,8 @@
 //! shaft held, in the air, every joint's damping and dry friction removed:
 //!
 //! - the pendulum's free swing conserves T + V in the exact dynamics; Rapier's
-//!   semi-implicit Euler substeps keep it to first order in the step;
+//!   semi-implicit Euler substeps keep it to first order in the step, within
+//!   2·ω·h of the swing energy (ω its small-swing frequency);
 //! - the scissor feet oscillating on their spring (no gravity) lose energy exactly
 //!   as backward Euler predicts, because Rapier's joint spring is implicit
 //!   (`dt²·k` on the mass-matrix diagonal): `E(t)/E(0) = (1 + ω²h²)^(−t/h)`,
@@ -12,7 +13,7 @@
 
 use monodrive::multibody::Settings;
 use monodrive::params::Params;
-use monodrive::robot::{generate_urdf, load_urdf_str, LoadOptions, LoadedRobot};
+use monodrive::robot::{generate_urdf, load_urdf_str, Description, LoadOptions, LoadedRobot};
 use rapier3d_f64::math::Vector;
 
 /// How the swing starts.
@@ -104,7 +105,19 @@ fn the_pendulum_swing_conserves_energy_to_first_order_in_the_step() {
     let h = Settings::default().dt / Settings::default().solver_iterations as f64;
     let errors = [h, h / 2.0, h / 4.0].map(pendulum_energy_error);
     println!("energy error over the swing energy at h, h/2, h/4: {errors:?}");
-    assert!(errors[0] < 0.01, "{:.3e} at the default step", errors[0]);
+    // Semi-implicit Euler on an oscillator of frequency ω keeps a modified energy
+    // exactly; the true one oscillates about it by O(ω·h) of itself. Here
+    // ω² = m₂·g·lp / I_pendulum, the small-swing frequency about the shaft.
+    let urdf = generate_urdf(&Params::default());
+    let robot = load_urdf_str(&urdf, "<generated>", &LoadOptions::default()).unwrap();
+    let d = Description::from_loaded(&robot, "<generated>").unwrap();
+    let omega = (d.m2 * Params::default().g * d.lp / d.pendulum_inertia).sqrt();
+    assert!(
+        errors[0] < 2.0 * omega * h,
+        "{:.3e} at the default step, beyond 2·ω·h = {:.3e}",
+        errors[0],
+        2.0 * omega * h
+    );
     for pair in errors.windows(2) {
         let order = (pair[0] / pair[1]).log2();
         assert!((0.9..1.1).contains(&order), "order {order:.3}: {errors:?}");
