@@ -20,6 +20,8 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt;
 
+pub mod grid;
+
 /// One scenario as written in its file.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -45,6 +47,9 @@ pub struct Scenario {
     /// needs a `name` and overrides any of the scenario's tables.
     #[serde(default, skip_serializing)]
     pub case: Vec<toml::Table>,
+    /// Axes whose cartesian product becomes the cases ([`grid`]); not with `[[case]]`.
+    #[serde(default, skip_serializing)]
+    pub grid: Option<toml::Table>,
     /// Lift the caps on durations, holds (3600 s) and kinetostatic points
     /// (10,000) 100-fold, for a scenario meant to be that large.
     #[serde(default)]
@@ -430,6 +435,8 @@ pub struct Job {
     pub source: String,
     /// The case's name, if any.
     pub case: Option<String>,
+    /// The case's grid coordinates (axis, value), when a `[grid]` made it.
+    pub grid: Vec<(String, f64)>,
 }
 
 /// A checked comparison.
@@ -450,17 +457,21 @@ pub struct Claim {
 impl Job {
     /// A file name stem for the job's outputs (its name, `[case]` and dots made safe).
     pub fn stem(&self) -> String {
-        self.name
-            .chars()
-            .map(|c| {
-                if c.is_ascii_alphanumeric() || c == '-' {
-                    c
-                } else {
-                    '_'
-                }
-            })
-            .collect()
+        file_stem(&self.name)
     }
+}
+
+/// `name` as a file name stem: letters, digits and `-` kept, all else `_`.
+pub fn file_stem(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
 }
 
 /// Refuses a name with control characters (an ANSI escape would be printed raw
@@ -489,31 +500,23 @@ impl Scenario {
         let base: Scenario = toml::from_str(text).map_err(|e| toml_error(e.to_string()))?;
         base.check().map_err(|m| toml_error(m.to_string()))?;
         printable_name("name", &base.name).map_err(toml_error)?;
-        if base.case.is_empty() {
+        if base.case.is_empty() && base.grid.is_none() {
             return Ok(vec![Job {
                 name: base.name.clone(),
                 file: file.to_string(),
                 scenario: base,
                 source: text.to_string(),
                 case: None,
+                grid: Vec::new(),
             }]);
         }
         let table: toml::Table = toml::from_str(text).map_err(|e| toml_error(e.to_string()))?;
-        let mut jobs = Vec::new();
-        for (i, case) in base.case.iter().enumerate() {
-            let case_name = match case.get("name") {
-                Some(toml::Value::String(s)) => s.clone(),
-                _ => {
-                    return Err(toml_error(format!(
-                        "case {}: expected a `name` (a string) in every [[case]]",
-                        i + 1
-                    )))
-                }
-            };
+        let mut jobs: Vec<Job> = Vec::new();
+        let mut stems = std::collections::HashMap::new();
+        for (case_name, overrides, coordinates) in base.variations(&table).map_err(toml_error)? {
             let mut merged = table.clone();
             merged.remove("case");
-            let mut overrides = case.clone();
-            overrides.remove("name");
+            merged.remove("grid");
             merge(&mut merged, overrides);
             let in_case = |m: String| toml_error(format!("case {case_name:?}: {m}"));
             let scenario: Scenario = merged
@@ -527,8 +530,10 @@ impl Scenario {
                 scenario,
                 source: text.to_string(),
                 case: Some(case_name),
+                grid: coordinates,
             };
-            if let Some(other) = jobs.iter().find(|j: &&Job| j.stem() == job.stem()) {
+            if let Some(&other) = stems.get(&job.stem()) {
+                let other: &Job = &jobs[other];
                 return Err(toml_error(format!(
                     "cases {:?} and {:?} would write the same files (logs/{}.mcap): expected case names that differ in a letter, digit or '-'",
                     other.case.as_deref().unwrap_or_default(),
@@ -536,9 +541,41 @@ impl Scenario {
                     job.stem()
                 )));
             }
+            stems.insert(job.stem(), jobs.len());
             jobs.push(job);
         }
         Ok(jobs)
+    }
+
+    /// The file's variations as (case name, overrides, grid coordinates): its
+    /// `[[case]]` tables or its `[grid]` cells.
+    fn variations(&self, table: &toml::Table) -> Result<Vec<Variation>, String> {
+        if let Some(g) = &self.grid {
+            if !self.case.is_empty() {
+                return Err("expected either [[case]] tables or a [grid], not both".into());
+            }
+            let cap = Caps::of(self.allow_large).cells;
+            let cells = grid::cells(g, table, cap)?;
+            return Ok(cells
+                .into_iter()
+                .map(|c| (c.name, c.overrides, c.coordinates))
+                .collect());
+        }
+        self.case
+            .iter()
+            .enumerate()
+            .map(|(i, case)| match case.get("name") {
+                Some(toml::Value::String(name)) => {
+                    let mut overrides = case.clone();
+                    overrides.remove("name");
+                    Ok((name.clone(), overrides, Vec::new()))
+                }
+                _ => Err(format!(
+                    "case {}: expected a `name` (a string) in every [[case]]",
+                    i + 1
+                )),
+            })
+            .collect()
     }
 
     /// Checks what serde cannot: exactly one of `kinetostatic`/`dynamic`,
@@ -706,7 +743,11 @@ struct Caps {
     duration: f64,
     points: usize,
     steps: f64,
+    cells: usize,
 }
+
+/// A case name, the table it merges over the scenario's, its grid coordinates.
+type Variation = (String, toml::Table, Vec<(String, f64)>);
 
 impl Caps {
     fn of(allow_large: bool) -> Self {
@@ -715,6 +756,7 @@ impl Caps {
             duration: 3600.0 * scale as f64,
             points: 10_000 * scale,
             steps: Settings::MAX_STEPS * scale as f64,
+            cells: 1000 * scale,
         }
     }
 }

@@ -14,7 +14,7 @@ const SUBSET: &[&str] = &[
     "fig-5.5",
     "fig-5.9",
     "fig-3.9[ls-8]",
-    "validity-feet[feet-8]",
+    "validity-feet[feet-8-d-0.3]",
 ];
 
 fn subset() -> Vec<Job> {
@@ -54,7 +54,7 @@ fn the_fast_subset_matches_the_committed_baseline_and_a_perturbation_is_caught()
     let mut perturbed = baseline.clone();
     let entry = perturbed
         .scenarios
-        .get_mut("validity-feet[feet-8]")
+        .get_mut("validity-feet[feet-8-d-0.3]")
         .and_then(|c| c.get_mut("derived vs multibody"))
         .and_then(|m| m.get_mut(&Metric::HeadingChangeRelative))
         .unwrap();
@@ -64,7 +64,7 @@ fn the_fast_subset_matches_the_committed_baseline_and_a_perturbation_is_caught()
     assert_eq!(drifts.len(), 1, "{drifts:?}");
     let message = drifts[0].to_string();
     for part in [
-        "validity-feet[feet-8]".to_string(),
+        "validity-feet[feet-8-d-0.3]".to_string(),
         "derived vs multibody".to_string(),
         "heading_change_relative".to_string(),
         format!("{:e}", old * 1.1),

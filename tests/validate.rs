@@ -57,7 +57,7 @@ fn cases_merge_over_the_scenario_tables() {
     let jobs = catalog(Some("validity-speed")).unwrap();
     let job = jobs
         .iter()
-        .find(|j| j.name == "validity-speed[rate-3-d-0.15]")
+        .find(|j| j.name == "validity-speed[alpha_rate-3-d-0.15]")
         .unwrap();
     let spec = job.scenario.dynamic.as_ref().unwrap();
     assert_eq!(spec.duration, 3.0);
@@ -462,4 +462,44 @@ fn a_scenario_beyond_the_caps_runs_only_when_it_says_allow_large() {
     let allowed = text.replace("thesis = ", "allow_large = true\nthesis = ");
     let jobs = monodrive::scenario::Scenario::parse(&allowed, "long.toml").unwrap();
     assert_eq!(jobs[0].scenario.dynamic.as_ref().unwrap().duration, 7200.0);
+}
+
+#[test]
+fn a_grid_expands_into_its_named_cells_with_their_overrides() {
+    let jobs = catalog(Some("validity-speed")).unwrap();
+    assert_eq!(jobs.len(), 16, "4 × 4 cells");
+    // Row-major in the file's axis order, the last axis fastest.
+    assert_eq!(jobs[0].name, "validity-speed[alpha_rate-0.3-d-0.075]");
+    assert_eq!(jobs[1].name, "validity-speed[alpha_rate-0.3-d-0.15]");
+    assert_eq!(jobs[15].name, "validity-speed[alpha_rate-10-d-0.3]");
+    for job in &jobs {
+        let spec = job.scenario.dynamic.as_ref().unwrap();
+        let (rate, d) = (job.grid[0].1, job.grid[1].1);
+        assert_eq!(job.grid[0].0, "alpha_rate");
+        assert!(
+            matches!(spec.alpha, monodrive::control::AlphaProfile::Ramp { rate: r, .. } if r == rate)
+        );
+        assert_eq!(spec.held_d(), Some(d));
+        // [[grid.where]] alpha_rate = 10 sets 8 substeps and 2 s; others keep the file's 2.
+        let (substeps, duration) = match rate {
+            10.0 => (8, 2.0),
+            3.0 => (2, 3.0),
+            1.0 => (2, 5.0),
+            _ => (2, 8.0),
+        };
+        assert_eq!(
+            (spec.substeps, spec.duration),
+            (substeps, duration),
+            "{}",
+            job.name
+        );
+    }
+    // A where-rule replaces the compare list of its cells only.
+    let feet = catalog(Some("validity-feet")).unwrap();
+    let expect: Vec<_> = feet
+        .iter()
+        .map(|j| (j.scenario.robot.feet, j.scenario.compare[0].expect))
+        .collect();
+    use monodrive::scenario::Expected::{Fail, Pass};
+    assert_eq!(expect, [(6, Fail), (8, Pass), (12, Pass), (24, Pass)]);
 }

@@ -6,15 +6,9 @@
 use super::compare::{Judgement, Verdict};
 use super::report::number;
 use super::JobOutput;
-use crate::control::AlphaProfile;
 use crate::scenario::Metric;
 use serde::Serialize;
 use std::fmt::Write as _;
-
-/// The scenario (without case) whose cases form the speed × d map.
-pub const SPEED_MAP: &str = "validity-speed";
-/// The scenario whose cases form the feet map.
-pub const FEET_MAP: &str = "validity-feet";
 
 /// One row: a model's error against the multibody next to the other's.
 #[derive(Debug, Clone, Serialize)]
@@ -31,19 +25,38 @@ pub struct Finding {
     pub verdicts: (Verdict, Verdict),
 }
 
-/// A map of `derived`'s error against the multibody over two inputs.
+/// A map of `derived`'s error against the multibody over two axes of a
+/// scenario's `[grid]`, the grid's other axes held at `fixed`.
 #[derive(Debug, Clone, Serialize)]
 pub struct ValidityMap {
-    /// The scenario whose cases fill it.
-    pub scenario: &'static str,
+    /// The scenario whose grid fills it.
+    pub scenario: String,
     /// The metric in the cells.
     pub metric: Metric,
-    /// Row label and values.
-    pub rows: (&'static str, Vec<f64>),
-    /// Column label and values.
-    pub columns: (&'static str, Vec<f64>),
+    /// Row axis and values.
+    pub rows: (String, Vec<f64>),
+    /// Column axis and values.
+    pub columns: (String, Vec<f64>),
+    /// The grid's other axes and the values this map holds them at.
+    pub fixed: Vec<(String, f64)>,
     /// cells\[row\]\[column\]: (value, verdict) where a case ran.
     pub cells: Vec<Vec<Option<(f64, Verdict)>>>,
+}
+
+impl ValidityMap {
+    /// A file name stem: `map-<scenario>-<rows>-<columns>[-<axis>-<value>…]`.
+    pub fn stem(&self) -> String {
+        let mut parts = vec![
+            "map".to_string(),
+            self.scenario.clone(),
+            self.rows.0.clone(),
+            self.columns.0.clone(),
+        ];
+        for (axis, value) in &self.fixed {
+            parts.push(format!("{axis}-{value}"));
+        }
+        crate::scenario::file_stem(&parts.join("-"))
+    }
 }
 
 /// Everything the opening says.
@@ -55,10 +68,8 @@ pub struct Findings {
     pub derived_closer: (usize, usize),
     /// Median of as_printed / derived over the rows.
     pub median_ratio: f64,
-    /// Error over motor speed × d.
-    pub speed: Option<ValidityMap>,
-    /// Error over feet per wheel × d.
-    pub feet: Option<ValidityMap>,
+    /// Error over each pair of axes of each scenario's `[grid]`.
+    pub maps: Vec<ValidityMap>,
     /// Every `derived` claim against the multibody that failed: (scenario, metrics beyond bound).
     pub derived_failures: Vec<(String, Vec<String>)>,
     /// The multibody's heading change over `derived`'s, per constant-d run that turns.
@@ -144,27 +155,7 @@ pub fn findings(outputs: &[JobOutput]) -> Findings {
         derived_closer: (closer, variants.len()),
         median_ratio,
         variants,
-        speed: map(
-            outputs,
-            SPEED_MAP,
-            ("α_d slope [rad/s]", alpha_rate),
-            ("d [m]", hold_d),
-        ),
-        feet: map(
-            outputs,
-            FEET_MAP,
-            ("feet per wheel", |o| {
-                Some(f64::from(o.job.scenario.robot.feet))
-            }),
-            ("d [m]", hold_d),
-        ),
-    }
-}
-
-fn alpha_rate(o: &JobOutput) -> Option<f64> {
-    match o.job.scenario.dynamic.as_ref()?.alpha {
-        AlphaProfile::Ramp { rate, .. } => Some(rate),
-        _ => None,
+        maps: maps(outputs),
     }
 }
 
@@ -172,18 +163,61 @@ fn hold_d(o: &JobOutput) -> Option<f64> {
     o.job.scenario.dynamic.as_ref()?.held_d()
 }
 
-type Key = fn(&JobOutput) -> Option<f64>;
+/// Every validity map: per gridded scenario, per pair of its axes (rows
+/// before columns in the grid's order), per combination of its other axes.
+fn maps(outputs: &[JobOutput]) -> Vec<ValidityMap> {
+    let mut scenarios: Vec<&str> = Vec::new();
+    for o in outputs.iter().filter(|o| o.job.grid.len() >= 2) {
+        if !scenarios.contains(&o.job.scenario.name.as_str()) {
+            scenarios.push(&o.job.scenario.name);
+        }
+    }
+    let mut maps = Vec::new();
+    for scenario in scenarios {
+        let cases: Vec<&JobOutput> = outputs
+            .iter()
+            .filter(|o| o.job.scenario.name == scenario && o.job.grid.len() >= 2)
+            .collect();
+        let axes: Vec<&str> = cases[0].job.grid.iter().map(|(a, _)| a.as_str()).collect();
+        for r in 0..axes.len() {
+            for c in r + 1..axes.len() {
+                let others = |o: &JobOutput| -> Vec<(String, f64)> {
+                    let g = &o.job.grid;
+                    (0..g.len())
+                        .filter(|&k| k != r && k != c)
+                        .map(|k| g[k].clone())
+                        .collect()
+                };
+                let mut fixings: Vec<Vec<(String, f64)>> = Vec::new();
+                for o in &cases {
+                    if !fixings.contains(&others(o)) {
+                        fixings.push(others(o));
+                    }
+                }
+                for fixed in fixings {
+                    let slice: Vec<&JobOutput> = cases
+                        .iter()
+                        .copied()
+                        .filter(|o| others(o) == fixed)
+                        .collect();
+                    maps.extend(map(&slice, scenario, (r, c), fixed));
+                }
+            }
+        }
+    }
+    maps
+}
 
+/// The map of `cases` over grid axes `(rows, columns)`.
 fn map(
-    outputs: &[JobOutput],
-    scenario: &'static str,
-    rows: (&'static str, Key),
-    columns: (&'static str, Key),
+    cases: &[&JobOutput],
+    scenario: &str,
+    (r, c): (usize, usize),
+    fixed: Vec<(String, f64)>,
 ) -> Option<ValidityMap> {
     let metric = Metric::HeadingChangeRelative;
-    let cases: Vec<(f64, f64, f64, Verdict)> = outputs
+    let values: Vec<(f64, f64, f64, Verdict)> = cases
         .iter()
-        .filter(|o| o.job.scenario.name == scenario)
         .filter_map(|o| {
             let j = judgement(o, "derived")?;
             let value = if hold_d(o) == Some(0.0) {
@@ -191,38 +225,41 @@ fn map(
             } else {
                 *j.metrics.get(&metric)?
             };
-            Some((rows.1(o)?, columns.1(o)?, value, j.verdict))
+            Some((o.job.grid[r].1, o.job.grid[c].1, value, j.verdict))
         })
         .collect();
-    if cases.is_empty() {
+    if values.is_empty() {
         return None;
     }
-    let sorted = |f: fn(&(f64, f64, f64, Verdict)) -> f64| {
-        let mut v: Vec<f64> = cases.iter().map(f).collect();
+    let axis = |k: usize| {
+        let mut v: Vec<f64> = cases.iter().map(|o| o.job.grid[k].1).collect();
         v.sort_by(f64::total_cmp);
         v.dedup();
-        v
+        (cases[0].job.grid[k].0.clone(), v)
     };
-    let (row_values, column_values) = (sorted(|c| c.0), sorted(|c| c.1));
-    let cells = row_values
+    let (rows, columns) = (axis(r), axis(c));
+    let cells = rows
+        .1
         .iter()
-        .map(|&r| {
-            column_values
+        .map(|&rv| {
+            columns
+                .1
                 .iter()
-                .map(|&c| {
-                    cases
+                .map(|&cv| {
+                    values
                         .iter()
-                        .find(|x| x.0 == r && x.1 == c)
+                        .find(|x| x.0 == rv && x.1 == cv)
                         .map(|x| (x.2, x.3))
                 })
                 .collect()
         })
         .collect();
     Some(ValidityMap {
-        scenario,
+        scenario: scenario.to_string(),
         metric,
-        rows: (rows.0, row_values),
-        columns: (columns.0, column_values),
+        rows,
+        columns,
+        fixed,
         cells,
     })
 }
@@ -293,24 +330,29 @@ pub fn markdown(f: &Findings) -> String {
         }
         md.push('\n');
     }
-    for m in [&f.speed, &f.feet].into_iter().flatten() {
+    for m in &f.maps {
         map_markdown(&mut md, m);
     }
     md
 }
 
 fn map_markdown(md: &mut String, m: &ValidityMap) {
+    let (rows, columns) = (axis_label(&m.rows.0), axis_label(&m.columns.0));
+    let fixed: Vec<String> = m.fixed.iter().map(|(a, v)| format!("{a} = {v}")).collect();
     let _ = writeln!(
         md,
-        "### Validity map: `derived` against the multibody over {} × {} (`{}`)\n",
-        m.rows.0, m.columns.0, m.scenario
+        "### Validity map: `derived` against the multibody over {rows} × {columns} (`{}`{}{})\n",
+        m.scenario,
+        if fixed.is_empty() { "" } else { ", " },
+        fixed.join(", ")
     );
+    let _ = writeln!(md, "![{}](plots/{}.svg)\n", m.stem(), m.stem());
     let _ = writeln!(
         md,
         "Cells: {} (position_final_relative where d = 0, the path being straight), with the case's verdict.\n",
         m.metric.name()
     );
-    let _ = write!(md, "| {} \\ {} |", m.rows.0, m.columns.0);
+    let _ = write!(md, "| {rows} \\ {columns} |");
     for c in &m.columns.1 {
         let _ = write!(md, " {c} |");
     }
@@ -337,18 +379,30 @@ fn map_markdown(md: &mut String, m: &ValidityMap) {
         md,
         "\n{} {}\n",
         match first(Verdict::Fail) {
-            Some(r) => format!(
-                "`derived` leaves its tolerance from {} = {r} on.",
-                m.rows.0
-            ),
+            Some(r) => format!("`derived` leaves its tolerance from {rows} = {r} on."),
             None => "`derived` is within its tolerance wherever the multibody ran.".into(),
         },
         match first(Verdict::Diverged) {
             Some(r) => format!(
-                "The multibody itself diverges from {} = {r} on, so the map ends there: beyond it the harness cannot judge the reduced model.",
-                m.rows.0
+                "The multibody itself diverges from {rows} = {r} on, so the map ends there: beyond it the harness cannot judge the reduced model."
             ),
             None => String::new(),
         }
     );
+}
+
+/// An axis as a reader reads it: its symbol and unit.
+pub fn axis_label(axis: &str) -> String {
+    match axis {
+        "d" => "d [m]".into(),
+        "alpha_rate" => "α_d slope [rad/s]".into(),
+        "feet" => "feet per wheel".into(),
+        "dt" | "duration" | "multibody_duration" => format!("{axis} [s]"),
+        _ => match crate::params::Params::SPECS.iter().find(|s| s.name == axis) {
+            Some(spec) if !spec.unit.is_empty() && spec.unit != "-" => {
+                format!("{axis} [{}]", spec.unit)
+            }
+            _ => axis.to_string(),
+        },
+    }
 }

@@ -418,3 +418,90 @@ pub fn scenario_plots(dir: &Path, o: &JobOutput) -> Result<Vec<String>, Error> {
     }
     Ok(files)
 }
+
+/// Draws a validity map as a heatmap into `dir/<map stem>.svg`: one cell per
+/// grid case, its colour the verdict (darker the larger the error, up to 50 %),
+/// its text the error and the verdict. Returns the file name.
+pub fn validity_map(dir: &Path, m: &super::findings::ValidityMap) -> Result<String, Error> {
+    let file = format!("{}.svg", m.stem());
+    crate::output::write_through(&dir.join(&file), |temp| draw_validity_map(temp, m))?;
+    Ok(file)
+}
+
+/// A cell's fill: green for PASS, vermilion for FAIL, grey for DIVERGED,
+/// mixed from white by the error's share of 50 %.
+fn verdict_fill(value: f64, verdict: super::compare::Verdict) -> RGBColor {
+    use super::compare::Verdict;
+    let full = match verdict {
+        Verdict::Pass => (0.0, 158.0, 115.0),
+        Verdict::Fail => (213.0, 94.0, 0.0),
+        Verdict::Diverged => (120.0, 120.0, 120.0),
+    };
+    let share = if value.is_finite() {
+        0.25 + 0.75 * (value.abs() / 0.5).min(1.0)
+    } else {
+        1.0
+    };
+    let mix = |c: f64| (255.0 + (c - 255.0) * share) as u8;
+    RGBColor(mix(full.0), mix(full.1), mix(full.2))
+}
+
+fn draw_validity_map(path: &Path, m: &super::findings::ValidityMap) -> Result<(), Error> {
+    let err = plot_error(path);
+    let (rows, columns) = (&m.rows.1, &m.columns.1);
+    let (nr, nc) = (rows.len(), columns.len());
+    let width = (160 + 120 * nc as u32).max(560);
+    let root = SVGBackend::new(path, (width, 140 + 70 * nr as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let fixed: Vec<String> = m.fixed.iter().map(|(a, v)| format!("{a} = {v}")).collect();
+    let title = format!(
+        "{}: derived's {} against the multibody{}{}",
+        m.scenario,
+        m.metric.name(),
+        if fixed.is_empty() { "" } else { ", " },
+        fixed.join(", ")
+    );
+    // Cell (r, c) spans [c, c + 1] × [r, r + 1]; ticks every half cell, the
+    // centres labelled with the axis values.
+    let mut c = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 15))
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(80)
+        .build_cartesian_2d(0.0..nc as f64, 0.0..nr as f64)
+        .map_err(|e| err(e.to_string()))?;
+    let label = |values: &[f64], x: f64| {
+        let i = x.floor();
+        if (x - i - 0.5).abs() < 1e-9 {
+            values.get(i as usize).map_or(String::new(), f64::to_string)
+        } else {
+            String::new()
+        }
+    };
+    c.configure_mesh()
+        .disable_mesh()
+        .x_desc(super::findings::axis_label(&m.columns.0))
+        .y_desc(super::findings::axis_label(&m.rows.0))
+        .x_labels(2 * nc + 1)
+        .y_labels(2 * nr + 1)
+        .x_label_formatter(&|x| label(columns, *x))
+        .y_label_formatter(&|y| label(rows, *y))
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
+    let cells = m.cells.iter().enumerate().flat_map(|(r, row)| {
+        row.iter()
+            .enumerate()
+            .filter_map(move |(col, cell)| cell.map(|x| (r as f64, col as f64, x)))
+    });
+    for (r, col, (value, verdict)) in cells {
+        let fill = verdict_fill(value, verdict);
+        let rectangle = Rectangle::new([(col, r), (col + 1.0, r + 1.0)], fill.filled());
+        c.draw_series([rectangle]).map_err(|e| err(e.to_string()))?;
+        let text = format!("{:.1} % {}", 100.0 * value, verdict.as_str());
+        let font = ("sans-serif", 13).into_font().color(&BLACK);
+        let centre = (col + 0.5, r + 0.5);
+        c.draw_series([EmptyElement::at(centre) + Text::new(text, (-40, -6), font)])
+            .map_err(|e| err(e.to_string()))?;
+    }
+    root.present().map_err(|e| err(e.to_string()))
+}

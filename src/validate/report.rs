@@ -24,14 +24,20 @@ pub fn number(x: f64) -> String {
 /// The verdict table printed at the end of a run.
 pub fn summary_table(outputs: &[JobOutput]) -> String {
     let mut out = String::new();
+    let w = outputs
+        .iter()
+        .map(|o| o.report.name.chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(8);
     let _ = writeln!(
         out,
-        "{:<28} {:<30} {:<6} {:<9} worst metric (value / bound)",
+        "{:<w$} {:<30} {:<6} {:<9} worst metric (value / bound)",
         "scenario", "model vs against", "expect", "verdict"
     );
     for o in outputs {
         if let Some(e) = &o.report.error {
-            let _ = writeln!(out, "{:<28} ERROR: {e}", o.report.name);
+            let _ = writeln!(out, "{:<w$} ERROR: {e}", o.report.name);
         }
         for j in &o.report.judgements {
             let worst = j
@@ -48,7 +54,7 @@ pub fn summary_table(outputs: &[JobOutput]) -> String {
             };
             let _ = writeln!(
                 out,
-                "{:<28} {:<30} {:<6} {:<9} {worst}{mark}",
+                "{:<w$} {:<30} {:<6} {:<9} {worst}{mark}",
                 o.report.name,
                 format!("{} vs {}", j.model, j.against),
                 format!("{:?}", j.expected).to_lowercase(),
@@ -97,6 +103,9 @@ pub fn write(
         }
     }
     let findings = findings::findings(outputs);
+    for m in &findings.maps {
+        manifest.add(Path::new("plots").join(plots::validity_map(&plot_dir, m)?));
+    }
     let json = ReportJson {
         version: env!("CARGO_PKG_VERSION"),
         wall_seconds,

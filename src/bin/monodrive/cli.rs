@@ -71,7 +71,7 @@ pub(crate) enum Command {
 #[derive(Args)]
 pub(crate) struct SpeedAccuracyArgs {
     /// The dynamic scenario job (an embedded name, or a file with one job).
-    #[arg(long, default_value = "validity-speed[rate-1-d-0.3]")]
+    #[arg(long, default_value = "validity-speed[alpha_rate-1-d-0.3]")]
     pub(crate) scenario: String,
     /// Directory for speed-accuracy.{md,json,svg}.
     #[arg(long, value_name = "DIR", default_value = "out")]
