@@ -25,7 +25,9 @@ fn time(jobs: &[monodrive::scenario::Job], threads: usize, logs: bool, repeat: u
             let clock = Instant::now();
             let outputs = validate(jobs, threads, false, logs.then_some(dir.as_path()))
                 .expect("the catalog runs");
-            assert!(monodrive::validate::all_as_expected(&outputs));
+            assert!(monodrive::validate::all_as_expected(
+                &monodrive::validate::records(&outputs)
+            ));
             clock.elapsed().as_secs_f64()
         })
         .collect();

@@ -13,6 +13,14 @@ pub enum Error {
         /// What the operating system said.
         message: String,
     },
+    /// A shard of a run cannot be merged with the others (`monodrive merge`).
+    #[error("{dir}: {message}")]
+    Shard {
+        /// The shard's output directory.
+        dir: String,
+        /// What was wrong and what was expected.
+        message: String,
+    },
     /// A TOML file did not parse (the message carries line, column and field).
     #[error("{file}: {message}")]
     Toml {

@@ -423,7 +423,7 @@ fn multibody() -> String {
 }
 
 /// A scenario ready to run: one file, or one case of a file.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Job {
     /// `name` or `name[case]`.
     pub name: String,

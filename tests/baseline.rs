@@ -31,6 +31,7 @@ fn the_fast_subset_matches_the_committed_baseline_and_a_perturbation_is_caught()
     let jobs = subset();
     assert_eq!(jobs.len(), SUBSET.len());
     let outputs = validate(&jobs, 2, false, None).unwrap();
+    let records = monodrive::validate::records(&outputs);
     // Exact couplings: every follower foot sits on its leader to rounding (issue 12).
     for o in &outputs {
         for run in o.report.runs.iter().filter(|r| r.run == "multibody") {
@@ -42,7 +43,7 @@ fn the_fast_subset_matches_the_committed_baseline_and_a_perturbation_is_caught()
             );
         }
     }
-    let drifts = baseline.compare(&outputs);
+    let drifts = baseline.compare(&records);
     let listed: Vec<String> = drifts.iter().map(|d| d.to_string()).collect();
     assert!(
         drifts.is_empty(),
@@ -60,7 +61,7 @@ fn the_fast_subset_matches_the_committed_baseline_and_a_perturbation_is_caught()
         .unwrap();
     let old = entry.unwrap();
     *entry = Some(old * 1.1);
-    let drifts = perturbed.compare(&outputs);
+    let drifts = perturbed.compare(&records);
     assert_eq!(drifts.len(), 1, "{drifts:?}");
     let message = drifts[0].to_string();
     for part in [
@@ -77,7 +78,7 @@ fn the_fast_subset_matches_the_committed_baseline_and_a_perturbation_is_caught()
     let comparisons = extra.scenarios.get_mut("fig-5.5").unwrap();
     let kept = comparisons.values().next().unwrap().clone();
     comparisons.insert("exact vs thesis".into(), kept);
-    let drifts = extra.compare(&outputs);
+    let drifts = extra.compare(&records);
     assert!(
         drifts.len() == 1
             && drifts[0].change == Change::MissingFromRun

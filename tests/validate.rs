@@ -234,7 +234,8 @@ fn a_small_scenario_runs_end_to_end_and_writes_its_report() {
     let jobs = fixture("good/small.toml");
     let out = std::env::temp_dir().join(format!("monodrive-validate-{}", std::process::id()));
     let outputs = validate(&jobs, 2, false, None).unwrap();
-    monodrive::validate::report::write(&out, &outputs, 0.0, false, &[]).unwrap();
+    let records = monodrive::validate::report::draw(&out, &outputs, false).unwrap();
+    monodrive::validate::report::write(&out, &records, 0.0, &[]).unwrap();
     let report = &outputs[0].report;
     assert!(report.error.is_none(), "{:?}", report.error);
     assert_eq!(report.judgements.len(), 2);
@@ -323,8 +324,11 @@ fn a_diverging_run_is_stopped_reported_and_the_others_go_on() {
     }
     assert!(mb.simulated < 0.5, "it was stopped");
     assert_eq!(diverging.judgements[0].verdict, Verdict::Diverged);
-    assert!(outputs[0].as_expected(), "the divergence was expected");
-    assert!(outputs[1].as_expected(), "the other job ran on");
+    assert!(
+        outputs[0].record().as_expected(),
+        "the divergence was expected"
+    );
+    assert!(outputs[1].record().as_expected(), "the other job ran on");
 }
 
 #[test]

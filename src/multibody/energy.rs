@@ -9,7 +9,7 @@ use serde::Serialize;
 /// Where the multibody's energy went between two samples: motor and carriage
 /// work against the change of kinetic + potential energy; the rest was
 /// dissipated (foot damping, contact, friction).
-#[derive(Debug, Clone, Copy, Serialize)]
+#[derive(Debug, Clone, Copy, Serialize, serde::Deserialize)]
 pub struct EnergyAudit {
     /// Motor work \[J\].
     pub motor_work: f64,

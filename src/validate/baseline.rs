@@ -3,7 +3,7 @@
 //! moved. `validate --baseline FILE` compares a run with one; `--bless`
 //! rewrites it after an intended change.
 
-use super::JobOutput;
+use super::JobRecord;
 use crate::error::Error;
 use crate::scenario::Metric;
 use serde::{Deserialize, Serialize};
@@ -96,7 +96,7 @@ impl fmt::Display for Drift {
 }
 
 /// The metric values of a run.
-pub fn values(outputs: &[JobOutput]) -> Values {
+pub fn values(outputs: &[JobRecord]) -> Values {
     outputs
         .iter()
         .map(|o| {
@@ -121,7 +121,7 @@ pub fn values(outputs: &[JobOutput]) -> Values {
 impl Baseline {
     /// A baseline of `outputs` with the given default tolerance, keeping `tolerances`.
     pub fn of(
-        outputs: &[JobOutput],
+        outputs: &[JobRecord],
         default: Tolerance,
         tolerances: BTreeMap<Metric, Tolerance>,
     ) -> Self {
@@ -135,7 +135,7 @@ impl Baseline {
     /// Blesses `outputs` into the baseline at `path`: their entries replace the
     /// old ones, other jobs' entries and the tolerances are kept; a new file starts
     /// at [`Tolerance::DEFAULT`].
-    pub fn bless(path: &Path, outputs: &[JobOutput]) -> Result<(), Error> {
+    pub fn bless(path: &Path, outputs: &[JobRecord]) -> Result<(), Error> {
         let mut baseline = if path.exists() {
             Self::load(path)?
         } else {
@@ -162,7 +162,7 @@ impl Baseline {
 
     /// What moved between the baseline and `outputs`. Jobs the run does not
     /// include are not compared (a subset runs against the full baseline).
-    pub fn compare(&self, outputs: &[JobOutput]) -> Vec<Drift> {
+    pub fn compare(&self, outputs: &[JobRecord]) -> Vec<Drift> {
         let mut drifts = Vec::new();
         for (scenario, comparisons) in values(outputs) {
             let mut drift = |comparison: &str, change| {

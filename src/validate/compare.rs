@@ -9,7 +9,7 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 
 /// A verdict.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "SCREAMING_SNAKE_CASE")]
 pub enum Verdict {
     /// Every toleranced metric within its bound.
@@ -42,7 +42,7 @@ impl Verdict {
 }
 
 /// One comparison's outcome.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct Judgement {
     /// The run judged.
     pub model: String,
@@ -122,7 +122,7 @@ fn aligned<'a>(a: &'a [State], b: &'a [State]) -> Vec<(&'a State, &'a State)> {
 }
 
 /// Per-run figures of a trajectory over `[0, until]`.
-#[derive(Debug, Clone, Default, Serialize)]
+#[derive(Debug, Clone, Default, Serialize, serde::Deserialize)]
 pub struct RunFigures {
     /// Path length of the shaft centre \[m\].
     pub path_length: f64,

@@ -5,7 +5,7 @@
 
 use super::compare::{Judgement, Verdict};
 use super::report::number;
-use super::JobOutput;
+use super::{JobRecord, Kind};
 use crate::scenario::Metric;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -76,7 +76,7 @@ pub struct Findings {
     pub turn_ratios: Vec<(String, f64)>,
 }
 
-fn judgement<'a>(o: &'a JobOutput, model: &str) -> Option<&'a Judgement> {
+fn judgement<'a>(o: &'a JobRecord, model: &str) -> Option<&'a Judgement> {
     o.report
         .judgements
         .iter()
@@ -84,8 +84,8 @@ fn judgement<'a>(o: &'a JobOutput, model: &str) -> Option<&'a Judgement> {
 }
 
 /// The headline metric of a scenario kind.
-fn headline(o: &JobOutput) -> Vec<Metric> {
-    if o.report.kind == "kinetostatic" {
+fn headline(o: &JobRecord) -> Vec<Metric> {
+    if o.report.kind == Kind::Kinetostatic {
         vec![Metric::R1Max, Metric::R2Max]
     } else {
         vec![Metric::HeadingChangeRelative, Metric::PositionFinalRelative]
@@ -93,7 +93,7 @@ fn headline(o: &JobOutput) -> Vec<Metric> {
 }
 
 /// Computes the findings from the outputs.
-pub fn findings(outputs: &[JobOutput]) -> Findings {
+pub fn findings(outputs: &[JobRecord]) -> Findings {
     let mut variants = Vec::new();
     for o in outputs {
         let (Some(d), Some(p)) = (judgement(o, "derived"), judgement(o, "as_printed")) else {
@@ -133,21 +133,7 @@ pub fn findings(outputs: &[JobOutput]) -> Findings {
         .collect();
     let turn_ratios: Vec<(String, f64)> = outputs
         .iter()
-        .filter_map(|o| {
-            let run = |name: &str| o.trajectories.iter().find(|t| t.run.name() == name);
-            let (mb, derived) = (run("multibody")?, run("derived")?);
-            // Both over the multibody's window.
-            let end = mb.samples.last()?.t;
-            let change = |t: &super::Trajectory| {
-                let last = t.samples.iter().take_while(|s| s.t <= end + 1e-9).last()?;
-                Some(last.theta - t.samples.first()?.theta)
-            };
-            let (m_change, d_change) = (change(mb)?, change(derived)?);
-            (hold_d(o).is_some_and(|d| d != 0.0)
-                && d_change.abs() > 1e-2
-                && !matches!(mb.outcome, super::Outcome::Diverged { .. }))
-            .then(|| (o.report.name.clone(), m_change / d_change))
-        })
+        .filter_map(|o| Some((o.report.name.clone(), o.report.turn_ratio?)))
         .collect();
     Findings {
         derived_failures,
@@ -159,13 +145,13 @@ pub fn findings(outputs: &[JobOutput]) -> Findings {
     }
 }
 
-fn hold_d(o: &JobOutput) -> Option<f64> {
+fn hold_d(o: &JobRecord) -> Option<f64> {
     o.job.scenario.dynamic.as_ref()?.held_d()
 }
 
 /// Every validity map: per gridded scenario, per pair of its axes (rows
 /// before columns in the grid's order), per combination of its other axes.
-fn maps(outputs: &[JobOutput]) -> Vec<ValidityMap> {
+fn maps(outputs: &[JobRecord]) -> Vec<ValidityMap> {
     let mut scenarios: Vec<&str> = Vec::new();
     for o in outputs.iter().filter(|o| o.job.grid.len() >= 2) {
         if !scenarios.contains(&o.job.scenario.name.as_str()) {
@@ -174,14 +160,14 @@ fn maps(outputs: &[JobOutput]) -> Vec<ValidityMap> {
     }
     let mut maps = Vec::new();
     for scenario in scenarios {
-        let cases: Vec<&JobOutput> = outputs
+        let cases: Vec<&JobRecord> = outputs
             .iter()
             .filter(|o| o.job.scenario.name == scenario && o.job.grid.len() >= 2)
             .collect();
         let axes: Vec<&str> = cases[0].job.grid.iter().map(|(a, _)| a.as_str()).collect();
         for r in 0..axes.len() {
             for c in r + 1..axes.len() {
-                let others = |o: &JobOutput| -> Vec<(String, f64)> {
+                let others = |o: &JobRecord| -> Vec<(String, f64)> {
                     let g = &o.job.grid;
                     (0..g.len())
                         .filter(|&k| k != r && k != c)
@@ -195,7 +181,7 @@ fn maps(outputs: &[JobOutput]) -> Vec<ValidityMap> {
                     }
                 }
                 for fixed in fixings {
-                    let slice: Vec<&JobOutput> = cases
+                    let slice: Vec<&JobRecord> = cases
                         .iter()
                         .copied()
                         .filter(|o| others(o) == fixed)
@@ -210,7 +196,7 @@ fn maps(outputs: &[JobOutput]) -> Vec<ValidityMap> {
 
 /// The map of `cases` over grid axes `(rows, columns)`.
 fn map(
-    cases: &[&JobOutput],
+    cases: &[&JobRecord],
     scenario: &str,
     (r, c): (usize, usize),
     fixed: Vec<(String, f64)>,

@@ -8,6 +8,7 @@ pub mod findings;
 pub mod plots;
 pub mod report;
 pub mod runs;
+pub mod shard;
 pub mod speed_accuracy;
 
 use crate::error::Error;
@@ -18,11 +19,11 @@ use crate::scenario::{Claim, Job, Metric, RunId, StaticSpec};
 use compare::{diverged, static_metrics, trajectory_metrics, Judgement, RunFigures, Verdict};
 use rayon::prelude::*;
 use runs::{Outcome, Robot, StaticPoint, Trajectory};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// What one run of a job produced, for the report.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RunReport {
     /// Which run.
     pub run: String,
@@ -47,7 +48,7 @@ pub struct RunReport {
 }
 
 /// A thesis range against the exact model's.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RangeCheck {
     /// What.
     pub quantity: crate::scenario::Quantity,
@@ -59,8 +60,18 @@ pub struct RangeCheck {
     pub model: (f64, f64),
 }
 
+/// Which kind of scenario a job is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Kind {
+    /// Static equilibria (`[kinetostatic]`).
+    Kinetostatic,
+    /// Trajectories (`[dynamic]`).
+    Dynamic,
+}
+
 /// A job's outcome as the report states it.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct JobReport {
     /// `name` or `name[case]`.
     pub name: String,
@@ -71,7 +82,7 @@ pub struct JobReport {
     /// The file's note.
     pub note: String,
     /// `kinetostatic` or `dynamic`.
-    pub kind: &'static str,
+    pub kind: Kind,
     /// Each run.
     pub runs: Vec<RunReport>,
     /// Each comparison.
@@ -82,6 +93,36 @@ pub struct JobReport {
     pub ranges: Vec<RangeCheck>,
     /// An error that stopped the job (bad robot, no path, …).
     pub error: Option<String>,
+    /// The multibody's heading change over `derived`'s, both over the
+    /// multibody's window, when the carriage holds d ≠ 0 and `derived` turns.
+    pub turn_ratio: Option<f64>,
+}
+
+/// What the report reads of a job once its plots are drawn and its log
+/// written; it serialises, so that shards of a run can be merged
+/// ([`shard`]) into the report one run would give.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct JobRecord {
+    /// The job.
+    pub job: Job,
+    /// Its report.
+    pub report: JobReport,
+    /// Its plots' file names under `plots/`.
+    pub plots: Vec<String>,
+    /// Whether its log `logs/<stem>.mcap` was written.
+    pub logged: bool,
+}
+
+impl JobRecord {
+    /// Whether every verdict is the expected one and the job ran.
+    pub fn as_expected(&self) -> bool {
+        self.report.error.is_none()
+            && self
+                .report
+                .judgements
+                .iter()
+                .all(|j| j.verdict.is_expected(j.expected))
+    }
 }
 
 /// Dense kinetostatic curves for the plots: each model over d at γ = 0, and
@@ -110,15 +151,20 @@ pub struct JobOutput {
 }
 
 impl JobOutput {
-    /// Whether every verdict is the expected one and the job ran.
-    pub fn as_expected(&self) -> bool {
-        self.report.error.is_none()
-            && self
-                .report
-                .judgements
-                .iter()
-                .all(|j| j.verdict.is_expected(j.expected))
+    /// Its record, without plots or log.
+    pub fn record(&self) -> JobRecord {
+        JobRecord {
+            job: self.job.clone(),
+            report: self.report.clone(),
+            plots: Vec::new(),
+            logged: false,
+        }
     }
+}
+
+/// The records of `outputs`, without plots or logs.
+pub fn records(outputs: &[JobOutput]) -> Vec<JobRecord> {
+    outputs.iter().map(JobOutput::record).collect()
 }
 
 /// Runs one job; `progress` receives the fraction of its multibody run done.
@@ -130,15 +176,16 @@ pub fn run_job(job: &Job, progress: &(dyn Fn(f64) + Sync)) -> JobOutput {
         thesis: s.thesis.clone(),
         note: s.note.clone(),
         kind: if s.kinetostatic.is_some() {
-            "kinetostatic"
+            Kind::Kinetostatic
         } else {
-            "dynamic"
+            Kind::Dynamic
         },
         runs: Vec::new(),
         judgements: Vec::new(),
         points: BTreeMap::new(),
         ranges: Vec::new(),
         error: None,
+        turn_ratio: None,
     };
     let robot = Robot::new(&s.robot);
     let result = robot.as_ref().map_err(|e| e.to_string()).and_then(|robot| {
@@ -154,6 +201,12 @@ pub fn run_job(job: &Job, progress: &(dyn Fn(f64) + Sync)) -> JobOutput {
         report.error = Some(format!("{}: {e}", job.file));
         Default::default()
     });
+    report.turn_ratio = s
+        .dynamic
+        .as_ref()
+        .and_then(|d| d.held_d())
+        .filter(|&d| d != 0.0)
+        .and_then(|_| turn_ratio(&trajectories));
     JobOutput {
         job: job.clone(),
         report,
@@ -161,6 +214,22 @@ pub fn run_job(job: &Job, progress: &(dyn Fn(f64) + Sync)) -> JobOutput {
         curves,
         robot: robot.ok(),
     }
+}
+
+/// The multibody's heading change over `derived`'s, both over the
+/// multibody's window; None when `derived` turns less than 10 mrad or the
+/// multibody diverged.
+fn turn_ratio(trajectories: &[Trajectory]) -> Option<f64> {
+    let run = |name: &str| trajectories.iter().find(|t| t.run.name() == name);
+    let (mb, derived) = (run("multibody")?, run("derived")?);
+    let end = mb.samples.last()?.t;
+    let change = |t: &Trajectory| {
+        let last = t.samples.iter().take_while(|s| s.t <= end + 1e-9).last()?;
+        Some(last.theta - t.samples.first()?.theta)
+    };
+    let (m_change, d_change) = (change(mb)?, change(derived)?);
+    (d_change.abs() > 1e-2 && !matches!(mb.outcome, Outcome::Diverged { .. }))
+        .then_some(m_change / d_change)
 }
 
 fn run_report(t: &Trajectory, figures: Option<RunFigures>) -> RunReport {
@@ -451,7 +520,7 @@ fn check_distinct_stems(jobs: &[Job]) -> Result<(), Error> {
 /// A job's expected wall time, for scheduling only: the multibody's
 /// simulated seconds, its step cost growing about linearly with the feet
 /// (`cargo bench --bench multibody`: N^0.9 over 4–32 feet).
-fn estimated_cost(job: &Job) -> f64 {
+pub fn estimated_cost(job: &Job) -> f64 {
     let s = &job.scenario;
     if !s.runs().contains(&RunId::Multibody) {
         return 0.0;
@@ -464,13 +533,13 @@ fn estimated_cost(job: &Job) -> f64 {
     simulated * f64::from(s.robot.feet) / 16.0
 }
 
-/// Whether every output's verdicts are as expected.
-pub fn all_as_expected(outputs: &[JobOutput]) -> bool {
-    outputs.iter().all(JobOutput::as_expected)
+/// Whether every job's verdicts are as expected.
+pub fn all_as_expected(records: &[JobRecord]) -> bool {
+    records.iter().all(JobRecord::as_expected)
 }
 
 /// A verdict count: (PASS, FAIL, DIVERGED, unexpected).
-pub fn tally(outputs: &[JobOutput]) -> (usize, usize, usize, usize) {
+pub fn tally(outputs: &[JobRecord]) -> (usize, usize, usize, usize) {
     let mut t = (0, 0, 0, 0);
     for j in outputs.iter().flat_map(|o| &o.report.judgements) {
         match j.verdict {

@@ -271,7 +271,7 @@ pub fn scenario_plots(dir: &Path, o: &JobOutput) -> Result<Vec<String>, Error> {
             files.push(file);
             Ok(())
         };
-    if o.report.kind == "dynamic" {
+    if o.report.kind == super::Kind::Dynamic {
         let line = |t: &super::Trajectory, f: &dyn Fn(&State) -> (f64, f64)| Line {
             label: t.run.name(),
             colour: colour(&t.run.name()),

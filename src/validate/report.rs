@@ -3,7 +3,7 @@
 //! its plots).
 
 use super::findings::{self, Findings};
-use super::{plots, JobOutput};
+use super::{plots, JobOutput, JobRecord};
 use crate::error::Error;
 use crate::output::{write_atomically, Manifest};
 use serde::Serialize;
@@ -22,7 +22,7 @@ pub fn number(x: f64) -> String {
 }
 
 /// The verdict table printed at the end of a run.
-pub fn summary_table(outputs: &[JobOutput]) -> String {
+pub fn summary_table(outputs: &[JobRecord]) -> String {
     let mut out = String::new();
     let w = outputs
         .iter()
@@ -77,32 +77,45 @@ struct ReportJson<'a> {
     scenarios: Vec<&'a super::JobReport>,
 }
 
-/// Writes `dir/plots/*.svg`, then `dir/report.json` and `dir/report.md` last;
-/// returns the [`Manifest`] of the run's files: these, and the logs under
-/// `dir/logs` when `logged`. An interrupted run's report says INTERRUPTED and
-/// lists `not_run`, the jobs that never started.
+/// Draws each job's plots into `dir/plots`; returns the jobs' records, each
+/// marked `logged` when `logged` and the job had a robot to log.
+pub fn draw(dir: &Path, outputs: &[JobOutput], logged: bool) -> Result<Vec<JobRecord>, Error> {
+    let plot_dir = dir.join("plots");
+    std::fs::create_dir_all(&plot_dir).map_err(|e| Error::io(&plot_dir, e))?;
+    outputs
+        .iter()
+        .map(|o| {
+            Ok(JobRecord {
+                plots: plots::scenario_plots(&plot_dir, o)?,
+                logged: logged && o.robot.is_some(),
+                ..o.record()
+            })
+        })
+        .collect()
+}
+
+/// Writes the validity maps' plots, then `dir/report.json` and `dir/report.md`
+/// last; returns the [`Manifest`] of the run's files: these, the jobs' plots
+/// and the logs of the jobs `logged`. An interrupted run's report says
+/// INTERRUPTED and lists `not_run`, the jobs that never started.
 pub fn write(
     dir: &Path,
-    outputs: &[JobOutput],
+    records: &[JobRecord],
     wall_seconds: f64,
-    logged: bool,
     not_run: &[String],
 ) -> Result<Manifest, Error> {
     let plot_dir = dir.join("plots");
     std::fs::create_dir_all(&plot_dir).map_err(|e| Error::io(&plot_dir, e))?;
     let mut manifest = Manifest::default();
-    let mut plots_of = Vec::new();
-    for o in outputs {
-        let plots = plots::scenario_plots(&plot_dir, o)?;
-        for p in &plots {
+    for r in records {
+        for p in &r.plots {
             manifest.add(Path::new("plots").join(p));
         }
-        plots_of.push(plots);
-        if logged && o.robot.is_some() {
-            manifest.add(Path::new("logs").join(format!("{}.mcap", o.job.stem())));
+        if r.logged {
+            manifest.add(Path::new("logs").join(format!("{}.mcap", r.job.stem())));
         }
     }
-    let findings = findings::findings(outputs);
+    let findings = findings::findings(records);
     for m in &findings.maps {
         manifest.add(Path::new("plots").join(plots::validity_map(&plot_dir, m)?));
     }
@@ -112,11 +125,11 @@ pub fn write(
         interrupted: !not_run.is_empty(),
         not_run,
         findings: &findings,
-        scenarios: outputs.iter().map(|o| &o.report).collect(),
+        scenarios: records.iter().map(|r| &r.report).collect(),
     };
     let text = serde_json::to_string_pretty(&json).expect("reports serialise");
     write_atomically(&dir.join("report.json"), text.as_bytes())?;
-    let mut md = markdown(outputs, &findings, &plots_of, wall_seconds);
+    let mut md = markdown(records, &findings, wall_seconds);
     if !not_run.is_empty() {
         md = interrupted_banner(not_run) + &md;
     }
@@ -135,12 +148,7 @@ fn interrupted_banner(not_run: &[String]) -> String {
     )
 }
 
-fn markdown(
-    outputs: &[JobOutput],
-    findings: &Findings,
-    plots_of: &[Vec<String>],
-    wall: f64,
-) -> String {
+fn markdown(outputs: &[JobRecord], findings: &Findings, wall: f64) -> String {
     let mut md = String::new();
     let (pass, fail, diverged, unexpected) = super::tally(outputs);
     let _ = writeln!(md, "# monodrive validation report\n");
@@ -182,8 +190,8 @@ fn markdown(
         }
     }
     let _ = writeln!(md, "\n## Scenarios\n");
-    for (o, plots) in outputs.iter().zip(plots_of) {
-        scenario_section(&mut md, o, plots);
+    for o in outputs {
+        scenario_section(&mut md, o);
     }
     md
 }
@@ -200,7 +208,7 @@ fn anchor(name: &str) -> String {
         .collect()
 }
 
-fn scenario_section(md: &mut String, o: &JobOutput, plots: &[String]) {
+fn scenario_section(md: &mut String, o: &JobRecord) {
     let r = &o.report;
     let _ = writeln!(md, "### {}\n", r.name);
     let _ = writeln!(md, "{} (`{}`)\n", r.thesis, r.file);
@@ -316,7 +324,7 @@ fn scenario_section(md: &mut String, o: &JobOutput, plots: &[String]) {
         }
         md.push('\n');
     }
-    for p in plots {
+    for p in &o.plots {
         let _ = writeln!(md, "![{p}](plots/{p})\n");
     }
 }

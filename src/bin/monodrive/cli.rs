@@ -62,6 +62,8 @@ pub(crate) enum Command {
     Validate(ValidateArgs),
     /// Run one scenario file and write its report.
     Run(RunArgs),
+    /// Merge the output directories of `validate --shard K/N` runs into the report, plots and logs one run would give.
+    Merge(MergeArgs),
     /// Summarise an MCAP log (topics, counts, time range, metadata, verdicts); --check validates it.
     Inspect(InspectArgs),
     /// Time the multibody of one scenario at a grid of solver settings, compare each with a fine reference run, and plot speed against accuracy.
@@ -84,8 +86,35 @@ pub(crate) struct ValidateArgs {
     /// embedded catalog's names (`fig-3.*`); default: the whole embedded catalog.
     #[arg(long, value_name = "GLOB")]
     pub(crate) scenarios: Option<String>,
+    /// Run only shard K of N (0 ≤ K < N; Slurm's SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT):
+    /// a deterministic share of the jobs balanced by estimated cost. DIR also
+    /// gets shard.cbor for `monodrive merge`.
+    #[arg(long, value_name = "K/N")]
+    pub(crate) shard: Option<monodrive::validate::shard::Shard>,
     #[command(flatten)]
     pub(crate) output: OutputArgs,
+}
+
+#[derive(Args)]
+pub(crate) struct MergeArgs {
+    /// The shards' output directories (each the --out of one `validate --shard K/N`).
+    #[arg(required = true, value_name = "SHARD_DIR")]
+    pub(crate) shards: Vec<PathBuf>,
+    /// Directory for the merged report.md, report.json, plots and logs.
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    pub(crate) out: PathBuf,
+    #[command(flatten)]
+    pub(crate) baseline: BaselineArgs,
+}
+
+#[derive(Args)]
+pub(crate) struct BaselineArgs {
+    /// Compare every metric with this baseline (baselines/*.json); exit 4 when one moved.
+    #[arg(long, value_name = "FILE")]
+    pub(crate) baseline: Option<PathBuf>,
+    /// Rewrite the baseline's entries for the scenarios run (after an intended change).
+    #[arg(long, requires = "baseline")]
+    pub(crate) bless: bool,
 }
 
 #[derive(Args)]
@@ -110,12 +139,8 @@ pub(crate) struct OutputArgs {
     /// Do not write the MCAP logs (DIR/logs/<scenario>.mcap).
     #[arg(long)]
     pub(crate) no_logs: bool,
-    /// Compare every metric with this baseline (baselines/*.json); exit 4 when one moved.
-    #[arg(long, value_name = "FILE")]
-    pub(crate) baseline: Option<PathBuf>,
-    /// Rewrite the baseline's entries for the scenarios run (after an intended change).
-    #[arg(long, requires = "baseline")]
-    pub(crate) bless: bool,
+    #[command(flatten)]
+    pub(crate) baseline: BaselineArgs,
 }
 
 #[derive(Args)]

@@ -31,8 +31,13 @@ pub(crate) enum Outcome {
 pub(crate) fn run(cli: Cli) -> Result<Outcome, Error> {
     let done = |()| Outcome::Ok;
     match cli.command {
-        Command::Validate(a) => validate::run(scenario::select(a.scenarios.as_deref())?, &a.output),
-        Command::Run(a) => validate::run(scenario::load_files(&[a.scenario])?, &a.output),
+        Command::Validate(a) => validate::run(
+            scenario::select(a.scenarios.as_deref())?,
+            &a.output,
+            a.shard,
+        ),
+        Command::Run(a) => validate::run(scenario::load_files(&[a.scenario])?, &a.output, None),
+        Command::Merge(a) => validate::merge(&a),
         Command::Inspect(a) => inspect::run(&a),
         Command::SpeedAccuracy(a) => speed_accuracy::run(&a).map(done),
         Command::Urdf { check, robot } => urdf::run(check, &robot).map(done),

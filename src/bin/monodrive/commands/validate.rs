@@ -1,59 +1,167 @@
-//! `monodrive validate` and `run`: jobs, report, logs and the accuracy baseline.
+//! `monodrive validate`, `run` and `merge`: jobs, report, logs and the accuracy baseline.
 
 use super::Outcome;
-use crate::cli::OutputArgs;
+use crate::cli::{BaselineArgs, MergeArgs, OutputArgs};
 use monodrive::output::{OutputLock, Staging};
-use monodrive::{scenario, validate, Error};
+use monodrive::validate::shard::{self, JobKey, Shard, ShardResult};
+use monodrive::validate::{self, JobRecord};
+use monodrive::{scenario, Error};
+use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-/// Runs `jobs` with `--out` locked, prints the summary and writes the report.
-/// The logs, plots and report are staged and moved into `--out` together once
-/// all are written, so a failed run leaves the previous run's files as they were.
-/// On a first SIGINT or SIGTERM no new job starts, the running ones finish and
-/// the report of what finished is published, marked INTERRUPTED; a second signal
-/// exits at once with 130, leaving `--out` as the previous run left it.
-pub(crate) fn run(jobs: Vec<scenario::Job>, output: &OutputArgs) -> Result<Outcome, Error> {
+/// Runs `jobs` (with `shard`, only its share) with `--out` locked, prints the
+/// summary and writes the report. The logs, plots and report are staged and
+/// moved into `--out` together once all are written, so a failed run leaves
+/// the previous run's files as they were. On a first SIGINT or SIGTERM no new
+/// job starts, the running ones finish and the report of what finished is
+/// published, marked INTERRUPTED; a second signal exits at once with 130,
+/// leaving `--out` as the previous run left it.
+pub(crate) fn run(
+    jobs: Vec<scenario::Job>,
+    output: &OutputArgs,
+    shard: Option<Shard>,
+) -> Result<Outcome, Error> {
     let clock = std::time::Instant::now();
     let _lock = OutputLock::acquire(&output.out)?;
     let staging = Staging::start(&output.out)?;
     let stop = stop_on_signals()?;
     let logs = (!output.no_logs).then(|| staging.dir().join("logs"));
-    let finished =
-        validate::validate_until(&jobs, output.jobs, !output.quiet, logs.as_deref(), &stop)?;
-    let not_run: Vec<String> = jobs
+    let mine: Vec<usize> = shard.map_or_else(|| (0..jobs.len()).collect(), |s| s.jobs(&jobs));
+    let selected: Vec<scenario::Job> = mine.iter().map(|&i| jobs[i].clone()).collect();
+    let finished = validate::validate_until(
+        &selected,
+        output.jobs,
+        !output.quiet,
+        logs.as_deref(),
+        &stop,
+    )?;
+    let not_run: Vec<String> = selected
         .iter()
         .zip(&finished)
         .filter(|(_, o)| o.is_none())
         .map(|(j, _)| j.name.clone())
         .collect();
-    let outputs: Vec<validate::JobOutput> = finished.into_iter().flatten().collect();
+    let (indices, outputs): (Vec<usize>, Vec<validate::JobOutput>) = mine
+        .into_iter()
+        .zip(finished)
+        .filter_map(|(i, o)| Some((i, o?)))
+        .unzip();
+    let records = validate::report::draw(staging.dir(), &outputs, logs.is_some())?;
+    drop(outputs);
     let wall = clock.elapsed().as_secs_f64();
-    print!("{}", validate::report::summary_table(&outputs));
-    let manifest =
-        validate::report::write(staging.dir(), &outputs, wall, logs.is_some(), &not_run)?;
+    print!("{}", validate::report::summary_table(&records));
+    let mut manifest = validate::report::write(staging.dir(), &records, wall, &not_run)?;
+    if let Some(shard) = shard {
+        let result = ShardResult {
+            version: env!("CARGO_PKG_VERSION").into(),
+            shard,
+            run: jobs.iter().map(JobKey::of).collect(),
+            records: indices.into_iter().zip(records.iter().cloned()).collect(),
+            wall_seconds: wall,
+            complete: not_run.is_empty(),
+        };
+        result.write(staging.dir())?;
+        manifest.add(shard::SHARD_FILE);
+    }
     staging.publish(&manifest, not_run.is_empty())?;
-    let (pass, fail, diverged, unexpected) = validate::tally(&outputs);
+    conclude(&records, &output.out, wall, &not_run, &output.baseline)
+}
+
+/// Merges shard directories into `--out`: their records checked to be one
+/// whole run ([`shard::merge`]), their plots and logs linked or copied, and
+/// the report written from all records, as one run would have written it.
+pub(crate) fn merge(args: &MergeArgs) -> Result<Outcome, Error> {
+    let clock = std::time::Instant::now();
+    let mut shards = Vec::new();
+    for dir in &args.shards {
+        refuse_out_among_shards(&args.out, dir)?;
+        shards.push((dir.clone(), ShardResult::read(dir)?));
+    }
+    let (held, wall) = shard::merge(&shards)?;
+    let _lock = OutputLock::acquire(&args.out)?;
+    let staging = Staging::start(&args.out)?;
+    for (dir, r) in &held {
+        let mut files: Vec<String> = r.plots.iter().map(|p| format!("plots/{p}")).collect();
+        if r.logged {
+            files.push(format!("logs/{}.mcap", r.job.stem()));
+        }
+        for f in files {
+            link_or_copy(&dir.join(&f), &staging.dir().join(&f))?;
+        }
+    }
+    let records: Vec<JobRecord> = held.into_iter().map(|(_, r)| r).collect();
+    print!("{}", validate::report::summary_table(&records));
+    let manifest = validate::report::write(staging.dir(), &records, wall, &[])?;
+    staging.publish(&manifest, true)?;
+    println!(
+        "merged {} shards in {:.1} s",
+        shards.len(),
+        clock.elapsed().as_secs_f64()
+    );
+    conclude(&records, &args.out, wall, &[], &args.baseline)
+}
+
+/// Refuses `--out` being a shard's own directory: publishing there would
+/// remove the shard's files.
+fn refuse_out_among_shards(out: &Path, dir: &Path) -> Result<(), Error> {
+    let same = match (out.canonicalize(), dir.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if same {
+        return Err(Error::Argument {
+            flag: "--out",
+            value: out.display().to_string(),
+            message: "is one of the shards being merged: expected a directory of its own".into(),
+        });
+    }
+    Ok(())
+}
+
+/// Puts `from` at `to`: a hard link where the file system allows, else a copy.
+fn link_or_copy(from: &Path, to: &Path) -> Result<(), Error> {
+    if let Some(parent) = to.parent() {
+        std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
+    }
+    if std::fs::hard_link(from, to).is_ok() {
+        return Ok(());
+    }
+    std::fs::copy(from, to)
+        .map(|_| ())
+        .map_err(|e| Error::io(from, e))
+}
+
+/// The run's last lines and its outcome: interrupted, a verdict not as
+/// expected, a metric moved beyond the baseline, or all as expected.
+fn conclude(
+    records: &[JobRecord],
+    out: &Path,
+    wall: f64,
+    not_run: &[String],
+    baseline: &BaselineArgs,
+) -> Result<Outcome, Error> {
+    let (pass, fail, diverged, unexpected) = validate::tally(records);
     println!(
         "{} scenarios, {pass} PASS, {fail} FAIL, {diverged} DIVERGED; {unexpected} not as expected; {wall:.1} s; report in {}",
-        outputs.len(),
-        output.out.join("report.md").display()
+        records.len(),
+        out.join("report.md").display()
     );
     if !not_run.is_empty() {
         eprintln!(
             "interrupted: {} scenario run(s) did not start; the report covers the {} that finished",
             not_run.len(),
-            outputs.len()
+            records.len()
         );
         return Ok(Outcome::Interrupted);
     }
     // The baseline is compared (or blessed) whatever the verdicts, as before the
     // exit codes were told apart; an unexpected verdict outranks a moved metric.
-    let moved = match &output.baseline {
-        Some(path) => !check_baseline(path, &outputs, output.bless)?,
+    let moved = match &baseline.baseline {
+        Some(path) => !check_baseline(path, records, baseline.bless)?,
         None => false,
     };
-    Ok(if !validate::all_as_expected(&outputs) {
+    Ok(if !validate::all_as_expected(records) {
         Outcome::NotAsExpected
     } else if moved {
         Outcome::BaselineMoved
@@ -61,7 +169,6 @@ pub(crate) fn run(jobs: Vec<scenario::Job>, output: &OutputArgs) -> Result<Outco
         Outcome::Ok
     })
 }
-
 /// A flag set by the first SIGINT or SIGTERM; the second exits with 130.
 fn stop_on_signals() -> Result<Arc<AtomicBool>, Error> {
     use signal_hook::consts::{SIGINT, SIGTERM};
@@ -83,7 +190,7 @@ fn stop_on_signals() -> Result<Arc<AtomicBool>, Error> {
 /// Compares a run with a baseline, or with `bless` rewrites the run's entries.
 fn check_baseline(
     path: &std::path::Path,
-    outputs: &[validate::JobOutput],
+    outputs: &[JobRecord],
     bless: bool,
 ) -> Result<bool, Error> {
     use validate::baseline::Baseline;

@@ -1,0 +1,241 @@
+//! A run split into shards (`validate --shard K/N`) and merged (`monodrive
+//! merge`) gives the report one run gives; shards that are not one whole run
+//! are refused, naming the directory and what was expected.
+
+use monodrive::scenario::catalog;
+use monodrive::validate::shard::{assign, Shard, ShardResult};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The jobs the tests shard: the feet grid's 4 cells and the fig-3.4 statics.
+const SCENARIOS: &str = "validity-feet";
+
+fn monodrive(args: &[&str]) -> (Option<i32>, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_monodrive"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("monodrive-shards-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn run_shard(dir: &Path, shard: &str, scenarios: &str) {
+    let out = dir.display().to_string();
+    let (code, _, err) = monodrive(&[
+        "validate",
+        "--scenarios",
+        scenarios,
+        "--shard",
+        shard,
+        "--out",
+        &out,
+        "--quiet",
+    ]);
+    assert_eq!(code, Some(0), "shard {shard}: {err}");
+}
+
+fn merge(dirs: &[&Path], out: &Path) -> (Option<i32>, String, String) {
+    let mut args = vec!["merge".to_string()];
+    args.extend(dirs.iter().map(|d| d.display().to_string()));
+    args.extend(["--out".into(), out.display().to_string()]);
+    monodrive(&args.iter().map(String::as_str).collect::<Vec<_>>())
+}
+
+/// report.json without its wall times, which are measured, not computed.
+fn report_without_wall_times(dir: &Path) -> serde_json::Value {
+    fn strip(v: &mut serde_json::Value) {
+        match v {
+            serde_json::Value::Object(m) => {
+                m.remove("wall_seconds");
+                m.values_mut().for_each(strip);
+            }
+            serde_json::Value::Array(a) => a.iter_mut().for_each(strip),
+            _ => {}
+        }
+    }
+    let text = std::fs::read_to_string(dir.join("report.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    strip(&mut v);
+    v
+}
+
+fn files(dir: &Path) -> Vec<String> {
+    let mut out = Vec::new();
+    for sub in ["", "plots", "logs"] {
+        for e in std::fs::read_dir(dir.join(sub)).unwrap() {
+            let e = e.unwrap();
+            if e.file_type().unwrap().is_file() {
+                out.push(format!("{sub}/{}", e.file_name().to_string_lossy()));
+            }
+        }
+    }
+    out.retain(|f| !f.ends_with("shard.cbor"));
+    out.sort();
+    out
+}
+
+#[test]
+fn three_shards_merged_give_the_report_of_one_run() {
+    let root = scratch("equal");
+    let one = root.join("one");
+    let out = one.display().to_string();
+    let (code, _, err) = monodrive(&[
+        "validate",
+        "--scenarios",
+        SCENARIOS,
+        "--out",
+        &out,
+        "--quiet",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let shards: Vec<PathBuf> = (0..3).map(|k| root.join(format!("s{k}"))).collect();
+    for (k, dir) in shards.iter().enumerate() {
+        run_shard(dir, &format!("{k}/3"), SCENARIOS);
+    }
+    let merged = root.join("merged");
+    // Given in any order.
+    let (code, _, err) = merge(&[&shards[2], &shards[0], &shards[1]], &merged);
+    assert_eq!(code, Some(0), "{err}");
+    let (a, b) = (
+        report_without_wall_times(&one),
+        report_without_wall_times(&merged),
+    );
+    assert_eq!(a["scenarios"].as_array().unwrap().len(), 4);
+    assert_eq!(a, b, "the merged report.json differs from one run's");
+    // The feet map spans the shards: its cells came from three runs.
+    assert_eq!(
+        b["findings"]["maps"][0]["cells"].as_array().unwrap().len(),
+        4
+    );
+    assert_eq!(files(&one), files(&merged));
+    for f in files(&one).iter().filter(|f| f.starts_with("plots/")) {
+        let read = |d: &Path| std::fs::read(d.join(f)).unwrap();
+        assert_eq!(read(&one), read(&merged), "{f} differs");
+    }
+    // Each merged log is a complete MCAP file.
+    for f in files(&merged).iter().filter(|f| f.starts_with("logs/")) {
+        let path = merged.join(f).display().to_string();
+        let (code, _, err) = monodrive(&["inspect", "--check", &path]);
+        assert_eq!(code, Some(0), "{f}: {err}");
+    }
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
+fn shards_that_are_not_one_whole_run_are_refused() {
+    let root = scratch("refused");
+    let s: Vec<PathBuf> = (0..2).map(|k| root.join(format!("s{k}"))).collect();
+    run_shard(&s[0], "0/2", SCENARIOS);
+    run_shard(&s[1], "1/2", SCENARIOS);
+    let out = root.join("merged");
+    let refused = |dirs: &[&Path], expect: &[&str]| {
+        let (code, _, err) = merge(dirs, &out);
+        assert_eq!(code, Some(1), "{err}");
+        for e in expect {
+            assert!(err.contains(e), "expected {e:?} in: {err}");
+        }
+        assert!(
+            !out.join("report.json").exists(),
+            "a refused merge wrote a report"
+        );
+    };
+    let shown = |p: &Path| p.display().to_string();
+    refused(&[&s[0]], &[&shown(&s[0]), "shard(s) 1/2 missing"]);
+    refused(&[&s[0], &s[0]], &["is shard 0/2, and so is", &shown(&s[0])]);
+    refused(
+        &[&root],
+        &[
+            &shown(&root),
+            "cannot read shard.cbor",
+            "validate --shard K/N",
+        ],
+    );
+    // Another run's shard: other scenarios, or another count.
+    let other = root.join("other");
+    run_shard(&other, "1/2", "fig-3.4");
+    refused(
+        &[&s[0], &other],
+        &[&shown(&other), "ran other scenarios than"],
+    );
+    let three = root.join("three");
+    run_shard(&three, "1/3", SCENARIOS);
+    refused(
+        &[&s[0], &three],
+        &["is shard 1/3, expected one of 2 shards"],
+    );
+    // An interrupted shard, another version, a damaged file.
+    let edited = root.join("edited");
+    let edit = |f: &dyn Fn(&mut ShardResult)| {
+        let _ = std::fs::remove_dir_all(&edited);
+        std::fs::create_dir_all(&edited).unwrap();
+        let mut r = ShardResult::read(&s[1]).unwrap();
+        f(&mut r);
+        r.write(&edited).unwrap();
+    };
+    edit(&|r| {
+        r.complete = false;
+        r.records.pop();
+    });
+    refused(&[&s[0], &edited], &["was interrupted", "run it again"]);
+    edit(&|r| r.version = "0.0.1".into());
+    refused(&[&s[0], &edited], &["made by monodrive 0.0.1"]);
+    let first = ShardResult::read(&s[0]).unwrap().records.remove(0);
+    edit(&|r| r.records.push(first.clone()));
+    refused(&[&s[0], &edited], &["and so does", &shown(&s[0])]);
+    std::fs::write(edited.join("shard.cbor"), b"not cbor").unwrap();
+    refused(&[&s[0], &edited], &["is not a monodrive shard"]);
+    // The output directory may not be a shard's own.
+    let (code, _, err) = merge(&[&s[0], &s[1]], &s[1]);
+    assert_eq!(code, Some(1));
+    assert!(err.contains("is one of the shards being merged"), "{err}");
+    assert!(s[1].join("shard.cbor").exists());
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
+fn a_bad_shard_argument_is_a_usage_error() {
+    for bad in ["3/3", "0/0", "1", "a/b", "0/-1", "0/100001"] {
+        let (code, _, err) = monodrive(&["validate", "--shard", bad]);
+        assert_eq!(code, Some(2), "--shard {bad}: {err}");
+        assert!(err.contains("expected K/N with 0 ≤ K < N"), "{err}");
+    }
+}
+
+#[test]
+fn every_job_lands_in_one_shard_and_the_shards_balance_by_cost() {
+    let jobs = catalog(None).unwrap();
+    let cost: Vec<f64> = jobs
+        .iter()
+        .map(monodrive::validate::estimated_cost)
+        .collect();
+    let largest = cost.iter().copied().fold(0.0, f64::max);
+    for count in [1, 2, 3, 7, 64] {
+        let shard_of = assign(&jobs, count);
+        assert_eq!(shard_of, assign(&jobs, count), "deterministic");
+        let mut held = vec![0; jobs.len()];
+        let mut load = vec![0.0; count];
+        for k in 0..count {
+            for i in (Shard { index: k, count }).jobs(&jobs) {
+                held[i] += 1;
+                load[k] += cost[i];
+            }
+        }
+        assert!(held.iter().all(|&h| h == 1), "{count} shards: {held:?}");
+        // Longest-first greedy: no shard carries more than the lightest plus one job.
+        let (lo, hi) = load.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &l| {
+            (lo.min(l), hi.max(l))
+        });
+        assert!(hi <= lo + largest + 1e-9, "{count} shards: loads {load:?}");
+    }
+}
