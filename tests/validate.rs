@@ -507,3 +507,72 @@ fn a_grid_expands_into_its_named_cells_with_their_overrides() {
     use monodrive::scenario::Expected::{Fail, Pass};
     assert_eq!(expect, [(6, Fail), (8, Pass), (12, Pass), (24, Pass)]);
 }
+
+#[test]
+fn a_three_axis_grid_gives_a_map_per_pair_of_axes_per_value_of_the_third() {
+    let jobs = fixture("good/grid3.toml");
+    assert_eq!(jobs.len(), 8);
+    let outputs = validate(&jobs, 2, false, None).unwrap();
+    let findings = monodrive::validate::findings::findings(&monodrive::validate::records(&outputs));
+    type Pair = (String, String, Vec<(String, f64)>);
+    let pairs: Vec<Pair> = findings
+        .maps
+        .iter()
+        .map(|m| (m.rows.0.clone(), m.columns.0.clone(), m.fixed.clone()))
+        .collect();
+    let fixed = |axis: &str, v: f64| vec![(axis.to_string(), v)];
+    let expected = [
+        ("feet", "alpha_rate", fixed("d", 0.15)),
+        ("feet", "alpha_rate", fixed("d", 0.3)),
+        ("feet", "d", fixed("alpha_rate", 1.0)),
+        ("feet", "d", fixed("alpha_rate", 2.0)),
+        ("alpha_rate", "d", fixed("feet", 8.0)),
+        ("alpha_rate", "d", fixed("feet", 12.0)),
+    ];
+    let expected: Vec<_> = expected
+        .into_iter()
+        .map(|(r, c, f)| (r.to_string(), c.to_string(), f))
+        .collect();
+    assert_eq!(pairs, expected);
+    for m in &findings.maps {
+        // Each cell is the derived judgement of the one job at those coordinates.
+        for (r, row) in m.rows.1.iter().zip(&m.cells) {
+            for (c, cell) in m.columns.1.iter().zip(row) {
+                let at = |o: &&monodrive::validate::JobOutput| {
+                    let has =
+                        |axis: &str, v: f64| o.job.grid.iter().any(|g| g.0 == axis && g.1 == v);
+                    has(&m.rows.0, *r)
+                        && has(&m.columns.0, *c)
+                        && m.fixed.iter().all(|f| has(&f.0, f.1))
+                };
+                let job = outputs.iter().find(at).expect("a job per cell");
+                let heading = job.report.judgements[0].metrics[&Metric::HeadingChangeRelative];
+                let value = cell.map(|x| x.0).expect("every cell ran");
+                assert!(value.is_finite(), "{} {r} {c}: {value}", m.stem());
+                assert_eq!(value, heading, "{} {r} {c}", m.stem());
+            }
+        }
+    }
+}
+
+#[test]
+fn the_sweeps_parse_into_their_grids() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/sweeps");
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    let jobs = load_files(&files).unwrap();
+    assert_eq!(
+        jobs.len(),
+        4 * 7 * 6,
+        "sweeps/speed-d-feet.toml: feet × alpha_rate × d"
+    );
+    let fast_coarse = jobs
+        .iter()
+        .find(|j| j.name == "sweep-speed-d-feet[feet-8-alpha_rate-10-d-0.05]")
+        .unwrap();
+    // The later [[grid.where]] wins: alpha_rate = 10's 8 substeps over feet = 8's 4.
+    assert_eq!(fast_coarse.scenario.dynamic.as_ref().unwrap().substeps, 8);
+}
