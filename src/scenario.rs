@@ -491,13 +491,20 @@ fn printable_name(field: &str, name: &str) -> Result<(), String> {
 
 impl Scenario {
     /// Parses a scenario file's text (`file` names it in errors) into its jobs:
-    /// one, or one per `[[case]]`.
+    /// one, or one per `[[case]]` or `[grid]` cell.
     pub fn parse(text: &str, file: &str) -> Result<Vec<Job>, Error> {
+        Self::parse_with(text, file, false)
+    }
+
+    /// As [`Scenario::parse`]; with `allow_large` (`--allow-large`), as if
+    /// the file said `allow_large = true`.
+    pub fn parse_with(text: &str, file: &str, allow_large: bool) -> Result<Vec<Job>, Error> {
         let toml_error = |message: String| Error::Toml {
             file: file.to_string(),
             message,
         };
-        let base: Scenario = toml::from_str(text).map_err(|e| toml_error(e.to_string()))?;
+        let mut base: Scenario = toml::from_str(text).map_err(|e| toml_error(e.to_string()))?;
+        base.allow_large |= allow_large;
         base.check().map_err(|m| toml_error(m.to_string()))?;
         printable_name("name", &base.name).map_err(toml_error)?;
         if base.case.is_empty() && base.grid.is_none() {
@@ -518,6 +525,9 @@ impl Scenario {
             merged.remove("case");
             merged.remove("grid");
             merge(&mut merged, overrides);
+            if base.allow_large {
+                merged.insert("allow_large".into(), toml::Value::Boolean(true));
+            }
             let in_case = |m: String| toml_error(format!("case {case_name:?}: {m}"));
             let scenario: Scenario = merged
                 .try_into()
@@ -778,7 +788,7 @@ fn check_kinetostatic(
         return Err((
             "gamma",
             format!(
-                "at most {} (d, gamma) points in all (allow_large = true lifts the cap)",
+                "at most {} (d, gamma) points in all (allow_large = true or --allow-large lifts the cap)",
                 caps.points
             ),
         ));
@@ -787,7 +797,7 @@ fn check_kinetostatic(
         return Err((
             "hold",
             format!(
-                "a finite time > 0 and ≤ {} s (allow_large = true lifts the cap)",
+                "a finite time > 0 and ≤ {} s (allow_large = true or --allow-large lifts the cap)",
                 caps.duration
             ),
         ));
@@ -800,7 +810,7 @@ fn check_kinetostatic(
         return Err((
             "hold",
             format!(
-                "at most {:e} steps in all, points × hold / dt (allow_large = true lifts the cap)",
+                "at most {:e} steps in all, points × hold / dt (allow_large = true or --allow-large lifts the cap)",
                 caps.steps
             ),
         ));
@@ -828,7 +838,7 @@ fn check_dynamic(s: &DynamicSpec, travel: f64, caps: Caps) -> Result<(), (&'stat
         return Err((
             "duration",
             format!(
-                "a finite time > 0 and ≤ {} s (allow_large = true lifts the cap)",
+                "a finite time > 0 and ≤ {} s (allow_large = true or --allow-large lifts the cap)",
                 caps.duration
             ),
         ));
@@ -848,7 +858,7 @@ fn check_dynamic(s: &DynamicSpec, travel: f64, caps: Caps) -> Result<(), (&'stat
         return Err((
             "duration",
             format!(
-                "at most {:e} steps of dt = {} s (allow_large = true lifts the cap)",
+                "at most {:e} steps of dt = {} s (allow_large = true or --allow-large lifts the cap)",
                 caps.steps, s.dt
             ),
         ));
@@ -1091,7 +1101,7 @@ fn glob_pattern(p: &str) -> Result<glob::Pattern, Error> {
 /// What `--scenarios GLOB` selects: the scenario files the glob matches on
 /// disk, or else the embedded scenarios whose names it matches; the whole
 /// embedded catalog without a glob. Matching nothing is an error.
-pub fn select(pattern: Option<&str>) -> Result<Vec<Job>, Error> {
+pub fn select(pattern: Option<&str>, allow_large: bool) -> Result<Vec<Job>, Error> {
     let Some(p) = pattern else {
         return catalog(None);
     };
@@ -1106,7 +1116,7 @@ pub fn select(pattern: Option<&str>) -> Result<Vec<Job>, Error> {
         .filter(|f| f.is_file())
         .collect();
     if !files.is_empty() {
-        return load_files(&files);
+        return load_files(&files, allow_large);
     }
     let jobs = catalog(Some(p))?;
     if jobs.is_empty() {
@@ -1128,12 +1138,17 @@ pub fn select(pattern: Option<&str>) -> Result<Vec<Job>, Error> {
     Ok(jobs)
 }
 
-/// The jobs of scenario files on disk.
-pub fn load_files(paths: &[std::path::PathBuf]) -> Result<Vec<Job>, Error> {
+/// The jobs of scenario files on disk; `allow_large` lifts their caps as
+/// `allow_large = true` in each file would.
+pub fn load_files(paths: &[std::path::PathBuf], allow_large: bool) -> Result<Vec<Job>, Error> {
     let mut jobs = Vec::new();
     for path in paths {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        jobs.extend(Scenario::parse(&text, &path.display().to_string())?);
+        jobs.extend(Scenario::parse_with(
+            &text,
+            &path.display().to_string(),
+            allow_large,
+        )?);
     }
     Ok(jobs)
 }

@@ -17,7 +17,7 @@ fn data(path: &str) -> PathBuf {
 }
 
 fn fixture(name: &str) -> Vec<Job> {
-    load_files(&[data(name)]).unwrap()
+    load_files(&[data(name)], false).unwrap()
 }
 
 #[test]
@@ -92,7 +92,7 @@ fn bad_scenarios_name_the_file_the_field_and_what_was_expected() {
             .next()
             .and_then(|l| l.strip_prefix("# expect: "))
             .unwrap_or_else(|| panic!("{} lacks its `# expect:` line", path.display()));
-        let err = load_files(std::slice::from_ref(&path))
+        let err = load_files(std::slice::from_ref(&path), false)
             .err()
             .unwrap_or_else(|| panic!("{} was accepted", path.display()))
             .to_string();
@@ -460,7 +460,7 @@ fn a_scenario_beyond_the_caps_runs_only_when_it_says_allow_large() {
     };
     let refused = refused.to_string();
     assert!(
-        refused.contains("≤ 3600 s (allow_large = true lifts the cap)"),
+        refused.contains("≤ 3600 s (allow_large = true or --allow-large lifts the cap)"),
         "{refused}"
     );
     let allowed = text.replace("thesis = ", "allow_large = true\nthesis = ");
@@ -563,7 +563,7 @@ fn the_sweeps_parse_into_their_grids() {
         .map(|e| e.unwrap().path())
         .collect();
     files.sort();
-    let jobs = load_files(&files).unwrap();
+    let jobs = load_files(&files, false).unwrap();
     assert_eq!(
         jobs.len(),
         4 * 7 * 6,
@@ -575,4 +575,14 @@ fn the_sweeps_parse_into_their_grids() {
         .unwrap();
     // The later [[grid.where]] wins: alpha_rate = 10's 8 substeps over feet = 8's 4.
     assert_eq!(fast_coarse.scenario.dynamic.as_ref().unwrap().substeps, 8);
+}
+
+#[test]
+fn a_grid_beyond_its_cap_expands_only_when_allowed() {
+    let path = data("bad/grid_too_large.toml");
+    assert!(load_files(std::slice::from_ref(&path), false).is_err());
+    // --allow-large does what `allow_large = true` in the file does.
+    let jobs = load_files(&[path], true).unwrap();
+    assert_eq!(jobs.len(), 11 * 11 * 11);
+    assert!(jobs.iter().all(|j| j.scenario.allow_large));
 }

@@ -182,7 +182,7 @@ pub fn cells(grid: &toml::Table, scenario: &toml::Table, cap: usize) -> Result<V
     let count = axes.iter().map(|a| a.values.len()).product::<usize>();
     if count > cap {
         return Err(format!(
-            "[grid]: {count} cells, expected at most {cap} (allow_large = true lifts the cap 100-fold)"
+            "[grid]: {count} cells, expected at most {cap} (allow_large = true or --allow-large lifts the cap 100-fold)"
         ));
     }
     Ok((0..count).map(|n| cell(&axes, &rules, n)).collect())

@@ -91,6 +91,10 @@ pub(crate) struct ValidateArgs {
     /// gets shard.cbor for `monodrive merge`.
     #[arg(long, value_name = "K/N")]
     pub(crate) shard: Option<monodrive::validate::shard::Shard>,
+    /// Lift the scenario files' caps (durations, points, steps, grid cells) 100-fold,
+    /// as `allow_large = true` in each file would.
+    #[arg(long)]
+    pub(crate) allow_large: bool,
     #[command(flatten)]
     pub(crate) output: OutputArgs,
 }
@@ -121,6 +125,9 @@ pub(crate) struct BaselineArgs {
 pub(crate) struct RunArgs {
     /// The scenario file.
     pub(crate) scenario: PathBuf,
+    /// Lift the file's caps 100-fold, as `allow_large = true` in it would.
+    #[arg(long)]
+    pub(crate) allow_large: bool,
     #[command(flatten)]
     pub(crate) output: OutputArgs,
 }

@@ -32,11 +32,15 @@ pub(crate) fn run(cli: Cli) -> Result<Outcome, Error> {
     let done = |()| Outcome::Ok;
     match cli.command {
         Command::Validate(a) => validate::run(
-            scenario::select(a.scenarios.as_deref())?,
+            scenario::select(a.scenarios.as_deref(), a.allow_large)?,
             &a.output,
             a.shard,
         ),
-        Command::Run(a) => validate::run(scenario::load_files(&[a.scenario])?, &a.output, None),
+        Command::Run(a) => validate::run(
+            scenario::load_files(&[a.scenario], a.allow_large)?,
+            &a.output,
+            None,
+        ),
         Command::Merge(a) => validate::merge(&a),
         Command::Inspect(a) => inspect::run(&a),
         Command::SpeedAccuracy(a) => speed_accuracy::run(&a).map(done),
