@@ -1069,6 +1069,10 @@ pub const CATALOG: &[(&str, &str)] = &[
         "scenarios/validity-feet.toml",
         include_str!("../scenarios/validity-feet.toml"),
     ),
+    (
+        "scenarios/validity-frame.toml",
+        include_str!("../scenarios/validity-frame.toml"),
+    ),
 ];
 
 /// The jobs of every embedded scenario whose name (or `name[case]`, or
