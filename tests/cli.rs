@@ -111,7 +111,7 @@ fn bad_input_exits_non_zero_with_a_message() {
                 "--duration",
                 "0.5",
             ],
-            "simulation diverged at t = 0.2000 s: energy grew",
+            "simulation diverged at t = 0.3000 s: energy grew",
         ),
         (
             &["speed-accuracy", "--scenario", "fig-3.4"],

@@ -10,10 +10,14 @@
 //!   `ω² = k / (N·m_foot)` (each wheel's N feet move as one coordinate), `h` the
 //!   substep. At the default step that is a numerical damping of `k·h` on the
 //!   leader foot, 0.125 N·s/m beside the URDF's 10.
+//! - a servo driving the pendulum puts in the work Rapier writes back to the
+//!   motor (Rapier patch 5), and T + V grows by that work, to the integrator's
+//!   own energy error: the books close at the default 2 substeps.
 
 use monodrive::multibody::Settings;
 use monodrive::params::Params;
 use monodrive::robot::{generate_urdf, load_urdf_str, Description, LoadOptions, LoadedRobot};
+use rapier3d_f64::dynamics::{JointAxis, MotorModel};
 use rapier3d_f64::math::Vector;
 
 /// How the swing starts.
@@ -144,4 +148,66 @@ fn the_implicit_foot_spring_loses_energy_as_backward_euler_predicts() {
             "h = {h:e}: {measured:.5} against {predicted:.5}"
         );
     }
+}
+
+/// The held robot's pendulum driven by the thesis' servo (K = w², D = 2w,
+/// w = 10 rad/s) up the ramp α_d = 2·t for 2 s at step `dt` with `substeps`:
+/// returns (the motor's work as Rapier wrote it back, Δ(T + V), the largest
+/// T + V − E₀ on the way).
+fn driven_books(dt: f64, substeps: usize) -> (f64, f64, f64) {
+    let swing = Swing {
+        gravity: 9.81,
+        pendulum: 0.0,
+        feet_rate: [0.0, 0.0],
+    };
+    let mut robot = swinging_robot(&swing, dt);
+    robot.world.integration_parameters.num_solver_iterations = substeps;
+    let handle = robot.joint("motor").unwrap().handle;
+    let energy = |robot: &LoadedRobot| {
+        let (kinetic, potential) = robot.energies(swing.gravity);
+        kinetic + potential
+    };
+    let e0 = energy(&robot);
+    let (mut work, mut highest) = (0.0, 0.0_f64);
+    let (w, rate) = (10.0, 2.0);
+    for step in 0..(2.0 / dt).round() as usize {
+        let t = step as f64 * dt;
+        let (mb, link) = robot.world.multibody_joints.get_mut(handle).unwrap();
+        let data = &mut mb.link_mut(link).unwrap().joint.data;
+        data.set_motor_model(JointAxis::AngX, MotorModel::ForceBased);
+        data.set_motor(JointAxis::AngX, rate * t, rate, w * w, 2.0 * w);
+        robot.world.step();
+        let (mb, link) = robot.world.multibody_joints.get(handle).unwrap();
+        work += mb.link(link).unwrap().joint.data.motors[JointAxis::AngX as usize].work;
+        highest = highest.max((energy(&robot) - e0).abs());
+    }
+    (work, energy(&robot) - e0, highest)
+}
+
+#[test]
+fn the_servo_work_rapier_writes_back_closes_the_energy_books() {
+    let settings = Settings::default();
+    let (work, change, highest) = driven_books(settings.dt, settings.solver_iterations);
+    let residual = work - change;
+    println!("motor work {work:.6} J, Δ(T + V) {change:.6} J, residual {residual:.3e} J");
+    // The pendulum is lifted and swung: the servo does real work.
+    assert!(work > 0.1, "the servo did {work} J");
+    // Rapier's semi-implicit Euler keeps T + V to first order in the substep h;
+    // the free swing stays within 2·ω·h of its energy (above), and so do the
+    // books of the driven one, here against the largest energy reached.
+    let h = settings.dt / settings.solver_iterations as f64;
+    let p = Params::default();
+    let omega = (p.g / p.lp).sqrt();
+    assert!(
+        residual.abs() < 2.0 * omega * h * highest,
+        "the books are off by {residual:.3e} J, beyond 2·ω·h·E = {:.3e} J",
+        2.0 * omega * h * highest
+    );
+    // And the residual is the integrator's: it halves with the substep.
+    let (work2, change2, _) = driven_books(settings.dt, 2 * settings.solver_iterations);
+    let ratio = residual / (work2 - change2);
+    assert!(
+        (1.6..2.4).contains(&ratio),
+        "residual ratio {ratio:.3} at h, h/2"
+    );
 }

@@ -249,7 +249,8 @@ fn a_small_scenario_runs_end_to_end_and_writes_its_report() {
         );
     }
     // Both models sampled at 100 Hz over 1.5 s; the multibody's energy books balance
-    // to what it dissipates (≥ 0: it is passive but for its servos).
+    // to what it dissipates (> 0: it is passive but for its servos, and the servo
+    // work is what Rapier applied, at the default 2 substeps).
     for run in &report.runs {
         assert_eq!(run.samples, 151, "{}", run.run);
         assert!((run.simulated - 1.5).abs() < 1e-9);
@@ -257,7 +258,7 @@ fn a_small_scenario_runs_end_to_end_and_writes_its_report() {
     let mb = report.runs.iter().find(|r| r.run == "multibody").unwrap();
     let energy = mb.energy.unwrap();
     assert!(
-        energy.dissipated > -0.05,
+        energy.dissipated > 0.0,
         "the multibody created {} J",
         -energy.dissipated
     );
@@ -301,9 +302,10 @@ fn a_kinetostatic_scenario_measures_hookes_law_on_the_multibody() {
 
 #[test]
 fn a_diverging_run_is_stopped_reported_and_the_others_go_on() {
-    // The fixture pins a coarse solver: one 10 ms substep with one PGS
-    // iteration, which creates energy within 0.2 s. A large dt alone does not
-    // do it: Rapier's soft contacts stay stable at dt = 10 ms.
+    // The fixture pins a coarse solver on a fast motor: one 10 ms substep with
+    // one PGS iteration at 300 rad/s, which creates energy within 0.1 s. A large
+    // dt alone does not do it: with the servo work booked as Rapier applies it,
+    // the same solver at 1 rad/s creates 10 mJ in 3 s, within the guard's floor.
     let mut jobs = fixture("good/diverging.toml");
     jobs.extend(fixture("good/static.toml"));
     let outputs = validate(&jobs, 2, false, None).unwrap();
@@ -380,11 +382,13 @@ fn the_default_solver_settings_agree_with_the_fine_reference_and_the_study_is_wr
         "{:?}",
         row.errors
     );
-    // dt = 5 ms on one substep blows up: the study records it and goes on.
+    // dt = 5 ms on one substep runs (its servo work booked as Rapier applied
+    // it, it creates no energy) but walks further off the reference.
+    assert_eq!(study.rows[1].outcome, Outcome::Finished);
+    let coarse_error = study.rows[1].errors[&Metric::PositionRms];
     assert!(
-        matches!(study.rows[1].outcome, Outcome::Diverged { .. }),
-        "{:?}",
-        study.rows[1].outcome
+        coarse_error > 3.0 * e(Metric::PositionRms),
+        "{coarse_error} m"
     );
     let dir = std::env::temp_dir().join(format!("monodrive-study-{}", std::process::id()));
     write_study(&dir, &study).unwrap();
@@ -397,10 +401,7 @@ fn the_default_solver_settings_agree_with_the_fine_reference_and_the_study_is_wr
         e(Metric::PositionRms)
     );
     let md = std::fs::read_to_string(dir.join("speed-accuracy.md")).unwrap();
-    assert!(
-        md.contains("**(default)**") && md.contains("DIVERGED"),
-        "{md}"
-    );
+    assert!(md.contains("**(default)**"), "{md}");
     let svg = std::fs::read_to_string(dir.join("speed-accuracy.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("position RMS error"));
     std::fs::remove_dir_all(&dir).unwrap();
@@ -410,10 +411,10 @@ fn the_default_solver_settings_agree_with_the_fine_reference_and_the_study_is_wr
 fn thirty_two_feet_stand_on_the_default_pgs_iterations() {
     // With the mimic couplings exact, the 32-foot robot that needed 12 PGS
     // iterations while they were constraints walks on the default 4.
-    let mut jobs = fixture("good/diverging.toml");
+    let mut jobs = fixture("good/small.toml");
     jobs[0].scenario.robot.feet = 32;
     let spec = jobs[0].scenario.dynamic.as_mut().unwrap();
-    (spec.dt, spec.substeps, spec.pgs_iterations) = (1e-3, 2, None);
+    (spec.duration, spec.pgs_iterations) = (0.5, None);
     let outputs = validate(&jobs, 1, false, None).unwrap();
     let mb = outputs[0]
         .report
@@ -429,7 +430,7 @@ fn thirty_two_feet_stand_on_the_default_pgs_iterations() {
 fn a_study_whose_reference_diverges_says_so() {
     use monodrive::validate::speed_accuracy::{run_study, write_study, SolverPoint};
     // A reference as coarse as the diverging fixture's own solver (one 10 ms
-    // substep, one PGS iteration) creates energy within 0.2 s.
+    // substep, one PGS iteration, at its 300 rad/s) creates energy within 0.2 s.
     let jobs = fixture("good/diverging.toml");
     let coarse = SolverPoint {
         dt: 0.01,

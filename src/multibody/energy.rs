@@ -37,11 +37,13 @@ impl EnergyAudit {
 }
 
 /// Energy the multibody may create before it counts as diverged: a floor
-/// plus a fraction of the gross work through the servos. The audit books each
-/// servo's force once per step while Rapier applies it per substep, an error
-/// that grows with the power through the motor (measured: 0.55 J of 1.2 J
-/// gross at α̇_d = 10 rad/s); a blow-up creates energy without bound.
-const ENERGY_CREATED_LIMIT: (f64, f64) = (0.5, 0.5);
+/// plus a fraction of the gross work through the servos. The servos' work is
+/// what Rapier applied, substep by substep (Rapier patch 5), so the books are
+/// off only by the integrator's own energy error, first order in the substep:
+/// 0.3 % of the work on the driven pendulum at the default step
+/// (`tests/multibody_energy.rs`), and no catalog run creates energy (each
+/// dissipates ≥ 14 mJ). A blow-up creates energy without bound.
+const ENERGY_CREATED_LIMIT: (f64, f64) = (0.05, 0.05);
 
 /// Checks that the energy created since the first sample, −dissipated in its
 /// [`EnergyAudit`], stays within [`ENERGY_CREATED_LIMIT`].

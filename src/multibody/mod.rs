@@ -55,8 +55,11 @@ impl Default for Settings {
     /// For trajectories: 1 ms × 2 substeps × 4 PGS, at 1.6× the step rate of 4
     /// substeps. Against a 0.25 ms × 2 reference on α_d = 1·t, d = 0.3 it walks
     /// 14.6 mm RMS off, within 1.3× of the noise floor (11.2 mm, how far the walk
-    /// on discrete feet amplifies any perturbation), as 4 substeps do (14.5 mm);
-    /// 1 substep (10.9 mm) creates twice the energy (`monodrive speed-accuracy`).
+    /// on discrete feet amplifies any perturbation), as 4 substeps do (14.5 mm).
+    /// 1 substep is as close there (10.9 mm, 1.46× the step rate) but not on the
+    /// other jobs measured: 23 against 9 mm at α_d = 3·t (floor 0.08 mm), 16
+    /// against 14 mm at 0.3·t, d = 0.15 (`monodrive speed-accuracy`; no setting
+    /// creates energy once the servo work is Rapier's own).
     fn default() -> Self {
         Self {
             dt: 1e-3,
@@ -130,7 +133,6 @@ struct Actuated {
     index: usize,
     handle: MultibodyJointHandle,
     axis: JointAxis,
-    effort: f64,
     /// The gains applied during the current step.
     gains: ServoGains,
     /// The effort (N·m or N) the servo applied over the last step.
@@ -155,18 +157,21 @@ impl Actuated {
         }
     }
 
-    /// Books the step just taken: the effort the implicit servo applied is its
-    /// gains at the step's start evaluated at the end state (Rapier solves it
-    /// implicitly), clamped to the effort limit; its work is effort·rate·dt.
-    /// Returns the joint's (position, rate).
-    fn book(&mut self, robot: &LoadedRobot, dt: f64) -> (f64, f64) {
+    /// Books the step just taken from what Rapier wrote back to the joint's
+    /// motor (Rapier patch 5): its work over the step, the sum over the
+    /// substeps of its impulse times the joint displacement it drove, and the
+    /// effort it applied in the last substep, impulse / substep (the row's
+    /// impulse acts on the joint with the opposite sign). Returns the joint's
+    /// (position, rate).
+    fn book(&mut self, robot: &LoadedRobot, substep: f64) -> (f64, f64) {
         let joint = &robot.joints[self.index];
         let (position, rate) = (robot.joint_position(joint), robot.joint_velocity(joint));
-        self.applied = self
-            .gains
-            .torque(position, rate)
-            .clamp(-self.effort, self.effort);
-        self.work += self.applied * rate * dt;
+        if let Some((mb, link)) = robot.world.multibody_joints.get(self.handle) {
+            let motor =
+                &mb.link(link).expect("actuated link").joint.data.motors[self.axis as usize];
+            self.applied = -motor.impulse / substep;
+            self.work += motor.work;
+        }
         (position, rate)
     }
 }
@@ -289,6 +294,7 @@ impl MultibodySim {
             let index = joint_index(robot, name);
             let joint = &robot.joints[index];
             let (handle, effort) = (joint.handle, joint.effort);
+            // Rapier's motor clamps its impulse to effort · substep.
             let (mb, link) = robot
                 .world
                 .multibody_joints
@@ -301,7 +307,6 @@ impl MultibodySim {
                 index,
                 handle,
                 axis,
-                effort,
                 gains: ServoGains::default(),
                 applied: 0.0,
                 work: 0.0,
@@ -368,8 +373,9 @@ impl MultibodySim {
         let heading = frames::heading(a);
         self.theta = frames::unwrap(self.theta, self.theta_raw, heading);
         self.theta_raw = heading;
-        let (alpha, _) = self.motor.book(&self.robot, self.settings.dt);
-        self.carriage.book(&self.robot, self.settings.dt);
+        let substep = self.settings.dt / self.settings.solver_iterations as f64;
+        let (alpha, _) = self.motor.book(&self.robot, substep);
+        self.carriage.book(&self.robot, substep);
         let shaft = &self.robot.world.bodies[self.shaft];
         let velocities = self.robot.multibody().generalized_velocity();
         if !(shaft.translation().is_finite()
