@@ -5,11 +5,12 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use monodrive::control::{AlphaProfile, CarriagePlan, Inputs, MotorLaw};
+use monodrive::motion::Pose;
 use monodrive::params::Params;
 use monodrive::reduced::dynamic::Dynamic;
 use monodrive::reduced::kinetostatic::{solutions, Kinetostatic, Stance};
 use monodrive::reduced::planar::Planar;
-use monodrive::reduced::run::{run, Drive, Pose, DEFAULT_STEPPING};
+use monodrive::reduced::run::{run, Drive, DEFAULT_STEPPING};
 use monodrive::reduced::Variant;
 use monodrive::robot::{generate_urdf, Description};
 

@@ -100,6 +100,18 @@ pub struct Pendulum {
     pub gravity_torque: f64,
 }
 
+/// The slope of the thesis' motor drive of ch. 4–5, α_d = 0.1·t \[rad/s\].
+pub const THESIS_ALPHA_RATE: f64 = 0.1;
+
+/// The thesis' motor drive of ch. 4–5: α_d = 0.1·t and its motor law at w = 10 rad/s.
+pub const THESIS_DRIVE: (AlphaProfile, MotorLaw) = (
+    AlphaProfile::Ramp {
+        rate: THESIS_ALPHA_RATE,
+        start: 0.0,
+    },
+    MotorLaw::Thesis { w: 10.0 },
+);
+
 /// A torque law as a spring-damper: τ = K(α_target − α) + D(α̇_target − α̇).
 /// This is exactly what Rapier's ForceBased joint motor applies, implicitly.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

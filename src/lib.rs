@@ -10,6 +10,7 @@ pub mod control;
 pub mod error;
 pub mod frames;
 pub mod metrics;
+pub mod motion;
 pub mod multibody;
 pub mod output;
 pub mod params;

@@ -4,11 +4,12 @@
 
 use monodrive::control::{AlphaProfile, CarriagePlan, Inputs, MotorLaw};
 use monodrive::metrics::fit_circle;
+use monodrive::motion::Pose;
 use monodrive::params::Params;
 use monodrive::reduced::dynamic::Dynamic;
 use monodrive::reduced::ode::{integrate, Flow, Stepping};
 use monodrive::reduced::planar::{self, Planar};
-use monodrive::reduced::run::{run, Drive, Pose, ReducedModel, ReducedRun, DEFAULT_STEPPING};
+use monodrive::reduced::run::{run, Drive, ReducedModel, ReducedRun, DEFAULT_STEPPING};
 use monodrive::reduced::Variant;
 use monodrive::robot::{generate_urdf, Description};
 use monodrive::state::State;

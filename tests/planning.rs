@@ -1,10 +1,12 @@
 //! Thesis ch. 5: Dubins plans executed through the carriage, perfect (steps)
 //! and real (d_dot ramps), on the reduced models.
 
+use monodrive::control::THESIS_DRIVE;
+use monodrive::motion::Command;
+use monodrive::motion::Pose;
 use monodrive::params::Params;
 use monodrive::planning::dubins::shortest;
-use monodrive::planning::{carriage_profile, Command, Profile, Transitions, THESIS_DRIVE};
-use monodrive::reduced::run::Pose;
+use monodrive::planning::{carriage_profile, Profile, Transitions};
 use monodrive::reduced::steering::Steering;
 use monodrive::reduced::{ReducedRobot, Variant};
 use monodrive::robot::{generate_urdf, Description};

@@ -2,11 +2,12 @@
 //! Table 3.1 (the default robot), printed as the table the docs quote.
 
 use monodrive::control::{AlphaProfile, CarriagePlan, Inputs, MotorLaw};
+use monodrive::motion::Pose;
 use monodrive::params::Params;
 use monodrive::reduced::dynamic::Dynamic;
 use monodrive::reduced::kinetostatic::{Kinetostatic, Stance};
 use monodrive::reduced::planar::Planar;
-use monodrive::reduced::run::{run, Drive, Pose, ReducedModel, DEFAULT_STEPPING};
+use monodrive::reduced::run::{run, Drive, ReducedModel, DEFAULT_STEPPING};
 use monodrive::reduced::steering::Steering;
 use monodrive::reduced::Variant;
 use monodrive::robot::{generate_urdf, Description};

@@ -34,8 +34,8 @@ impl Default for SimRequest {
         Self {
             duration: 20.0,
             d: 0.0,
-            alpha_rate: 0.1,
-            law: MotorLaw::Thesis { w: 10.0 },
+            alpha_rate: crate::control::THESIS_ALPHA_RATE,
+            law: crate::control::THESIS_DRIVE.1,
             settings: Settings::default(),
             sample_every: 10,
             allow_large: false,

@@ -3,7 +3,7 @@
 //! poses for a turning radius ρ, turned into [`Command`]s.
 
 use super::Command;
-use crate::reduced::run::Pose;
+use crate::motion::Pose;
 use dubins_paths::f64::{DubinsPath, PosRot};
 use dubins_paths::SegmentType;
 use serde::Serialize;

@@ -13,33 +13,8 @@
 pub mod dubins;
 
 use crate::control::{AlphaProfile, MotorLaw};
+use crate::motion::{Command, Pose};
 use serde::{Deserialize, Serialize};
-
-/// One open-loop command.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum Command {
-    /// Turn until θ has changed by `angle` (positive: left) \[rad\].
-    Turn {
-        /// A \[rad\].
-        angle: f64,
-    },
-    /// Go straight for `length` \[m\] of path.
-    Straight {
-        /// L \[m\].
-        length: f64,
-    },
-}
-
-impl Command {
-    /// The carriage position this command drives with.
-    pub fn carriage_target(&self, d_max: f64) -> f64 {
-        match *self {
-            Command::Turn { angle } => d_max * angle.signum(),
-            Command::Straight { .. } => 0.0,
-        }
-    }
-}
 
 /// How the carriage moves between set points.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
@@ -62,7 +37,7 @@ impl Transitions {
 }
 
 /// The d(t) that drives a command list, found by running the planar model
-/// of `variant` (5.2.2) on a motor drive (the thesis': [`THESIS_DRIVE`]).
+/// of `variant` (5.2.2) on a motor drive (the thesis': [`crate::control::THESIS_DRIVE`]).
 #[derive(Debug, Clone, Serialize)]
 pub struct Profile {
     /// (t, d) set points and the speed d moves between them at.
@@ -72,17 +47,8 @@ pub struct Profile {
     /// When the last command ended.
     pub finished_at: Option<f64>,
     /// The pose there (or at the time limit).
-    pub end: crate::reduced::run::Pose,
+    pub end: Pose,
 }
-
-/// The thesis' motor drive of ch. 4–5: α_d = 0.1·t and its motor law at w = 10 rad/s.
-pub const THESIS_DRIVE: (AlphaProfile, MotorLaw) = (
-    AlphaProfile::Ramp {
-        rate: 0.1,
-        start: 0.0,
-    },
-    MotorLaw::Thesis { w: 10.0 },
-);
 
 /// Runs `commands` from `start` as [`Profile`] says, under the motor drive
 /// `(α_d, law)`, for at most `limit` simulated seconds.
@@ -90,7 +56,7 @@ pub const THESIS_DRIVE: (AlphaProfile, MotorLaw) = (
 pub fn carriage_profile(
     description: &crate::robot::Description,
     g: f64,
-    start: crate::reduced::run::Pose,
+    start: Pose,
     commands: &[Command],
     transitions: Transitions,
     variant: crate::reduced::Variant,
@@ -98,7 +64,7 @@ pub fn carriage_profile(
     limit: f64,
 ) -> Result<Profile, crate::Error> {
     use crate::control::{CarriagePlan, Inputs};
-    use crate::reduced::run::{run, Drive, Pose, DEFAULT_STEPPING};
+    use crate::reduced::run::{run, Drive, DEFAULT_STEPPING};
     let model = crate::reduced::planar::Planar::new(description, g, variant)?;
     let inputs = Inputs {
         alpha: drive.0.clone(),

@@ -36,9 +36,10 @@
 //! thesis' remark on J1 leaves out but its p2 keeps.
 
 use super::kinetostatic::NoEquilibrium;
-use super::run::{Pose, ReducedModel};
+use super::run::ReducedModel;
 use super::{ReducedRobot, Variant};
 use crate::control::Inputs;
+use crate::motion::Pose;
 use crate::robot::Description;
 use crate::state::State;
 use nalgebra::{SMatrix, SVector};

@@ -19,9 +19,10 @@
 //! same system, which a test checks.
 
 use super::kinetostatic::NoEquilibrium;
-use super::run::{Pose, ReducedModel};
+use super::run::ReducedModel;
 use super::{ReducedRobot, Variant};
 use crate::control::Inputs;
+use crate::motion::Pose;
 use crate::robot::Description;
 use crate::state::State;
 use nalgebra::{Matrix2, Matrix3x2, Vector2, Vector3};

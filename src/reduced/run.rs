@@ -8,21 +8,8 @@
 
 use super::ode::{integrate, Dense, Flow, OdeError, Stats, Stepping};
 use crate::control::{CarriagePlan, Inputs};
-use crate::planning::Command;
+use crate::motion::{Command, Pose};
 use crate::state::State;
-use serde::{Deserialize, Serialize};
-
-/// A planar pose.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Pose {
-    /// x \[m\].
-    pub x: f64,
-    /// y \[m\].
-    pub y: f64,
-    /// Heading θ \[rad\].
-    pub theta: f64,
-}
 
 /// What the runner needs of a model whose state is `[f64; N]`.
 pub trait ReducedModel<const N: usize> {

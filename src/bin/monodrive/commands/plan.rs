@@ -2,7 +2,8 @@
 
 use super::{params, print_json};
 use crate::cli::PlanArgs;
-use monodrive::planning::{carriage_profile, dubins, THESIS_DRIVE};
+use monodrive::control::THESIS_DRIVE;
+use monodrive::planning::{carriage_profile, dubins};
 use monodrive::reduced::kinetostatic::Kinetostatic;
 use monodrive::reduced::steering::Steering;
 use monodrive::robot::{generate_urdf, Description};
