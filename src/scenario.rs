@@ -3,24 +3,31 @@
 //! them as tolerances with expected verdicts.
 //!
 //! A file is parsed strictly (unknown fields are errors that name the line and
-//! the field), then checked for values serde cannot check (positive durations,
-//! carriage positions within the travel, runs that compare something). A file
-//! may hold `[[case]]` tables: each is merged over the file's own tables and
-//! becomes one job, so a parameter study is one scenario (thesis Figs. 3.7–3.12).
+//! the field), then checked for values serde cannot check (`checks.rs`:
+//! positive durations, carriage positions within the travel, runs that compare
+//! something). A file may hold `[[case]]` tables or a [`grid`]: each case is
+//! merged over the file's own tables and becomes one job, so a parameter study
+//! is one scenario (thesis Figs. 3.7–3.12). `catalog.rs` holds the embedded
+//! scenarios and what `--scenarios` selects.
 
 use crate::control::{AlphaProfile, MotorLaw};
 use crate::error::Error;
+use crate::motion::{Command, Pose};
 use crate::multibody::Settings;
 use crate::params::Params;
-use crate::planning::{Command, Transitions};
+use crate::planning::Transitions;
 use crate::reduced::kinetostatic::Model as StaticModel;
-use crate::reduced::run::Pose;
 use crate::reduced::Variant;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt;
 
+mod catalog;
+mod checks;
 pub mod grid;
+
+pub use catalog::{catalog, catalog_with, load_files, select, CATALOG};
+use checks::Caps;
 
 /// One scenario as written in its file.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -308,6 +315,19 @@ pub struct Comparison {
     /// Why this is expected.
     #[serde(default)]
     pub why: String,
+    /// A claim only `validate --full` makes: its runs are too long for the
+    /// main job (chapter 5's plans driven on the multibody).
+    #[serde(default)]
+    pub full: bool,
+}
+
+/// How scenario files are read.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Options {
+    /// Lift the caps 100-fold, as `allow_large = true` in each file would (`--allow-large`).
+    pub allow_large: bool,
+    /// Keep the claims marked `full = true` (`--full`); without, they are dropped.
+    pub full: bool,
 }
 
 /// An expected verdict.
@@ -413,7 +433,7 @@ fn default_log_rate() -> f64 {
     100.0
 }
 fn thesis_law() -> MotorLaw {
-    MotorLaw::Thesis { w: 10.0 }
+    crate::control::THESIS_DRIVE.1
 }
 fn real() -> Transitions {
     Transitions::Real
@@ -493,12 +513,21 @@ impl Scenario {
     /// Parses a scenario file's text (`file` names it in errors) into its jobs:
     /// one, or one per `[[case]]` or `[grid]` cell.
     pub fn parse(text: &str, file: &str) -> Result<Vec<Job>, Error> {
-        Self::parse_with(text, file, false)
+        Self::parse_with(text, file, Options::default())
     }
 
-    /// As [`Scenario::parse`]; with `allow_large` (`--allow-large`), as if
-    /// the file said `allow_large = true`.
-    pub fn parse_with(text: &str, file: &str, allow_large: bool) -> Result<Vec<Job>, Error> {
+    /// As [`Scenario::parse`], read with `options`.
+    pub fn parse_with(text: &str, file: &str, options: Options) -> Result<Vec<Job>, Error> {
+        let mut jobs = Self::parse_all(text, file, options.allow_large)?;
+        for job in &mut jobs {
+            job.scenario.compare.retain(|c| options.full || !c.full);
+        }
+        Ok(jobs)
+    }
+
+    /// Every job of the file, `full` claims included; with `allow_large`, as
+    /// if the file said `allow_large = true`.
+    fn parse_all(text: &str, file: &str, allow_large: bool) -> Result<Vec<Job>, Error> {
         let toml_error = |message: String| Error::Toml {
             file: file.to_string(),
             message,
@@ -588,124 +617,6 @@ impl Scenario {
             .collect()
     }
 
-    /// Checks what serde cannot: exactly one of `kinetostatic`/`dynamic`,
-    /// finite positive times, carriage positions within the travel, known
-    /// run names, tolerances that fit the kind, commands that end.
-    fn check(&self) -> Result<(), CheckError> {
-        let bad = |field: &str, expected: &str| {
-            Err(CheckError {
-                field: field.to_string(),
-                expected: expected.to_string(),
-            })
-        };
-        if self.name.is_empty() || self.name.contains(char::is_whitespace) {
-            return bad("name", "a non-empty name without spaces");
-        }
-        self.robot.validate().map_err(|e| CheckError {
-            field: "robot".into(),
-            expected: e.to_string(),
-        })?;
-        let travel = self.robot.carriage_travel;
-        let kinetostatic = match (&self.kinetostatic, &self.dynamic) {
-            (Some(s), None) => {
-                check_kinetostatic(s, travel, Caps::of(self.allow_large)).map_err(
-                    |(field, expected)| CheckError {
-                        field: format!("kinetostatic.{field}"),
-                        expected,
-                    },
-                )?;
-                true
-            }
-            (None, Some(s)) => {
-                check_dynamic(s, travel, Caps::of(self.allow_large)).map_err(
-                    |(field, expected)| CheckError {
-                        field: format!("dynamic.{field}"),
-                        expected,
-                    },
-                )?;
-                false
-            }
-            _ => {
-                return bad(
-                    "kinetostatic/dynamic",
-                    "exactly one of [kinetostatic] and [dynamic]",
-                )
-            }
-        };
-        if self.compare.is_empty() {
-            return bad("compare", "at least one [[compare]] table");
-        }
-        let perfect_steps = matches!(
-            self.dynamic.as_ref().map(|d| &d.carriage),
-            Some(CarriageSpec::Steps {
-                transitions: Transitions::Perfect,
-                ..
-            })
-        );
-        if perfect_steps
-            && self
-                .compare
-                .iter()
-                .any(|c| c.model == "multibody" || c.against == "multibody")
-        {
-            return bad(
-                "dynamic.carriage.transitions",
-                "\"real\" when the multibody runs: the multibody's carriage cannot jump (compare `derived/perfect` against `derived` instead)",
-            );
-        }
-        for (i, c) in self.compare.iter().enumerate() {
-            let field = |f: &str| format!("compare[{}].{f}", i + 1);
-            let names = if kinetostatic {
-                "multibody, exact, two_feet, as_printed, derived, or thesis"
-            } else {
-                "multibody, as_printed, derived, as_printed/perfect or derived/perfect"
-            };
-            let thesis = kinetostatic && c.model == THESIS;
-            if !thesis && RunId::parse(&c.model, kinetostatic).is_none() {
-                return bad(&field("model"), names);
-            }
-            if !thesis && RunId::parse(&c.against, kinetostatic).is_none() {
-                return bad(&field("against"), names);
-            }
-            if !thesis && c.model == c.against {
-                return bad(&field("against"), "a run other than `model`");
-            }
-            if c.tolerances.is_empty() {
-                return bad(&field("tolerances"), "at least one metric bound");
-            }
-            for (m, &v) in &c.tolerances {
-                if m.is_static() != kinetostatic || (thesis != (*m == Metric::ThesisRangeMax)) {
-                    let expected = if thesis {
-                        "thesis_range_max only (a `thesis` comparison)".to_string()
-                    } else if kinetostatic {
-                        "a kinetostatic metric (r1_max, r2_max, height_max, beta_max, load_relative_max)".to_string()
-                    } else {
-                        "a trajectory metric (position_*, heading_*, phi_rms, gamma_rms, r1_rms, r2_rms, path_length_relative, turning_radius_relative)".to_string()
-                    };
-                    return bad(&field(&format!("tolerances.{}", m.name())), &expected);
-                }
-                if !(v.is_finite() && v >= 0.0) {
-                    return bad(
-                        &field(&format!("tolerances.{}", m.name())),
-                        "a finite bound ≥ 0",
-                    );
-                }
-            }
-            if thesis
-                && self
-                    .kinetostatic
-                    .as_ref()
-                    .is_some_and(|s| s.reference.is_empty())
-            {
-                return bad(
-                    "kinetostatic.reference",
-                    "thesis ranges for a `thesis` comparison",
-                );
-            }
-        }
-        Ok(())
-    }
-
     /// The comparisons, with run names resolved.
     pub fn claims(&self) -> Vec<Claim> {
         let kinetostatic = self.kinetostatic.is_some();
@@ -742,237 +653,8 @@ impl Scenario {
     }
 }
 
-/// The fastest α_d ramp a scenario may ask for \[rad/s\].
-const MAX_ALPHA_RATE: f64 = 1000.0;
-
-/// How large a scenario may be: its longest run or hold \[s\] (chapter 5's
-/// longest plan is 150 s), its most kinetostatic points, and its most steps
-/// ([`Settings::MAX_STEPS`]); 100 times that with `allow_large = true`.
-#[derive(Debug, Clone, Copy)]
-struct Caps {
-    duration: f64,
-    points: usize,
-    steps: f64,
-    cells: usize,
-}
-
 /// A case name, the table it merges over the scenario's, its grid coordinates.
 type Variation = (String, toml::Table, Vec<(String, f64)>);
-
-impl Caps {
-    fn of(allow_large: bool) -> Self {
-        let scale = if allow_large { 100 } else { 1 };
-        Self {
-            duration: 3600.0 * scale as f64,
-            points: 10_000 * scale,
-            steps: Settings::MAX_STEPS * scale as f64,
-            cells: 1000 * scale,
-        }
-    }
-}
-
-/// A `[kinetostatic]` table's checks; the field is relative to it.
-fn check_kinetostatic(
-    s: &StaticSpec,
-    travel: f64,
-    caps: Caps,
-) -> Result<(), (&'static str, String)> {
-    let within = |d: f64| within_travel(d, travel);
-    if s.d.is_empty() || !s.d.iter().all(|&d| within(d)) {
-        return Err(("d", travel_expected(travel)));
-    }
-    if s.gamma.is_empty() || !s.gamma.iter().all(|g| g.is_finite()) {
-        return Err(("gamma", "a non-empty list of finite angles [rad]".into()));
-    }
-    if s.d.len() * s.gamma.len() > caps.points {
-        return Err((
-            "gamma",
-            format!(
-                "at most {} (d, gamma) points in all (allow_large = true or --allow-large lifts the cap)",
-                caps.points
-            ),
-        ));
-    }
-    if !(positive(s.hold) && s.hold <= caps.duration) {
-        return Err((
-            "hold",
-            format!(
-                "a finite time > 0 and ≤ {} s (allow_large = true or --allow-large lifts the cap)",
-                caps.duration
-            ),
-        ));
-    }
-    if !Settings::DT_RANGE.contains(&s.dt) {
-        return Err(("dt", Settings::dt_expected()));
-    }
-    let steps = (s.d.len() * s.gamma.len()) as f64 * s.hold / s.dt;
-    if steps > caps.steps {
-        return Err((
-            "hold",
-            format!(
-                "at most {:e} steps in all, points × hold / dt (allow_large = true or --allow-large lifts the cap)",
-                caps.steps
-            ),
-        ));
-    }
-    let [lo, hi] = s.gamma_range;
-    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-        return Err(("gamma_range", "[low, high] with low < high [rad]".into()));
-    }
-    for r in &s.reference {
-        if r.d.is_empty() || !r.d.iter().all(|&d| within(d)) {
-            return Err(("reference.d", travel_expected(travel)));
-        }
-        if !(r.min.is_finite() && r.max.is_finite() && r.min <= r.max) {
-            return Err(("reference", "finite min ≤ max".into()));
-        }
-    }
-    Ok(())
-}
-
-/// A `[dynamic]` table's checks; the field is relative to it.
-fn check_dynamic(s: &DynamicSpec, travel: f64, caps: Caps) -> Result<(), (&'static str, String)> {
-    let within = |d: f64| within_travel(d, travel);
-    let travel_text = || travel_expected(travel);
-    if !(positive(s.duration) && s.duration <= caps.duration) {
-        return Err((
-            "duration",
-            format!(
-                "a finite time > 0 and ≤ {} s (allow_large = true or --allow-large lifts the cap)",
-                caps.duration
-            ),
-        ));
-    }
-    if let Some(m) = s.multibody_duration {
-        if !(positive(m) && m <= s.duration) {
-            return Err((
-                "multibody_duration",
-                format!("a time in (0, duration = {}] s", s.duration),
-            ));
-        }
-    }
-    if !Settings::DT_RANGE.contains(&s.dt) {
-        return Err(("dt", Settings::dt_expected()));
-    }
-    if s.duration / s.dt > caps.steps {
-        return Err((
-            "duration",
-            format!(
-                "at most {:e} steps of dt = {} s (allow_large = true or --allow-large lifts the cap)",
-                caps.steps, s.dt
-            ),
-        ));
-    }
-    for (field, n) in [
-        ("substeps", Some(s.substeps)),
-        ("pgs_iterations", s.pgs_iterations),
-    ] {
-        if n.is_some_and(|n| !(1..=64).contains(&n)) {
-            return Err((field, "a whole number in 1..=64".into()));
-        }
-    }
-    if !(positive(s.log_rate) && s.log_rate * s.dt <= 1.0 + 1e-12) {
-        return Err((
-            "log_rate",
-            format!("a rate in (0, 1/dt = {}] Hz", 1.0 / s.dt),
-        ));
-    }
-    let steps = 1.0 / (s.log_rate * s.dt);
-    if (steps - steps.round()).abs() > 1e-9 {
-        return Err((
-            "log_rate",
-            format!("1/(log_rate·dt) a whole number of steps (dt = {})", s.dt),
-        ));
-    }
-    if !(s.start.x.is_finite() && s.start.y.is_finite() && s.start.theta.is_finite()) {
-        return Err(("start", "a pose of finite numbers".into()));
-    }
-    let w = s.law.w();
-    if !positive(w) {
-        return Err(("law.w", "a finite gain > 0 [rad/s]".into()));
-    }
-    match &s.alpha {
-        AlphaProfile::Ramp { rate, start } => {
-            if !(rate.abs() <= MAX_ALPHA_RATE && start.is_finite()) {
-                return Err((
-                    "alpha",
-                    format!("a finite start and a rate within ±{MAX_ALPHA_RATE} rad/s"),
-                ));
-            }
-        }
-        AlphaProfile::Constant { value } => {
-            if !value.is_finite() {
-                return Err(("alpha.value", "a finite angle [rad]".into()));
-            }
-        }
-        AlphaProfile::Piecewise { points } => {
-            if points.is_empty() || !increasing(points) {
-                return Err((
-                    "alpha.points",
-                    "[t, alpha] pairs, finite, with increasing t".into(),
-                ));
-            }
-        }
-    }
-    match &s.carriage {
-        CarriageSpec::Hold { d } => {
-            if !within(*d) {
-                return Err(("carriage.d", travel_text()));
-            }
-        }
-        CarriageSpec::Steps { points, .. } => {
-            if points.is_empty() || !increasing(points) || points.iter().any(|p| p.0 < 0.0) {
-                return Err((
-                    "carriage.points",
-                    "[t, d] pairs with increasing t ≥ 0".into(),
-                ));
-            }
-            if !points.iter().all(|p| within(p.1)) {
-                return Err(("carriage.points", travel_text()));
-            }
-        }
-        CarriageSpec::Commands { commands, .. } => {
-            if commands.is_empty() {
-                return Err(("carriage.commands", "at least one command".into()));
-            }
-            for c in commands {
-                let ok = match *c {
-                    Command::Turn { angle } => angle.is_finite() && angle != 0.0,
-                    Command::Straight { length } => length.is_finite() && length > 0.0,
-                };
-                if !ok {
-                    return Err((
-                        "carriage.commands",
-                        "turns by a finite non-zero angle and straights of finite length > 0 (others never end)".into(),
-                    ));
-                }
-            }
-        }
-        CarriageSpec::Goal { to, .. } => {
-            if !(to.x.is_finite() && to.y.is_finite() && to.theta.is_finite()) {
-                return Err(("carriage.to", "a pose of finite numbers".into()));
-            }
-        }
-    }
-    Ok(())
-}
-
-fn positive(x: f64) -> bool {
-    x.is_finite() && x > 0.0
-}
-
-fn within_travel(d: f64, travel: f64) -> bool {
-    d.is_finite() && d.abs() <= travel + 1e-12
-}
-
-fn travel_expected(travel: f64) -> String {
-    format!("carriage positions within ±{travel} m (robot.carriage_travel)")
-}
-
-fn increasing(points: &[(f64, f64)]) -> bool {
-    points.iter().all(|p| p.0.is_finite() && p.1.is_finite())
-        && points.windows(2).all(|w| w[1].0 > w[0].0)
-}
 
 /// Merges `over` into `base`: tables recursively, anything else replaced.
 fn merge(base: &mut toml::Table, over: toml::Table) {
@@ -984,175 +666,4 @@ fn merge(base: &mut toml::Table, over: toml::Table) {
             }
         }
     }
-}
-
-/// A value the schema allows but the harness cannot run.
-#[derive(Debug)]
-struct CheckError {
-    field: String,
-    expected: String,
-}
-
-impl fmt::Display for CheckError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "field `{}`: expected {}", self.field, self.expected)
-    }
-}
-
-/// The scenarios embedded in the binary (the repository's `scenarios/`).
-pub const CATALOG: &[(&str, &str)] = &[
-    (
-        "scenarios/fig-3.2.toml",
-        include_str!("../scenarios/fig-3.2.toml"),
-    ),
-    (
-        "scenarios/fig-3.3.toml",
-        include_str!("../scenarios/fig-3.3.toml"),
-    ),
-    (
-        "scenarios/fig-3.4.toml",
-        include_str!("../scenarios/fig-3.4.toml"),
-    ),
-    (
-        "scenarios/fig-3.5.toml",
-        include_str!("../scenarios/fig-3.5.toml"),
-    ),
-    (
-        "scenarios/fig-3.7.toml",
-        include_str!("../scenarios/fig-3.7.toml"),
-    ),
-    (
-        "scenarios/fig-3.9.toml",
-        include_str!("../scenarios/fig-3.9.toml"),
-    ),
-    (
-        "scenarios/fig-3.11.toml",
-        include_str!("../scenarios/fig-3.11.toml"),
-    ),
-    (
-        "scenarios/fig-4.2a.toml",
-        include_str!("../scenarios/fig-4.2a.toml"),
-    ),
-    (
-        "scenarios/fig-4.2b.toml",
-        include_str!("../scenarios/fig-4.2b.toml"),
-    ),
-    (
-        "scenarios/fig-5.2.toml",
-        include_str!("../scenarios/fig-5.2.toml"),
-    ),
-    (
-        "scenarios/fig-5.5.toml",
-        include_str!("../scenarios/fig-5.5.toml"),
-    ),
-    (
-        "scenarios/fig-5.7.toml",
-        include_str!("../scenarios/fig-5.7.toml"),
-    ),
-    (
-        "scenarios/fig-5.9.toml",
-        include_str!("../scenarios/fig-5.9.toml"),
-    ),
-    (
-        "scenarios/fig-5.11.toml",
-        include_str!("../scenarios/fig-5.11.toml"),
-    ),
-    (
-        "scenarios/fig-5.13.toml",
-        include_str!("../scenarios/fig-5.13.toml"),
-    ),
-    (
-        "scenarios/validity-speed.toml",
-        include_str!("../scenarios/validity-speed.toml"),
-    ),
-    (
-        "scenarios/validity-feet.toml",
-        include_str!("../scenarios/validity-feet.toml"),
-    ),
-    (
-        "scenarios/validity-frame.toml",
-        include_str!("../scenarios/validity-frame.toml"),
-    ),
-];
-
-/// The jobs of every embedded scenario whose name (or `name[case]`, or
-/// file) matches the glob `pattern`, in catalog order; all without one.
-pub fn catalog(pattern: Option<&str>) -> Result<Vec<Job>, Error> {
-    let glob = pattern.map(glob_pattern).transpose()?;
-    let mut jobs = Vec::new();
-    for (file, text) in CATALOG {
-        for job in Scenario::parse(text, file)? {
-            // A job's own name matches literally too: `[case]` is a glob class.
-            if glob.as_ref().is_none_or(|p| {
-                p.matches(&job.scenario.name) || p.matches(&job.name) || p.matches(file)
-            }) || pattern == Some(job.name.as_str())
-            {
-                jobs.push(job);
-            }
-        }
-    }
-    Ok(jobs)
-}
-
-fn glob_pattern(p: &str) -> Result<glob::Pattern, Error> {
-    glob::Pattern::new(p).map_err(|e| Error::Argument {
-        flag: "--scenarios",
-        value: p.to_string(),
-        message: format!("not a glob pattern: {e}"),
-    })
-}
-
-/// What `--scenarios GLOB` selects: the scenario files the glob matches on
-/// disk, or else the embedded scenarios whose names it matches; the whole
-/// embedded catalog without a glob. Matching nothing is an error.
-pub fn select(pattern: Option<&str>, allow_large: bool) -> Result<Vec<Job>, Error> {
-    let Some(p) = pattern else {
-        return catalog(None);
-    };
-    glob_pattern(p)?;
-    let files: Vec<std::path::PathBuf> = glob::glob(p)
-        .map_err(|e| Error::Argument {
-            flag: "--scenarios",
-            value: p.to_string(),
-            message: format!("not a glob pattern: {e}"),
-        })?
-        .filter_map(Result::ok)
-        .filter(|f| f.is_file())
-        .collect();
-    if !files.is_empty() {
-        return load_files(&files, allow_large);
-    }
-    let jobs = catalog(Some(p))?;
-    if jobs.is_empty() {
-        let names: Vec<String> = catalog(None)?
-            .into_iter()
-            .map(|j| j.scenario.name)
-            .collect::<std::collections::BTreeSet<_>>()
-            .into_iter()
-            .collect();
-        return Err(Error::Argument {
-            flag: "--scenarios",
-            value: p.to_string(),
-            message: format!(
-                "matches no scenario file and no embedded scenario; embedded: {}",
-                names.join(", ")
-            ),
-        });
-    }
-    Ok(jobs)
-}
-
-/// The jobs of scenario files on disk; `allow_large` lifts their caps as
-/// `allow_large = true` in each file would.
-pub fn load_files(paths: &[std::path::PathBuf], allow_large: bool) -> Result<Vec<Job>, Error> {
-    let mut jobs = Vec::new();
-    for path in paths {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        jobs.extend(Scenario::parse_with(
-            &text,
-            &path.display().to_string(),
-            allow_large,
-        )?);
-    }
-    Ok(jobs)
 }

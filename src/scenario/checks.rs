@@ -1,0 +1,372 @@
+//! What serde cannot check in a scenario: one kind, finite positive times,
+//! carriage positions within the travel, known runs, tolerances that fit the
+//! kind, and the caps on its size.
+
+use super::{CarriageSpec, DynamicSpec, Metric, RunId, Scenario, StaticSpec, THESIS};
+use crate::control::AlphaProfile;
+use crate::motion::Command;
+use crate::multibody::Settings;
+use crate::planning::Transitions;
+use std::fmt;
+
+impl Scenario {
+    /// Checks what serde cannot: exactly one of `kinetostatic`/`dynamic`,
+    /// finite positive times, carriage positions within the travel, known
+    /// run names, tolerances that fit the kind, commands that end.
+    pub(super) fn check(&self) -> Result<(), CheckError> {
+        let bad = |field: &str, expected: &str| {
+            Err(CheckError {
+                field: field.to_string(),
+                expected: expected.to_string(),
+            })
+        };
+        if self.name.is_empty() || self.name.contains(char::is_whitespace) {
+            return bad("name", "a non-empty name without spaces");
+        }
+        self.robot.validate().map_err(|e| CheckError {
+            field: "robot".into(),
+            expected: e.to_string(),
+        })?;
+        let travel = self.robot.carriage_travel;
+        let kinetostatic = match (&self.kinetostatic, &self.dynamic) {
+            (Some(s), None) => {
+                check_kinetostatic(s, travel, Caps::of(self.allow_large)).map_err(
+                    |(field, expected)| CheckError {
+                        field: format!("kinetostatic.{field}"),
+                        expected,
+                    },
+                )?;
+                true
+            }
+            (None, Some(s)) => {
+                check_dynamic(s, travel, Caps::of(self.allow_large)).map_err(
+                    |(field, expected)| CheckError {
+                        field: format!("dynamic.{field}"),
+                        expected,
+                    },
+                )?;
+                false
+            }
+            _ => {
+                return bad(
+                    "kinetostatic/dynamic",
+                    "exactly one of [kinetostatic] and [dynamic]",
+                )
+            }
+        };
+        if self.compare.is_empty() {
+            return bad("compare", "at least one [[compare]] table");
+        }
+        let perfect_steps = matches!(
+            self.dynamic.as_ref().map(|d| &d.carriage),
+            Some(CarriageSpec::Steps {
+                transitions: Transitions::Perfect,
+                ..
+            })
+        );
+        if perfect_steps
+            && self
+                .compare
+                .iter()
+                .any(|c| c.model == "multibody" || c.against == "multibody")
+        {
+            return bad(
+                "dynamic.carriage.transitions",
+                "\"real\" when the multibody runs: the multibody's carriage cannot jump (compare `derived/perfect` against `derived` instead)",
+            );
+        }
+        for (i, c) in self.compare.iter().enumerate() {
+            let field = |f: &str| format!("compare[{}].{f}", i + 1);
+            let names = if kinetostatic {
+                "multibody, exact, two_feet, as_printed, derived, or thesis"
+            } else {
+                "multibody, as_printed, derived, as_printed/perfect or derived/perfect"
+            };
+            let thesis = kinetostatic && c.model == THESIS;
+            if !thesis && RunId::parse(&c.model, kinetostatic).is_none() {
+                return bad(&field("model"), names);
+            }
+            if !thesis && RunId::parse(&c.against, kinetostatic).is_none() {
+                return bad(&field("against"), names);
+            }
+            if !thesis && c.model == c.against {
+                return bad(&field("against"), "a run other than `model`");
+            }
+            if c.tolerances.is_empty() {
+                return bad(&field("tolerances"), "at least one metric bound");
+            }
+            for (m, &v) in &c.tolerances {
+                if m.is_static() != kinetostatic || (thesis != (*m == Metric::ThesisRangeMax)) {
+                    let expected = if thesis {
+                        "thesis_range_max only (a `thesis` comparison)".to_string()
+                    } else if kinetostatic {
+                        "a kinetostatic metric (r1_max, r2_max, height_max, beta_max, load_relative_max)".to_string()
+                    } else {
+                        "a trajectory metric (position_*, heading_*, phi_rms, gamma_rms, r1_rms, r2_rms, path_length_relative, turning_radius_relative)".to_string()
+                    };
+                    return bad(&field(&format!("tolerances.{}", m.name())), &expected);
+                }
+                if !(v.is_finite() && v >= 0.0) {
+                    return bad(
+                        &field(&format!("tolerances.{}", m.name())),
+                        "a finite bound ≥ 0",
+                    );
+                }
+            }
+            if thesis
+                && self
+                    .kinetostatic
+                    .as_ref()
+                    .is_some_and(|s| s.reference.is_empty())
+            {
+                return bad(
+                    "kinetostatic.reference",
+                    "thesis ranges for a `thesis` comparison",
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The fastest α_d ramp a scenario may ask for \[rad/s\].
+const MAX_ALPHA_RATE: f64 = 1000.0;
+
+/// How large a scenario may be: its longest run or hold \[s\] (chapter 5's
+/// longest plan is 150 s), its most kinetostatic points, and its most steps
+/// ([`Settings::MAX_STEPS`]); 100 times that with `allow_large = true`.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Caps {
+    duration: f64,
+    points: usize,
+    steps: f64,
+    pub(super) cells: usize,
+}
+
+impl Caps {
+    pub(super) fn of(allow_large: bool) -> Self {
+        let scale = if allow_large { 100 } else { 1 };
+        Self {
+            duration: 3600.0 * scale as f64,
+            points: 10_000 * scale,
+            steps: Settings::MAX_STEPS * scale as f64,
+            cells: 1000 * scale,
+        }
+    }
+}
+
+/// A `[kinetostatic]` table's checks; the field is relative to it.
+fn check_kinetostatic(
+    s: &StaticSpec,
+    travel: f64,
+    caps: Caps,
+) -> Result<(), (&'static str, String)> {
+    let within = |d: f64| within_travel(d, travel);
+    if s.d.is_empty() || !s.d.iter().all(|&d| within(d)) {
+        return Err(("d", travel_expected(travel)));
+    }
+    if s.gamma.is_empty() || !s.gamma.iter().all(|g| g.is_finite()) {
+        return Err(("gamma", "a non-empty list of finite angles [rad]".into()));
+    }
+    if s.d.len() * s.gamma.len() > caps.points {
+        return Err((
+            "gamma",
+            format!(
+                "at most {} (d, gamma) points in all (allow_large = true or --allow-large lifts the cap)",
+                caps.points
+            ),
+        ));
+    }
+    if !(positive(s.hold) && s.hold <= caps.duration) {
+        return Err((
+            "hold",
+            format!(
+                "a finite time > 0 and ≤ {} s (allow_large = true or --allow-large lifts the cap)",
+                caps.duration
+            ),
+        ));
+    }
+    if !Settings::DT_RANGE.contains(&s.dt) {
+        return Err(("dt", Settings::dt_expected()));
+    }
+    let steps = (s.d.len() * s.gamma.len()) as f64 * s.hold / s.dt;
+    if steps > caps.steps {
+        return Err((
+            "hold",
+            format!(
+                "at most {:e} steps in all, points × hold / dt (allow_large = true or --allow-large lifts the cap)",
+                caps.steps
+            ),
+        ));
+    }
+    let [lo, hi] = s.gamma_range;
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(("gamma_range", "[low, high] with low < high [rad]".into()));
+    }
+    for r in &s.reference {
+        if r.d.is_empty() || !r.d.iter().all(|&d| within(d)) {
+            return Err(("reference.d", travel_expected(travel)));
+        }
+        if !(r.min.is_finite() && r.max.is_finite() && r.min <= r.max) {
+            return Err(("reference", "finite min ≤ max".into()));
+        }
+    }
+    Ok(())
+}
+
+/// A `[dynamic]` table's checks; the field is relative to it.
+fn check_dynamic(s: &DynamicSpec, travel: f64, caps: Caps) -> Result<(), (&'static str, String)> {
+    let within = |d: f64| within_travel(d, travel);
+    let travel_text = || travel_expected(travel);
+    if !(positive(s.duration) && s.duration <= caps.duration) {
+        return Err((
+            "duration",
+            format!(
+                "a finite time > 0 and ≤ {} s (allow_large = true or --allow-large lifts the cap)",
+                caps.duration
+            ),
+        ));
+    }
+    if let Some(m) = s.multibody_duration {
+        if !(positive(m) && m <= s.duration) {
+            return Err((
+                "multibody_duration",
+                format!("a time in (0, duration = {}] s", s.duration),
+            ));
+        }
+    }
+    if !Settings::DT_RANGE.contains(&s.dt) {
+        return Err(("dt", Settings::dt_expected()));
+    }
+    if s.duration / s.dt > caps.steps {
+        return Err((
+            "duration",
+            format!(
+                "at most {:e} steps of dt = {} s (allow_large = true or --allow-large lifts the cap)",
+                caps.steps, s.dt
+            ),
+        ));
+    }
+    for (field, n) in [
+        ("substeps", Some(s.substeps)),
+        ("pgs_iterations", s.pgs_iterations),
+    ] {
+        if n.is_some_and(|n| !(1..=64).contains(&n)) {
+            return Err((field, "a whole number in 1..=64".into()));
+        }
+    }
+    if !(positive(s.log_rate) && s.log_rate * s.dt <= 1.0 + 1e-12) {
+        return Err((
+            "log_rate",
+            format!("a rate in (0, 1/dt = {}] Hz", 1.0 / s.dt),
+        ));
+    }
+    let steps = 1.0 / (s.log_rate * s.dt);
+    if (steps - steps.round()).abs() > 1e-9 {
+        return Err((
+            "log_rate",
+            format!("1/(log_rate·dt) a whole number of steps (dt = {})", s.dt),
+        ));
+    }
+    if !(s.start.x.is_finite() && s.start.y.is_finite() && s.start.theta.is_finite()) {
+        return Err(("start", "a pose of finite numbers".into()));
+    }
+    let w = s.law.w();
+    if !positive(w) {
+        return Err(("law.w", "a finite gain > 0 [rad/s]".into()));
+    }
+    match &s.alpha {
+        AlphaProfile::Ramp { rate, start } => {
+            if !(rate.abs() <= MAX_ALPHA_RATE && start.is_finite()) {
+                return Err((
+                    "alpha",
+                    format!("a finite start and a rate within ±{MAX_ALPHA_RATE} rad/s"),
+                ));
+            }
+        }
+        AlphaProfile::Constant { value } => {
+            if !value.is_finite() {
+                return Err(("alpha.value", "a finite angle [rad]".into()));
+            }
+        }
+        AlphaProfile::Piecewise { points } => {
+            if points.is_empty() || !increasing(points) {
+                return Err((
+                    "alpha.points",
+                    "[t, alpha] pairs, finite, with increasing t".into(),
+                ));
+            }
+        }
+    }
+    match &s.carriage {
+        CarriageSpec::Hold { d } => {
+            if !within(*d) {
+                return Err(("carriage.d", travel_text()));
+            }
+        }
+        CarriageSpec::Steps { points, .. } => {
+            if points.is_empty() || !increasing(points) || points.iter().any(|p| p.0 < 0.0) {
+                return Err((
+                    "carriage.points",
+                    "[t, d] pairs with increasing t ≥ 0".into(),
+                ));
+            }
+            if !points.iter().all(|p| within(p.1)) {
+                return Err(("carriage.points", travel_text()));
+            }
+        }
+        CarriageSpec::Commands { commands, .. } => {
+            if commands.is_empty() {
+                return Err(("carriage.commands", "at least one command".into()));
+            }
+            for c in commands {
+                let ok = match *c {
+                    Command::Turn { angle } => angle.is_finite() && angle != 0.0,
+                    Command::Straight { length } => length.is_finite() && length > 0.0,
+                };
+                if !ok {
+                    return Err((
+                        "carriage.commands",
+                        "turns by a finite non-zero angle and straights of finite length > 0 (others never end)".into(),
+                    ));
+                }
+            }
+        }
+        CarriageSpec::Goal { to, .. } => {
+            if !(to.x.is_finite() && to.y.is_finite() && to.theta.is_finite()) {
+                return Err(("carriage.to", "a pose of finite numbers".into()));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn positive(x: f64) -> bool {
+    x.is_finite() && x > 0.0
+}
+
+fn within_travel(d: f64, travel: f64) -> bool {
+    d.is_finite() && d.abs() <= travel + 1e-12
+}
+
+fn travel_expected(travel: f64) -> String {
+    format!("carriage positions within ±{travel} m (robot.carriage_travel)")
+}
+
+fn increasing(points: &[(f64, f64)]) -> bool {
+    points.iter().all(|p| p.0.is_finite() && p.1.is_finite())
+        && points.windows(2).all(|w| w[1].0 > w[0].0)
+}
+
+/// A value the schema allows but the harness cannot run.
+#[derive(Debug)]
+pub(super) struct CheckError {
+    field: String,
+    expected: String,
+}
+
+impl fmt::Display for CheckError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "field `{}`: expected {}", self.field, self.expected)
+    }
+}
