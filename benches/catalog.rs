@@ -64,7 +64,8 @@ fn main() {
         &format!("catalog/whole_{}_jobs_with_logs", all.len()),
         median_spread(time(&all, 0, true, repeat)),
     );
-    let sweep = select(Some("validity-speed"), false).expect("the sweep is in the catalog");
+    let sweep =
+        select(Some("validity-speed"), Default::default()).expect("the sweep is in the catalog");
     let one = median_spread(time(&sweep, 1, false, repeat));
     let two = median_spread(time(&sweep, 2, false, repeat));
     show("catalog/validity_speed_1_thread", one);

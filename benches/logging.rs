@@ -12,7 +12,7 @@ use monodrive::validate::run_job;
 fn logging(c: &mut Criterion) {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/data/scenarios/good/small.toml");
-    let job = load_files(&[path], false).unwrap().remove(0);
+    let job = load_files(&[path], Default::default()).unwrap().remove(0);
     let out = run_job(&job, &|_| {});
     let file = std::env::temp_dir().join(format!("monodrive-bench-{}.mcap", std::process::id()));
     write_job(&file, &out).unwrap();

@@ -15,7 +15,7 @@ fn job(name: &str) -> Job {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/data/scenarios/good")
         .join(name);
-    load_files(&[path], false).unwrap().remove(0)
+    load_files(&[path], Default::default()).unwrap().remove(0)
 }
 
 fn temp(name: &str) -> PathBuf {

@@ -17,7 +17,7 @@ fn data(path: &str) -> PathBuf {
 }
 
 fn fixture(name: &str) -> Vec<Job> {
-    load_files(&[data(name)], false).unwrap()
+    load_files(&[data(name)], Default::default()).unwrap()
 }
 
 #[test]
@@ -92,7 +92,7 @@ fn bad_scenarios_name_the_file_the_field_and_what_was_expected() {
             .next()
             .and_then(|l| l.strip_prefix("# expect: "))
             .unwrap_or_else(|| panic!("{} lacks its `# expect:` line", path.display()));
-        let err = load_files(std::slice::from_ref(&path), false)
+        let err = load_files(std::slice::from_ref(&path), Default::default())
             .err()
             .unwrap_or_else(|| panic!("{} was accepted", path.display()))
             .to_string();
@@ -234,7 +234,7 @@ fn a_small_scenario_runs_end_to_end_and_writes_its_report() {
     let jobs = fixture("good/small.toml");
     let out = std::env::temp_dir().join(format!("monodrive-validate-{}", std::process::id()));
     let outputs = validate(&jobs, 2, false, None).unwrap();
-    let records = monodrive::validate::report::draw(&out, &outputs, false).unwrap();
+    let records = monodrive::validate::report::draw(&out, &outputs, Default::default()).unwrap();
     monodrive::validate::report::write(&out, &records, 0.0, &[]).unwrap();
     let report = &outputs[0].report;
     assert!(report.error.is_none(), "{:?}", report.error);
@@ -564,7 +564,7 @@ fn the_sweeps_parse_into_their_grids() {
         .map(|e| e.unwrap().path())
         .collect();
     files.sort();
-    let jobs = load_files(&files, false).unwrap();
+    let jobs = load_files(&files, Default::default()).unwrap();
     assert_eq!(
         jobs.len(),
         4 * 7 * 6,
@@ -581,9 +581,62 @@ fn the_sweeps_parse_into_their_grids() {
 #[test]
 fn a_grid_beyond_its_cap_expands_only_when_allowed() {
     let path = data("bad/grid_too_large.toml");
-    assert!(load_files(std::slice::from_ref(&path), false).is_err());
+    assert!(load_files(std::slice::from_ref(&path), Default::default()).is_err());
     // --allow-large does what `allow_large = true` in the file does.
-    let jobs = load_files(&[path], true).unwrap();
+    let options = monodrive::scenario::Options {
+        allow_large: true,
+        ..Default::default()
+    };
+    let jobs = load_files(&[path], options).unwrap();
     assert_eq!(jobs.len(), 11 * 11 * 11);
     assert!(jobs.iter().all(|j| j.scenario.allow_large));
+}
+
+#[test]
+fn full_claims_run_only_with_full_and_the_goal_miss_is_the_distance_between_the_ends() {
+    use monodrive::scenario::{catalog_with, Options};
+    let full = Options {
+        full: true,
+        ..Default::default()
+    };
+    let mb_claims = |jobs: &[Job]| {
+        jobs.iter()
+            .flat_map(|j| &j.scenario.compare)
+            .filter(|c| c.model == "multibody")
+            .count()
+    };
+    assert_eq!(mb_claims(&catalog(Some("fig-5.*")).unwrap()), 0);
+    assert_eq!(mb_claims(&catalog_with(Some("fig-5.*"), full).unwrap()), 6);
+    // Without --full the plan fixture runs no multibody at all.
+    let lean = load_files(&[data("good/plan.toml")], Options::default()).unwrap();
+    assert!(!lean[0].scenario.runs().contains(&RunId::Multibody));
+
+    let jobs = load_files(&[data("good/plan.toml")], full).unwrap();
+    let outputs = validate(&jobs, 2, false, None).unwrap();
+    let dir = std::env::temp_dir().join(format!("monodrive-plan-{}", std::process::id()));
+    let records = monodrive::validate::report::draw(&dir, &outputs, false).unwrap();
+    assert!(records[0].plots.iter().any(|p| p == "plan-plan.svg"));
+    let findings = monodrive::validate::findings::findings(&records);
+    assert_eq!(findings.plans.len(), 1);
+    let end = |run: &str| {
+        let r = outputs[0]
+            .report
+            .runs
+            .iter()
+            .find(|r| r.run == run)
+            .unwrap();
+        r.final_pose.unwrap()
+    };
+    let (mb, plan) = (end("multibody"), end("derived/perfect"));
+    let miss = (mb.x - plan.x).hypot(mb.y - plan.y);
+    let p = &findings.plans[0];
+    assert!(
+        (p.multibody_miss - miss).abs() < 1e-12,
+        "{} against {miss}",
+        p.multibody_miss
+    );
+    assert!((p.multibody_heading_error - (mb.theta - plan.theta).abs()).abs() < 1e-12);
+    // The multibody really drove the plan: it turned, and ended near its end.
+    assert!(mb.theta > 0.1 && miss < 0.2, "{mb:?} against {plan:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -59,6 +59,21 @@ impl ValidityMap {
     }
 }
 
+/// A chapter 5 plan driven open loop on the multibody (`validate --full`).
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
+pub struct PlanFinding {
+    /// The scenario (job).
+    pub scenario: String,
+    /// How far the multibody ends from the plan's end, driven by derived's d(t) \[m\].
+    pub multibody_miss: f64,
+    /// Its heading there against the plan's \[rad\].
+    pub multibody_heading_error: f64,
+    /// How far `derived` itself ends from the plan on the real (ramped) d(t) \[m\].
+    pub derived_miss: Option<f64>,
+    /// The claim's verdict.
+    pub verdict: Verdict,
+}
+
 /// Everything the opening says.
 #[derive(Debug, Clone, Serialize)]
 pub struct Findings {
@@ -74,6 +89,8 @@ pub struct Findings {
     pub derived_failures: Vec<(String, Vec<String>)>,
     /// The multibody's heading change over `derived`'s, per constant-d run that turns.
     pub turn_ratios: Vec<(String, f64)>,
+    /// The chapter 5 plans the multibody drove (`validate --full`).
+    pub plans: Vec<PlanFinding>,
 }
 
 fn judgement<'a>(o: &'a JobRecord, model: &str) -> Option<&'a Judgement> {
@@ -136,6 +153,7 @@ pub fn findings(outputs: &[JobRecord]) -> Findings {
         .filter_map(|o| Some((o.report.name.clone(), o.report.turn_ratio?)))
         .collect();
     Findings {
+        plans: plans(outputs),
         derived_failures,
         turn_ratios,
         derived_closer: (closer, variants.len()),
@@ -147,6 +165,31 @@ pub fn findings(outputs: &[JobRecord]) -> Findings {
 
 fn hold_d(o: &JobRecord) -> Option<f64> {
     o.job.scenario.dynamic.as_ref()?.held_d()
+}
+
+/// The goal misses of the plans driven on the multibody: its judgement
+/// against `derived/perfect`, with `derived`'s own.
+fn plans(outputs: &[JobRecord]) -> Vec<PlanFinding> {
+    fn against_plan<'a>(o: &'a JobRecord, model: &str) -> Option<&'a Judgement> {
+        o.report
+            .judgements
+            .iter()
+            .find(|j| j.model == model && j.against == "derived/perfect")
+    }
+    outputs
+        .iter()
+        .filter_map(|o| {
+            let mb = against_plan(o, "multibody")?;
+            Some(PlanFinding {
+                scenario: o.report.name.clone(),
+                multibody_miss: *mb.metrics.get(&Metric::PositionFinal)?,
+                multibody_heading_error: *mb.metrics.get(&Metric::HeadingFinal)?,
+                derived_miss: against_plan(o, "derived")
+                    .and_then(|j| j.metrics.get(&Metric::PositionFinal).copied()),
+                verdict: mb.verdict,
+            })
+        })
+        .collect()
 }
 
 /// Every validity map: per gridded scenario, per pair of its axes (rows
@@ -316,10 +359,35 @@ pub fn markdown(f: &Findings) -> String {
         }
         md.push('\n');
     }
+    plans_markdown(&mut md, &f.plans);
     for m in &f.maps {
         map_markdown(&mut md, m);
     }
     md
+}
+
+fn plans_markdown(md: &mut String, plans: &[PlanFinding]) {
+    if plans.is_empty() {
+        let _ = writeln!(md, "**Plans on the multibody**: not run; `validate --full` drives chapter 5's plans on the multibody.\n");
+        return;
+    }
+    let _ = writeln!(md, "### Chapter 5's plans driven on the multibody\n");
+    let _ = writeln!(md, "Each plan's d(t), from `derived` (thesis 5.2), driven open loop on the multibody; the goal is the end of the plan (`derived` on perfect steps).\n");
+    let _ = writeln!(md, "| scenario | multibody goal miss | multibody heading error | derived's own miss (real ramps) | verdict |");
+    let _ = writeln!(md, "|---|---|---|---|---|");
+    for p in plans {
+        let _ = writeln!(
+            md,
+            "| {} | {:.0} mm | {:.0} mrad | {} | {} |",
+            p.scenario,
+            1000.0 * p.multibody_miss,
+            1000.0 * p.multibody_heading_error,
+            p.derived_miss
+                .map_or("–".into(), |m| format!("{:.0} mm", 1000.0 * m)),
+            p.verdict.as_str()
+        );
+    }
+    md.push('\n');
 }
 
 fn map_markdown(md: &mut String, m: &ValidityMap) {

@@ -12,9 +12,9 @@ pub mod shard;
 pub mod speed_accuracy;
 
 use crate::error::Error;
+use crate::motion::Pose;
 use crate::multibody::EnergyAudit;
 use crate::reduced::kinetostatic::Model as StaticModel;
-use crate::reduced::run::Pose;
 use crate::scenario::{Claim, Job, Metric, RunId, StaticSpec};
 use compare::{diverged, static_metrics, trajectory_metrics, Judgement, RunFigures, Verdict};
 use rayon::prelude::*;

@@ -302,6 +302,35 @@ pub fn scenario_plots(dir: &Path, o: &JobOutput) -> Result<Vec<String>, Error> {
             headings,
             false,
         )?;
+        let run = |name: &str| o.trajectories.iter().find(|t| t.run.name() == name);
+        if let (Some(plan), Some(reduced), Some(mb)) =
+            (run("derived/perfect"), run("derived"), run("multibody"))
+        {
+            // Chapter 5: the plan, the reduced model driving it, the multibody driving it.
+            let lines = [
+                (plan, "plan (derived on perfect steps)"),
+                (reduced, "derived"),
+                (mb, "multibody"),
+            ]
+            .into_iter()
+            .map(|(t, label)| Line {
+                label: label.into(),
+                colour: colour(&t.run.name()),
+                points: series(&t.samples, |s| (s.x, s.y)),
+                markers: false,
+            })
+            .collect();
+            emit(
+                "plan",
+                format!(
+                    "{}: the plan, and derived and the multibody driving it open loop",
+                    o.report.name
+                ),
+                ("x [m]", "y [m]"),
+                lines,
+                true,
+            )?;
+        }
         if let Some(mb) = o.trajectories.iter().find(|t| t.run.name() == "multibody") {
             let errors = o
                 .trajectories

@@ -3,10 +3,11 @@
 
 use crate::control::{AlphaProfile, CarriagePlan, Inputs};
 use crate::error::Error;
+use crate::motion::Pose;
 use crate::multibody::{MultibodySim, Settings};
 use crate::planning::{carriage_profile, dubins, Transitions};
 use crate::reduced::kinetostatic::{self, Kinetostatic, Model as StaticModel};
-use crate::reduced::run::{run, Drive, Pose, DEFAULT_STEPPING};
+use crate::reduced::run::{run, Drive, DEFAULT_STEPPING};
 use crate::reduced::steering::Steering;
 use crate::reduced::{dynamic::Dynamic, planar::Planar, Variant};
 use crate::robot::{generate_urdf, load_urdf_str, Description, LoadOptions};
@@ -95,7 +96,7 @@ pub fn carriage_plan(
             t.d_dot(robot.description.d_dot)
         }
     };
-    let from_commands = |commands: &[crate::planning::Command], t: Transitions| {
+    let from_commands = |commands: &[crate::motion::Command], t: Transitions| {
         let profile = carriage_profile(
             &robot.description,
             robot.g,
@@ -363,7 +364,7 @@ pub fn run_static_multibody(
     }
     let inputs = Inputs {
         alpha: AlphaProfile::Piecewise { points: alpha },
-        law: crate::control::MotorLaw::Thesis { w: 10.0 },
+        law: crate::control::THESIS_DRIVE.1,
         carriage: CarriagePlan { targets, d_dot },
     };
     let settings = Settings {

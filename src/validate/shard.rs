@@ -83,14 +83,15 @@ pub fn assign(jobs: &[Job], count: usize) -> Vec<usize> {
 }
 
 /// A job of the whole run as the shards must agree on it: its name and a
-/// checksum of its file's text.
+/// checksum of what it runs (its file's text and the scenario as read, so a
+/// `--full` shard and another differ).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct JobKey {
     /// `name` or `name[case]`.
     pub name: String,
     /// The scenario file.
     pub file: String,
-    /// CRC-32 of the file's text.
+    /// CRC-32 of the file's text and of the scenario as read.
     pub source_crc: u32,
 }
 
@@ -100,7 +101,13 @@ impl JobKey {
         Self {
             name: job.name.clone(),
             file: job.file.clone(),
-            source_crc: crc32fast::hash(job.source.as_bytes()),
+            source_crc: {
+                let mut h = crc32fast::Hasher::new();
+                h.update(job.source.as_bytes());
+                let read = serde_json::to_string(&job.scenario).expect("scenarios serialise");
+                h.update(read.as_bytes());
+                h.finalize()
+            },
         }
     }
 }

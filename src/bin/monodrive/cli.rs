@@ -1,10 +1,10 @@
 //! The command line's types: every subcommand and its arguments (clap).
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use monodrive::motion::Pose;
 use monodrive::multibody::Settings;
 use monodrive::planning::Transitions;
 use monodrive::reduced::kinetostatic::Model;
-use monodrive::reduced::run::Pose;
 use monodrive::reduced::Variant;
 use std::path::PathBuf;
 
@@ -91,12 +91,32 @@ pub(crate) struct ValidateArgs {
     /// gets shard.cbor for `monodrive merge`.
     #[arg(long, value_name = "K/N")]
     pub(crate) shard: Option<monodrive::validate::shard::Shard>,
+    #[command(flatten)]
+    pub(crate) read: ReadArgs,
+    #[command(flatten)]
+    pub(crate) output: OutputArgs,
+}
+
+#[derive(Args)]
+pub(crate) struct ReadArgs {
     /// Lift the scenario files' caps (durations, points, steps, grid cells) 100-fold,
     /// as `allow_large = true` in each file would.
     #[arg(long)]
     pub(crate) allow_large: bool,
-    #[command(flatten)]
-    pub(crate) output: OutputArgs,
+    /// Also make the claims marked `full = true`: chapter 5's plans driven on the
+    /// multibody (several wall minutes; the main job leaves them out).
+    #[arg(long)]
+    pub(crate) full: bool,
+}
+
+impl ReadArgs {
+    /// As the library reads scenario files.
+    pub(crate) fn options(&self) -> monodrive::scenario::Options {
+        monodrive::scenario::Options {
+            allow_large: self.allow_large,
+            full: self.full,
+        }
+    }
 }
 
 #[derive(Args)]
@@ -125,9 +145,8 @@ pub(crate) struct BaselineArgs {
 pub(crate) struct RunArgs {
     /// The scenario file.
     pub(crate) scenario: PathBuf,
-    /// Lift the file's caps 100-fold, as `allow_large = true` in it would.
-    #[arg(long)]
-    pub(crate) allow_large: bool,
+    #[command(flatten)]
+    pub(crate) read: ReadArgs,
     #[command(flatten)]
     pub(crate) output: OutputArgs,
 }
@@ -262,14 +281,14 @@ pub(crate) struct SimArgs {
     /// Carriage position held during the drive [m].
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub(crate) d: f64,
-    /// Slope of alpha_d(t) [rad/s] (the thesis: 0.1).
-    #[arg(long, default_value_t = 0.1, allow_hyphen_values = true)]
+    /// Slope of alpha_d(t) [rad/s] (the thesis' drive).
+    #[arg(long, default_value_t = monodrive::control::THESIS_ALPHA_RATE, allow_hyphen_values = true)]
     pub(crate) alpha_rate: f64,
     /// Motor torque law.
     #[arg(long, value_enum, default_value_t = Law::Thesis)]
     pub(crate) law: Law,
-    /// Controller gain w [rad/s].
-    #[arg(long, default_value_t = 10.0)]
+    /// Controller gain w [rad/s] (the thesis' drive).
+    #[arg(long, default_value_t = monodrive::control::THESIS_DRIVE.1.w())]
     pub(crate) w: f64,
     /// Time step [s].
     #[arg(long, default_value_t = Settings::default().dt)]

@@ -32,12 +32,12 @@ pub(crate) fn run(cli: Cli) -> Result<Outcome, Error> {
     let done = |()| Outcome::Ok;
     match cli.command {
         Command::Validate(a) => validate::run(
-            scenario::select(a.scenarios.as_deref(), a.allow_large)?,
+            scenario::select(a.scenarios.as_deref(), a.read.options())?,
             &a.output,
             a.shard,
         ),
         Command::Run(a) => validate::run(
-            scenario::load_files(&[a.scenario], a.allow_large)?,
+            scenario::load_files(&[a.scenario], a.read.options())?,
             &a.output,
             None,
         ),

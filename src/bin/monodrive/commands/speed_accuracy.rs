@@ -6,7 +6,7 @@ use monodrive::{scenario, validate, Error};
 /// Runs the study and writes its report, table and plot.
 pub(crate) fn run(a: &SpeedAccuracyArgs) -> Result<(), Error> {
     use validate::speed_accuracy::{base_pgs, grid, reference, run_study, write_study};
-    let jobs = scenario::select(Some(&a.scenario), false)?;
+    let jobs = scenario::select(Some(&a.scenario), Default::default())?;
     let [job] = jobs.as_slice() else {
         return Err(Error::Argument {
             flag: "--scenario",
