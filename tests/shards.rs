@@ -30,19 +30,24 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-fn run_shard(dir: &Path, shard: &str, scenarios: &str) {
+/// `validate --scenarios SCENARIOS --out DIR --quiet` with `extra` arguments, expected to succeed.
+fn validate_into(dir: &Path, scenarios: &str, extra: &[&str]) {
     let out = dir.display().to_string();
-    let (code, _, err) = monodrive(&[
+    let mut args = vec![
         "validate",
         "--scenarios",
         scenarios,
-        "--shard",
-        shard,
         "--out",
         &out,
         "--quiet",
-    ]);
-    assert_eq!(code, Some(0), "shard {shard}: {err}");
+    ];
+    args.extend(extra);
+    let (code, _, err) = monodrive(&args);
+    assert_eq!(code, Some(0), "{extra:?}: {err}");
+}
+
+fn run_shard(dir: &Path, shard: &str, scenarios: &str) {
+    validate_into(dir, scenarios, &["--shard", shard]);
 }
 
 fn merge(dirs: &[&Path], out: &Path) -> (Option<i32>, String, String) {
@@ -89,16 +94,7 @@ fn files(dir: &Path) -> Vec<String> {
 fn three_shards_merged_give_the_report_of_one_run() {
     let root = scratch("equal");
     let one = root.join("one");
-    let out = one.display().to_string();
-    let (code, _, err) = monodrive(&[
-        "validate",
-        "--scenarios",
-        SCENARIOS,
-        "--out",
-        &out,
-        "--quiet",
-    ]);
-    assert_eq!(code, Some(0), "{err}");
+    validate_into(&one, SCENARIOS, &[]);
     let shards: Vec<PathBuf> = (0..3).map(|k| root.join(format!("s{k}"))).collect();
     for (k, dir) in shards.iter().enumerate() {
         run_shard(dir, &format!("{k}/3"), SCENARIOS);
