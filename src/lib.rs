@@ -6,6 +6,7 @@
 //! a full Rapier multibody with compliant, coupled joints ([`multibody`]), and
 //! measured into one [`state::State`] record per sample. Conventions: [`frames`].
 
+pub mod calibrate;
 pub mod control;
 pub mod error;
 pub mod frames;

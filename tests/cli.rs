@@ -41,7 +41,7 @@ fn urdf_check_reports_the_default_robot() {
 
 #[test]
 fn bad_input_exits_non_zero_with_a_message() {
-    let cases: [(&[&str], &str); 20] = [
+    let cases: [(&[&str], &str); 21] = [
         (
             &["sim", "--set", "k=10", "--duration", "0.1"],
             "the robot cannot stand: at d = 0 m",
@@ -116,6 +116,10 @@ fn bad_input_exits_non_zero_with_a_message() {
         (
             &["speed-accuracy", "--scenario", "fig-3.4"],
             "--scenario \"fig-3.4\": scenarios/fig-3.4.toml is a [kinetostatic] scenario; expected a [dynamic] one",
+        ),
+        (
+            &["calibrate", "--phases", "0"],
+            "0 is not in 1..=32",
         ),
         (
             &["speed-accuracy", "--scenario", "validity-feet"],

@@ -56,6 +56,8 @@ pub(crate) enum Command {
     Sim(SimArgs),
     /// Solve the kinetostatics (eq. 3.1–3.5) at (d, gamma): r1, r2, beta, R1, R2 and the shaft height, exact and linearised.
     Kinetostatic(KinetostaticArgs),
+    /// Fit the reduced model's radii r1,2 = c2 ∓ c1·d to multibody runs over d, motor speed and start phase, and so R_min, each with its standard error.
+    Calibrate(CalibrateArgs),
     /// Plan the shortest Dubins path between two poses for the robot's minimum turning radius, and the d(t) that drives it.
     Plan(PlanArgs),
     /// Run the scenario catalog on both models, compare, judge and write a report (the main job).
@@ -253,6 +255,21 @@ pub(crate) enum UrdfCommand {
         #[arg(long)]
         allow_large: bool,
     },
+}
+
+#[derive(Args)]
+pub(crate) struct CalibrateArgs {
+    /// Also write the fit to this TOML file (c1, c2, r_min under [calibrated], derived's under [derived]).
+    #[arg(long, value_name = "FILE.toml")]
+    pub(crate) out: Option<PathBuf>,
+    /// Start phases per (d, motor speed), spread over one foot pitch.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=32))]
+    pub(crate) phases: u32,
+    /// Print JSON (every run's κ and fitted radius too).
+    #[arg(long)]
+    pub(crate) json: bool,
+    #[command(flatten)]
+    pub(crate) robot: RobotArgs,
 }
 
 #[derive(Args)]

@@ -1,5 +1,6 @@
 //! Dispatch: one module per subcommand, each with a `run`.
 
+mod calibrate;
 mod inspect;
 mod kinetostatic;
 mod plan;
@@ -47,6 +48,7 @@ pub(crate) fn run(cli: Cli) -> Result<Outcome, Error> {
         Command::Urdf { check, robot } => urdf::run(check, &robot).map(done),
         Command::Sim(a) => sim::run(&a).map(done),
         Command::Kinetostatic(a) => kinetostatic::run(&a).map(done),
+        Command::Calibrate(a) => calibrate::run(&a).map(done),
         Command::Plan(a) => plan::run(&a).map(done),
     }
 }
