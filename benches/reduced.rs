@@ -43,7 +43,7 @@ fn models(c: &mut Criterion) {
             sample_every: 0.01,
             stepping: DEFAULT_STEPPING,
         };
-        for variant in Variant::ALL {
+        for variant in Variant::THESIS {
             let full = Dynamic::new(&desc, p.g, variant).unwrap();
             group.bench_function(
                 format!("dynamic_4_1/{}/{law_name}", variant.as_str()),
@@ -82,7 +82,7 @@ fn models(c: &mut Criterion) {
             })
         });
     }
-    for variant in Variant::ALL {
+    for variant in Variant::THESIS {
         group.bench_function(format!("{}/solves_61x21", variant.as_str()), |b| {
             b.iter(|| {
                 grid()

@@ -280,3 +280,59 @@ impl Calibration {
         out
     }
 }
+
+/// The radii of `robot` fitted at motor speed `rate` (the default plan, at that
+/// one speed), each (URDF, rate) calibrated once per process: the jobs of a
+/// run share the robots they drive.
+pub fn cached(robot: &Robot, rate: f64) -> Result<Linear, Error> {
+    use std::collections::HashMap;
+    use std::sync::{Mutex, OnceLock};
+    type Key = (String, u64);
+    static CACHE: OnceLock<Mutex<HashMap<Key, Linear>>> = OnceLock::new();
+    let cache = CACHE.get_or_init(Default::default);
+    let key = (robot.urdf.clone(), rate.to_bits());
+    if let Some(l) = cache.lock().expect("no panic holds the cache").get(&key) {
+        return Ok(*l);
+    }
+    let plan = Plan {
+        rates: vec![rate],
+        ..Plan::default_for(robot.description.carriage_travel)
+    };
+    let fit = calibrate(robot, &plan)?.fits[0];
+    let linear = Linear {
+        c1: fit.c1.value,
+        c2: fit.c2.value,
+    };
+    cache
+        .lock()
+        .expect("no panic holds the cache")
+        .insert(key, linear);
+    Ok(linear)
+}
+
+/// The `[calibrated]` radii of a file `calibrate --out` wrote.
+pub fn read(path: &std::path::Path) -> Result<Linear, Error> {
+    let file = path.display().to_string();
+    let bad = |message: String| Error::Toml {
+        file: file.clone(),
+        message,
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let table: toml::Table = toml::from_str(&text).map_err(|e| bad(e.to_string()))?;
+    let value = |key: &str| {
+        table
+            .get("calibrated")
+            .and_then(|t| t.get(key))
+            .and_then(toml::Value::as_float)
+            .filter(|x| x.is_finite() && *x > 0.0)
+            .ok_or_else(|| {
+                bad(format!(
+                    "field `calibrated.{key}`: expected a finite number > 0, as `monodrive calibrate --out` writes"
+                ))
+            })
+    };
+    Ok(Linear {
+        c1: value("c1")?,
+        c2: value("c2")?,
+    })
+}

@@ -221,8 +221,10 @@ pub enum CarriageSpec {
 /// the same variant on perfect carriage steps), or a kinetostatic solution.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum RunId {
-    /// The Rapier multibody.
+    /// The Rapier multibody (on a planned d(t), `derived`'s plan).
     Multibody,
+    /// The multibody driven by another variant's plan (`multibody/calibrated`).
+    MultibodyOn(Variant),
     /// A reduced dynamic model; `perfect` replaces the carriage's ramps by steps.
     Reduced {
         /// Which variant.
@@ -239,6 +241,7 @@ impl RunId {
     pub fn name(&self) -> String {
         match self {
             RunId::Multibody => "multibody".into(),
+            RunId::MultibodyOn(v) => format!("multibody/{}", v.as_str()),
             RunId::Reduced { variant, perfect } => {
                 format!(
                     "{}{}",
@@ -263,6 +266,9 @@ impl RunId {
                 .map(RunId::Static);
         }
         match s.split_once('/') {
+            Some(("multibody", v)) => variant(v)
+                .filter(|v| *v != Variant::Derived)
+                .map(RunId::MultibodyOn),
             Some((v, "perfect")) => variant(v).map(|variant| RunId::Reduced {
                 variant,
                 perfect: true,
@@ -276,11 +282,20 @@ impl RunId {
     }
 }
 
+impl RunId {
+    /// Whether it is a multibody run.
+    pub fn is_multibody(self) -> bool {
+        matches!(self, RunId::Multibody | RunId::MultibodyOn(_))
+    }
+}
+
 /// The colour (RGB) a run is drawn in, the same in the report's plots and
 /// in the logs' 3D scenes; chosen apart from the URDF's own materials.
 pub fn run_colour(run: &str) -> [u8; 3] {
     match run {
         "multibody" => [0xe6, 0x80, 0x1a],
+        "multibody/calibrated" => [0x99, 0x33, 0x00],
+        "calibrated" => [0x00, 0x60, 0xa0],
         "derived" => [0x00, 0xc8, 0xff],
         "as_printed" => [0xff, 0x00, 0xc8],
         "derived/perfect" => [0x2c, 0xa0, 0x2c],

@@ -41,7 +41,7 @@ fn urdf_check_reports_the_default_robot() {
 
 #[test]
 fn bad_input_exits_non_zero_with_a_message() {
-    let cases: [(&[&str], &str); 21] = [
+    let cases: [(&[&str], &str); 22] = [
         (
             &["sim", "--set", "k=10", "--duration", "0.1"],
             "the robot cannot stand: at d = 0 m",
@@ -118,6 +118,16 @@ fn bad_input_exits_non_zero_with_a_message() {
             "--scenario \"fig-3.4\": scenarios/fig-3.4.toml is a [kinetostatic] scenario; expected a [dynamic] one",
         ),
         (
+            &[
+                "plan",
+                "--to",
+                "1,0.5,0",
+                "--calibration",
+                "tests/data/bad/calibration_not_a_number.toml",
+            ],
+            "calibration_not_a_number.toml: field `calibrated.c1`: expected a finite number > 0",
+        ),
+        (
             &["calibrate", "--phases", "0"],
             "0 is not in 1..=32",
         ),
@@ -186,11 +196,26 @@ fn kinetostatic_rejects_bad_arguments_by_name() {
 
 #[test]
 fn plan_prints_the_word_its_lengths_and_the_carriage_profile() {
-    let (ok, stdout, stderr) = monodrive(&["plan", "--to", "1,0.5,0", "--json"]);
+    let (ok, stdout, stderr) = monodrive(&[
+        "plan",
+        "--to",
+        "1,0.5,0",
+        "--calibration",
+        "tests/data/calibration.toml",
+        "--json",
+    ]);
     assert!(ok, "{stderr}");
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     let plan = &v["plan"];
     assert_eq!(plan["word"], "LSR");
+    // The default, calibrated, plans on the rolling cone of the file's fitted
+    // radii at the full travel (0.3 m, track 0.6 m): R = (ls/2)·(r1 + r2)/(r1 − r2)·cos β.
+    let file = std::fs::read_to_string("tests/data/calibration.toml").unwrap();
+    let fitted: toml::Table = toml::from_str(&file).unwrap();
+    let c = |k: &str| fitted["calibrated"][k].as_float().unwrap();
+    let (r1, r2) = (c("c2") + 0.3 * c("c1"), c("c2") - 0.3 * c("c1"));
+    let cone = 0.3 * (r1 + r2) / (r1 - r2) * ((r1 - r2) / 0.6).atan().cos();
+    assert!((plan["radius"].as_f64().unwrap() - cone).abs() < 1e-12);
     let lengths: f64 = plan["segments"]
         .as_array()
         .unwrap()
@@ -231,6 +256,8 @@ fn plan_drives_from_the_start_pose_to_the_goal_with_perfect_steps() {
         "2,1.5,0",
         "--transitions",
         "perfect",
+        "--calibration",
+        "tests/data/calibration.toml",
         "--json",
     ]);
     assert!(ok, "{stderr}");

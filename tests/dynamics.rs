@@ -65,7 +65,7 @@ const TIGHT: Stepping = Stepping::Adaptive {
 #[test]
 fn equations_of_motion_are_the_euler_lagrange_equations_of_the_lagrangian() {
     let (desc, g) = description();
-    for variant in Variant::ALL {
+    for variant in Variant::THESIS {
         let m = Dynamic::new(&desc, g, variant).unwrap();
         let q = [0.3, -0.2, 0.7, 1.1, 1.9];
         let qd = [0.05, -0.03, 0.4, 0.9, -1.3];
@@ -122,7 +122,7 @@ fn motor_work_equals_the_energy_change_and_the_constraints_hold_over_20_s() {
     // The carriage ramps to 0.3 m at 0.15 m/s while the motor lifts the pendulum:
     // the steering constraint changes under the robot, and still does no work.
     let inputs = inputs(0.3, 0.15, THESIS_LAW);
-    for variant in Variant::ALL {
+    for variant in Variant::THESIS {
         let model = Dynamic::new(&desc, g, variant).unwrap();
         let out = drive(&model, &inputs, Pose::default(), 20.0, TIGHT);
         let residual = energy_residual(&out.samples);
@@ -185,7 +185,7 @@ fn fig_4_2a_constant_d_traces_the_models_own_circle() {
     let (desc, g) = description();
     // Thesis inputs: d = 0.3 from t = 0, α_d = 0.1·t. 20 s cover 0.14 m; 150 s a third of the circle.
     let inputs = inputs(0.3, f64::INFINITY, THESIS_LAW);
-    for variant in Variant::ALL {
+    for variant in Variant::THESIS {
         let model = Dynamic::new(&desc, g, variant).unwrap();
         let out = drive(&model, &inputs, Pose::default(), 150.0, DEFAULT_STEPPING);
         let points: Vec<(f64, f64)> = out.samples.iter().map(|s| (s.x, s.y)).collect();
@@ -209,6 +209,7 @@ fn fig_4_2a_constant_d_traces_the_models_own_circle() {
             Variant::Derived => assert!((radius - stated).abs() / stated < 1e-6),
             // As printed, R = (ls/2)·c2/(c1·d) is not the circle θ̇ = c1·d·φ̇ drives.
             Variant::AsPrinted => assert!((stated / radius - desc.ls / 2.0).abs() < 1e-5),
+            Variant::Calibrated => unreachable!("not among the thesis' variants"),
         }
     }
 }
@@ -221,7 +222,7 @@ fn fig_4_2b_d_zero_from_45_degrees_is_a_straight_line_at_45_degrees() {
         theta: std::f64::consts::FRAC_PI_4,
         ..Pose::default()
     };
-    for variant in Variant::ALL {
+    for variant in Variant::THESIS {
         let model = Dynamic::new(&desc, g, variant).unwrap();
         let out = drive(&model, &inputs, start, 20.0, DEFAULT_STEPPING);
         let last = out.samples.last().unwrap();
@@ -240,6 +241,7 @@ fn fig_4_2b_d_zero_from_45_degrees_is_a_straight_line_at_45_degrees() {
         match variant {
             Variant::Derived => assert!(last.x > 0.05),
             Variant::AsPrinted => assert!(last.x < -0.05),
+            Variant::Calibrated => unreachable!("not among the thesis' variants"),
         }
     }
 }

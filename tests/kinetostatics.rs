@@ -275,3 +275,34 @@ fn steering_derived_is_the_rolling_cone_and_printed_is_inconsistent() {
     let circled = printed.speed(d).value / printed.heading_rate(d).value;
     assert!((printed.turning_radius(d) / circled - k.ls / 2.0).abs() < 1e-12);
 }
+
+#[test]
+fn the_calibrated_variant_is_derived_on_the_radii_it_is_given() {
+    use monodrive::reduced::kinetostatic::{Linear, NoEquilibrium};
+    use monodrive::reduced::steering::Steering;
+    use monodrive::reduced::Variant;
+    let plain = thesis();
+    assert!(matches!(
+        plain.linear(Variant::Calibrated),
+        Err(NoEquilibrium::NotCalibrated)
+    ));
+    let fitted = Linear {
+        c1: 0.12,
+        c2: 0.072,
+    };
+    let kin = Kinetostatic {
+        calibrated: Some(fitted),
+        ..thesis()
+    };
+    let calibrated = Steering::new(&kin, Variant::Calibrated).unwrap();
+    let derived = Steering::new(&kin, Variant::Derived).unwrap();
+    assert_eq!(calibrated.linear, fitted);
+    // The rolling cone of thesis 3.2 on the fitted radii, by hand:
+    // R = (ls/2)·(r1 + r2)/(r1 − r2)·cos β, tan β = (r1 − r2)/ls.
+    let d = 0.3;
+    let (r1, r2) = (fitted.c2 + fitted.c1 * d, fitted.c2 - fitted.c1 * d);
+    let beta = ((r1 - r2) / kin.ls).atan();
+    let by_hand = kin.ls / 2.0 * (r1 + r2) / (r1 - r2) * beta.cos();
+    assert!((calibrated.turning_radius(d).abs() / by_hand - 1.0).abs() < 1e-12);
+    assert!(calibrated.turning_radius(d).abs() > derived.turning_radius(d).abs());
+}

@@ -161,7 +161,7 @@ fn section_5_2_3_real_against_perfect_dubins_curves() {
     ];
     println!("| Fig. | variant | perfect end (x, y) [m] | real end (x, y, θ) | Δx % | Δy % | thesis Δx %, Δy % |");
     println!("|---|---|---|---|---|---|---|");
-    for variant in Variant::ALL {
+    for variant in Variant::THESIS {
         // The heading a turn's ramp-down adds after the turn has ended: over
         // T = d_max/d_dot the carriage sweeps [0, d_max] evenly, so
         // Δθ = φ̇·T·⟨κ⟩ with ⟨κ⟩ the mean of κ(d) over [0, d_max] and φ̇ ≈ α̇_d = 0.1 rad/s

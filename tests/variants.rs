@@ -40,7 +40,7 @@ fn as_printed_and_derived_differ_where_the_table_says() {
     let desc = Description::from_urdf(&generate_urdf(&p), "<generated>").unwrap();
     let kin = Kinetostatic::from_description(&desc, p.g);
     let d = desc.carriage_travel;
-    let [printed, derived] = Variant::ALL.map(|v| Steering::new(&kin, v).unwrap());
+    let [printed, derived] = Variant::THESIS.map(|v| Steering::new(&kin, v).unwrap());
     let row = |name: &str, a: f64, b: f64, unit: &str| {
         println!(
             "| {name} | {a:.5} | {b:.5} | {unit} | {:+.1} % |",
@@ -75,8 +75,8 @@ fn as_printed_and_derived_differ_where_the_table_says() {
         TAU * derived.heading_rate(d).value,
         "rad",
     );
-    let full = Variant::ALL.map(|v| x_after_20_s(&Dynamic::new(&desc, p.g, v).unwrap()));
-    let flat = Variant::ALL.map(|v| x_after_20_s(&Planar::new(&desc, p.g, v).unwrap()));
+    let full = Variant::THESIS.map(|v| x_after_20_s(&Dynamic::new(&desc, p.g, v).unwrap()));
+    let flat = Variant::THESIS.map(|v| x_after_20_s(&Planar::new(&desc, p.g, v).unwrap()));
     row("x after 20 s, d = 0, 4.1 model", full[0], full[1], "m");
     row("x after 20 s, d = 0, 5.2.2 model", flat[0], flat[1], "m");
     // What the table claims, each in closed form.

@@ -81,6 +81,7 @@ impl Errors {
 pub fn state_topic(run: RunId) -> String {
     match run {
         RunId::Multibody => "/multibody/state".into(),
+        RunId::MultibodyOn(v) => format!("/multibody/{}/state", v.as_str()),
         other => format!("/reduced/{}/state", other.name()),
     }
 }

@@ -83,7 +83,7 @@ impl Dynamic {
     fn sigma(&self) -> f64 {
         match self.robot.variant {
             Variant::AsPrinted => 1.0,
-            Variant::Derived => -1.0,
+            Variant::Derived | Variant::Calibrated => -1.0,
         }
     }
 
@@ -96,7 +96,7 @@ impl Dynamic {
     fn spin(&self) -> Vec5 {
         match self.robot.variant {
             Variant::AsPrinted => Vec5::new(0.0, 0.0, 0.0, 0.0, 1.0),
-            Variant::Derived => Vec5::new(0.0, 0.0, 0.0, self.sigma(), 1.0),
+            Variant::Derived | Variant::Calibrated => Vec5::new(0.0, 0.0, 0.0, self.sigma(), 1.0),
         }
     }
 

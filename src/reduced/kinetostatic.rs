@@ -78,6 +78,8 @@ pub struct Kinetostatic {
     pub r0: f64,
     /// g \[m/s²\].
     pub g: f64,
+    /// Radii fitted to the multibody, for [`Variant::Calibrated`] (None: not calibrated).
+    pub calibrated: Option<Linear>,
 }
 
 /// A solution of eq. 3.1–3.5.
@@ -232,6 +234,9 @@ impl Linear {
 /// Why no equilibrium exists.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum NoEquilibrium {
+    /// The calibrated variant was asked for radii nobody fitted.
+    #[error("the calibrated variant needs the radii fitted to the multibody (monodrive calibrate); none were given")]
+    NotCalibrated,
     /// A wheel would shrink to zero radius (or below).
     #[error("at d = {d} m, γ = {gamma} rad wheel {wheel} would reach radius {radius:.4} m ≤ 0: no equilibrium")]
     WheelCollapses {
@@ -269,6 +274,7 @@ impl Kinetostatic {
             k: d.k,
             r0: d.r0,
             g,
+            calibrated: d.calibrated,
         }
     }
 
@@ -297,6 +303,7 @@ impl Kinetostatic {
                 let beta = self.solve(self.ls / 2.0, 0.0, Stance::OneFoot)?.beta;
                 self.r0 - (self.m1 * self.g / 2.0 + self.m2 * self.g) * beta.cos() / self.k
             }
+            Variant::Calibrated => return self.calibrated.ok_or(NoEquilibrium::NotCalibrated),
             Variant::Derived => {
                 let (w, w2) = ((self.m1 + self.m2) * self.g, self.m2 * self.g);
                 let tilt = 2.0 * (w * self.c2() - w2 * self.lp) / (self.k * self.ls * self.ls);

@@ -39,17 +39,24 @@ pub enum Variant {
     AsPrinted,
     /// Re-derived from the thesis' own assumptions.
     Derived,
+    /// `Derived`'s equations on the radii r1,2 = c2 ∓ c1·d fitted to the
+    /// multibody ([`crate::calibrate`]) instead of the kinetostatics' own.
+    Calibrated,
 }
 
 impl Variant {
-    /// Both variants, printed first.
-    pub const ALL: [Variant; 2] = [Variant::AsPrinted, Variant::Derived];
+    /// Every variant, printed first.
+    pub const ALL: [Variant; 3] = [Variant::AsPrinted, Variant::Derived, Variant::Calibrated];
+
+    /// The two that need no multibody: the thesis' formulas and their re-derivation.
+    pub const THESIS: [Variant; 2] = [Variant::AsPrinted, Variant::Derived];
 
     /// The name used in files and on the command line.
     pub fn as_str(self) -> &'static str {
         match self {
             Variant::AsPrinted => "as_printed",
             Variant::Derived => "derived",
+            Variant::Calibrated => "calibrated",
         }
     }
 }

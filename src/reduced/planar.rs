@@ -58,7 +58,7 @@ impl Planar {
     fn spin(&self) -> Vector2<f64> {
         match self.robot.variant {
             Variant::AsPrinted => Vector2::new(1.0, 1.0),
-            Variant::Derived => Vector2::new(-1.0, 1.0),
+            Variant::Derived | Variant::Calibrated => Vector2::new(-1.0, 1.0),
         }
     }
 
@@ -130,7 +130,7 @@ impl Planar {
     fn path_speed(&self, d: f64) -> f64 {
         match self.robot.variant {
             Variant::AsPrinted => self.robot.body.r / 2.0,
-            Variant::Derived => self.robot.steering.speed(d).value,
+            Variant::Derived | Variant::Calibrated => self.robot.steering.speed(d).value,
         }
     }
 }

@@ -64,7 +64,7 @@ impl Steering {
                 value: self.linear.c1 * d,
                 slope: self.linear.c1,
             },
-            Variant::Derived => {
+            Variant::Derived | Variant::Calibrated => {
                 // sin β = u/√(1 + u²), u = tan β.
                 let u = self.tan_beta(d);
                 let s = 1.0 + u * u;
@@ -84,7 +84,7 @@ impl Steering {
                 value: c2,
                 slope: 0.0,
             },
-            Variant::Derived => {
+            Variant::Derived | Variant::Calibrated => {
                 // (r1 + r2)/2 · cos²β = c2/(1 + u²).
                 let u = self.tan_beta(d);
                 let s = 1.0 + u * u;
@@ -102,7 +102,9 @@ impl Steering {
     pub fn turning_radius(&self, d: f64) -> f64 {
         match self.variant {
             Variant::AsPrinted => self.ls / 2.0 * self.linear.c2 / (self.linear.c1 * d),
-            Variant::Derived => self.speed(d).value / self.heading_rate(d).value,
+            Variant::Derived | Variant::Calibrated => {
+                self.speed(d).value / self.heading_rate(d).value
+            }
         }
     }
 

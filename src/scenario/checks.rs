@@ -68,7 +68,7 @@ impl Scenario {
             && self
                 .compare
                 .iter()
-                .any(|c| c.model == "multibody" || c.against == "multibody")
+                .any(|c| c.model.starts_with("multibody") || c.against.starts_with("multibody"))
         {
             return bad(
                 "dynamic.carriage.transitions",

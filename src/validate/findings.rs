@@ -70,8 +70,28 @@ pub struct PlanFinding {
     pub multibody_heading_error: f64,
     /// How far `derived` itself ends from the plan on the real (ramped) d(t) \[m\].
     pub derived_miss: Option<f64>,
+    /// How far the multibody ends from calibrated's plan, driven by its d(t) \[m\].
+    pub calibrated_plan_miss: Option<f64>,
+    /// Its heading there against that plan's \[rad\].
+    pub calibrated_plan_heading_error: Option<f64>,
     /// The claim's verdict.
     pub verdict: Verdict,
+}
+
+/// derived's and calibrated's error against the multibody in one comparison
+/// (`validate --full`): calibrated has derived's equations on fitted radii, so
+/// what it removes of derived's error was in the parameters, and what stays is
+/// in the structure.
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
+pub struct ParameterFinding {
+    /// The scenario (job).
+    pub scenario: String,
+    /// The metric.
+    pub metric: Metric,
+    /// derived's value.
+    pub derived: f64,
+    /// calibrated's value.
+    pub calibrated: f64,
 }
 
 /// Everything the opening says.
@@ -91,6 +111,8 @@ pub struct Findings {
     pub turn_ratios: Vec<(String, f64)>,
     /// The chapter 5 plans the multibody drove (`validate --full`).
     pub plans: Vec<PlanFinding>,
+    /// derived's error beside calibrated's (`validate --full`).
+    pub parameters: Vec<ParameterFinding>,
 }
 
 fn judgement<'a>(o: &'a JobRecord, model: &str) -> Option<&'a Judgement> {
@@ -154,6 +176,7 @@ pub fn findings(outputs: &[JobRecord]) -> Findings {
         .collect();
     Findings {
         plans: plans(outputs),
+        parameters: parameters(outputs),
         derived_failures,
         turn_ratios,
         derived_closer: (closer, variants.len()),
@@ -167,25 +190,53 @@ fn hold_d(o: &JobRecord) -> Option<f64> {
     o.job.scenario.dynamic.as_ref()?.held_d()
 }
 
+/// Per job judged with both: the headline metric of derived and of calibrated
+/// against the multibody.
+fn parameters(outputs: &[JobRecord]) -> Vec<ParameterFinding> {
+    let mut rows = Vec::new();
+    for o in outputs {
+        let (Some(d), Some(c)) = (judgement(o, "derived"), judgement(o, "calibrated")) else {
+            continue;
+        };
+        for metric in headline(o) {
+            if let (Some(&dv), Some(&cv)) = (d.metrics.get(&metric), c.metrics.get(&metric)) {
+                rows.push(ParameterFinding {
+                    scenario: o.report.name.clone(),
+                    metric,
+                    derived: dv,
+                    calibrated: cv,
+                });
+            }
+        }
+    }
+    rows
+}
+
 /// The goal misses of the plans driven on the multibody: its judgement
 /// against `derived/perfect`, with `derived`'s own.
 fn plans(outputs: &[JobRecord]) -> Vec<PlanFinding> {
-    fn against_plan<'a>(o: &'a JobRecord, model: &str) -> Option<&'a Judgement> {
+    fn against<'a>(o: &'a JobRecord, model: &str, plan: &str) -> Option<&'a Judgement> {
         o.report
             .judgements
             .iter()
-            .find(|j| j.model == model && j.against == "derived/perfect")
+            .find(|j| j.model == model && j.against == plan)
     }
+    let metric = |j: Option<&Judgement>, m: Metric| j.and_then(|j| j.metrics.get(&m).copied());
     outputs
         .iter()
         .filter_map(|o| {
-            let mb = against_plan(o, "multibody")?;
+            let mb = against(o, "multibody", "derived/perfect")?;
+            let calibrated = against(o, "multibody/calibrated", "calibrated/perfect");
             Some(PlanFinding {
                 scenario: o.report.name.clone(),
                 multibody_miss: *mb.metrics.get(&Metric::PositionFinal)?,
                 multibody_heading_error: *mb.metrics.get(&Metric::HeadingFinal)?,
-                derived_miss: against_plan(o, "derived")
-                    .and_then(|j| j.metrics.get(&Metric::PositionFinal).copied()),
+                derived_miss: metric(
+                    against(o, "derived", "derived/perfect"),
+                    Metric::PositionFinal,
+                ),
+                calibrated_plan_miss: metric(calibrated, Metric::PositionFinal),
+                calibrated_plan_heading_error: metric(calibrated, Metric::HeadingFinal),
                 verdict: mb.verdict,
             })
         })
@@ -360,10 +411,42 @@ pub fn markdown(f: &Findings) -> String {
         md.push('\n');
     }
     plans_markdown(&mut md, &f.plans);
+    parameters_markdown(&mut md, &f.parameters);
     for m in &f.maps {
         map_markdown(&mut md, m);
     }
     md
+}
+
+fn parameters_markdown(md: &mut String, rows: &[ParameterFinding]) {
+    if rows.is_empty() {
+        return;
+    }
+    let mut removed: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.derived > 0.0 && r.derived.is_finite() && r.calibrated.is_finite())
+        .map(|r| 1.0 - r.calibrated / r.derived)
+        .collect();
+    removed.sort_by(f64::total_cmp);
+    let median = removed.get(removed.len() / 2).copied().unwrap_or(f64::NAN);
+    let _ = writeln!(md, "### derived's error: its parameters or its structure\n");
+    let _ = writeln!(md, "`calibrated` is derived's equations on radii fitted to the multibody (`monodrive calibrate`, at each job's motor speed). What it removes of derived's error was in derived's parameters; what stays is in its structure. In the median comparison it removes {}.\n", percent(median));
+    let _ = writeln!(
+        md,
+        "| scenario | metric (against the multibody) | derived | calibrated |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|");
+    for r in rows {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} |",
+            r.scenario,
+            r.metric.name(),
+            value(r.metric, r.derived),
+            value(r.metric, r.calibrated)
+        );
+    }
+    md.push('\n');
 }
 
 fn plans_markdown(md: &mut String, plans: &[PlanFinding]) {
@@ -372,18 +455,21 @@ fn plans_markdown(md: &mut String, plans: &[PlanFinding]) {
         return;
     }
     let _ = writeln!(md, "### Chapter 5's plans driven on the multibody\n");
-    let _ = writeln!(md, "Each plan's d(t), from `derived` (thesis 5.2), driven open loop on the multibody; the goal is the end of the plan (`derived` on perfect steps).\n");
-    let _ = writeln!(md, "| scenario | multibody goal miss | multibody heading error | derived's own miss (real ramps) | verdict |");
-    let _ = writeln!(md, "|---|---|---|---|---|");
+    let _ = writeln!(md, "Each plan's d(t) (thesis 5.2), from `derived` and from `calibrated` (derived's equations on radii fitted to the multibody), driven open loop on the multibody; each goal is the end of its plan (the variant on perfect steps).\n");
+    let _ = writeln!(md, "| scenario | multibody goal miss, derived's plan | heading error | multibody goal miss, calibrated's plan | heading error | derived's own miss (real ramps) | verdict (derived's plan) |");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|");
+    let mm = |m: Option<f64>| m.map_or("–".into(), |m| format!("{:.0} mm", 1000.0 * m));
+    let mrad = |m: Option<f64>| m.map_or("–".into(), |m| format!("{:.0} mrad", 1000.0 * m));
     for p in plans {
         let _ = writeln!(
             md,
-            "| {} | {:.0} mm | {:.0} mrad | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} |",
             p.scenario,
-            1000.0 * p.multibody_miss,
-            1000.0 * p.multibody_heading_error,
-            p.derived_miss
-                .map_or("–".into(), |m| format!("{:.0} mm", 1000.0 * m)),
+            mm(Some(p.multibody_miss)),
+            mrad(Some(p.multibody_heading_error)),
+            mm(p.calibrated_plan_miss),
+            mrad(p.calibrated_plan_heading_error),
+            mm(p.derived_miss),
             p.verdict.as_str()
         );
     }

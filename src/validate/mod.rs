@@ -187,7 +187,7 @@ pub fn run_job(job: &Job, progress: &(dyn Fn(f64) + Sync)) -> JobOutput {
         error: None,
         turn_ratio: None,
     };
-    let robot = Robot::new(&s.robot);
+    let robot = Robot::new(&s.robot).and_then(|r| calibrated_if_needed(r, job));
     let result = robot.as_ref().map_err(|e| e.to_string()).and_then(|robot| {
         let (claims, ids) = (s.claims(), s.runs());
         match (&s.kinetostatic, &s.dynamic) {
@@ -216,6 +216,22 @@ pub fn run_job(job: &Job, progress: &(dyn Fn(f64) + Sync)) -> JobOutput {
     }
 }
 
+/// `robot` with its radii fitted to the multibody ([`crate::calibrate::cached`])
+/// at the job's motor speed, when a `calibrated` run needs them.
+fn calibrated_if_needed(mut robot: Robot, job: &Job) -> Result<Robot, Error> {
+    let needs = job.scenario.runs().iter().any(|r| {
+        matches!(r, RunId::Reduced { variant, .. } if *variant == crate::reduced::Variant::Calibrated)
+    });
+    if needs {
+        let rate = match job.scenario.dynamic.as_ref().map(|d| &d.alpha) {
+            Some(crate::control::AlphaProfile::Ramp { rate, .. }) => *rate,
+            _ => crate::control::THESIS_ALPHA_RATE,
+        };
+        robot.description.calibrated = Some(crate::calibrate::cached(&robot, rate)?);
+    }
+    Ok(robot)
+}
+
 /// The multibody's heading change over `derived`'s, both over the
 /// multibody's window; None when `derived` turns less than 10 mrad or the
 /// multibody diverged.
@@ -235,7 +251,7 @@ fn turn_ratio(trajectories: &[Trajectory]) -> Option<f64> {
 fn run_report(t: &Trajectory, figures: Option<RunFigures>) -> RunReport {
     let last = t.samples.last().copied().unwrap_or_default();
     let first = t.samples.first().copied().unwrap_or_default();
-    let multibody = t.run == RunId::Multibody;
+    let multibody = t.run.is_multibody();
     let slips: Vec<f64> = t.samples.iter().map(|s| s.slip1.max(s.slip2)).collect();
     RunReport {
         run: t.run.name(),
@@ -522,7 +538,8 @@ fn check_distinct_stems(jobs: &[Job]) -> Result<(), Error> {
 /// (`cargo bench --bench multibody`: N^0.9 over 4–32 feet).
 pub fn estimated_cost(job: &Job) -> f64 {
     let s = &job.scenario;
-    if !s.runs().contains(&RunId::Multibody) {
+    let multibodies = s.runs().iter().filter(|r| r.is_multibody()).count();
+    if multibodies == 0 {
         return 0.0;
     }
     let simulated = match (&s.kinetostatic, &s.dynamic) {
@@ -530,7 +547,7 @@ pub fn estimated_cost(job: &Job) -> f64 {
         (_, Some(d)) => d.multibody_duration.unwrap_or(d.duration),
         _ => 0.0,
     };
-    simulated * f64::from(s.robot.feet) / 16.0
+    multibodies as f64 * simulated * f64::from(s.robot.feet) / 16.0
 }
 
 /// Whether every job's verdicts are as expected.

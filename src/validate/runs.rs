@@ -153,6 +153,7 @@ pub fn run_dynamic(
     // multibody follows the `derived` plan, as the robot would be commanded.
     let (perfect, planner) = match id {
         RunId::Reduced { variant, perfect } => (perfect, variant),
+        RunId::MultibodyOn(variant) => (false, variant),
         _ => (false, Variant::Derived),
     };
     let inputs = Inputs {
@@ -162,7 +163,7 @@ pub fn run_dynamic(
     };
     let every = 1.0 / spec.log_rate;
     let (samples, links, outcome) = match id {
-        RunId::Multibody => {
+        RunId::Multibody | RunId::MultibodyOn(_) => {
             let settings = Settings {
                 dt: spec.dt,
                 solver_iterations: spec.substeps,

@@ -210,9 +210,17 @@ pub(crate) struct PlanArgs {
     /// Goal pose X,Y,THETA [m, m, rad].
     #[arg(long, value_parser = parse_pose, allow_hyphen_values = true)]
     pub(crate) to: Pose,
-    /// Whose minimum turning radius and steering to plan with.
-    #[arg(long, value_enum, default_value_t = Variant::Derived)]
+    /// Whose minimum turning radius and steering to plan with. The default,
+    /// calibrated, is the radius the robot drives: derived's equations on radii
+    /// fitted to the multibody at the thesis' motor speed (`monodrive calibrate`,
+    /// ~20 s, unless --calibration gives them); derived and as-printed take the
+    /// kinetostatics' radii, which turn tighter than the robot can.
+    #[arg(long, value_enum, default_value_t = Variant::Calibrated)]
     pub(crate) variant: Variant,
+    /// The fitted radii to plan the calibrated variant with: a file of
+    /// `monodrive calibrate --out` (its [calibrated] c1, c2).
+    #[arg(long, value_name = "FILE.toml")]
+    pub(crate) calibration: Option<PathBuf>,
     /// Carriage transitions: steps or ramps at d_dot.
     #[arg(long, value_enum, default_value_t = Transitions::Real)]
     pub(crate) transitions: Transitions,

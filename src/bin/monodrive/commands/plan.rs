@@ -2,25 +2,39 @@
 
 use super::{params, print_json};
 use crate::cli::PlanArgs;
+use monodrive::calibrate;
+use monodrive::control::THESIS_ALPHA_RATE;
 use monodrive::control::THESIS_DRIVE;
 use monodrive::planning::{carriage_profile, dubins};
 use monodrive::reduced::kinetostatic::Kinetostatic;
 use monodrive::reduced::steering::Steering;
-use monodrive::robot::{generate_urdf, Description};
+use monodrive::reduced::Variant;
+use monodrive::validate::runs::Robot;
 use monodrive::Error;
 
 /// Plans from `--from` to `--to` on the variant's minimum turning radius.
 pub(crate) fn run(a: &PlanArgs) -> Result<(), Error> {
     let p = params(&a.robot)?;
-    let desc = Description::from_urdf(&generate_urdf(&p), "<generated>")?;
+    let mut robot = Robot::new(&p)?;
     let (variant, transitions) = (a.variant, a.transitions);
-    let kin = Kinetostatic::from_description(&desc, p.g);
+    if variant == Variant::Calibrated {
+        let fitted = match &a.calibration {
+            Some(file) => calibrate::read(file)?,
+            None => {
+                eprintln!("calibrating the radii on the multibody at the thesis' motor speed (~20 s; --calibration FILE.toml skips it)");
+                calibrate::cached(&robot, THESIS_ALPHA_RATE)?
+            }
+        };
+        robot.description.calibrated = Some(fitted);
+    }
+    let desc = &robot.description;
+    let kin = Kinetostatic::from_description(desc, p.g);
     let radius = Steering::new(&kin, variant)?
         .turning_radius(desc.carriage_travel)
         .abs();
     let plan = dubins::shortest(a.from, a.to, radius)?;
     let profile = carriage_profile(
-        &desc,
+        desc,
         p.g,
         a.from,
         &plan.commands,
