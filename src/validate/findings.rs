@@ -115,11 +115,17 @@ pub struct Findings {
     pub parameters: Vec<ParameterFinding>,
 }
 
+/// The judgement of `model` against the multibody.
 fn judgement<'a>(o: &'a JobRecord, model: &str) -> Option<&'a Judgement> {
+    judgement_against(o, model, "multibody")
+}
+
+/// The judgement of `model` against `against`.
+fn judgement_against<'a>(o: &'a JobRecord, model: &str, against: &str) -> Option<&'a Judgement> {
     o.report
         .judgements
         .iter()
-        .find(|j| j.model == model && j.against == "multibody")
+        .find(|j| j.model == model && j.against == against)
 }
 
 /// The headline metric of a scenario kind.
@@ -215,24 +221,18 @@ fn parameters(outputs: &[JobRecord]) -> Vec<ParameterFinding> {
 /// The goal misses of the plans driven on the multibody: its judgement
 /// against `derived/perfect`, with `derived`'s own.
 fn plans(outputs: &[JobRecord]) -> Vec<PlanFinding> {
-    fn against<'a>(o: &'a JobRecord, model: &str, plan: &str) -> Option<&'a Judgement> {
-        o.report
-            .judgements
-            .iter()
-            .find(|j| j.model == model && j.against == plan)
-    }
     let metric = |j: Option<&Judgement>, m: Metric| j.and_then(|j| j.metrics.get(&m).copied());
     outputs
         .iter()
         .filter_map(|o| {
-            let mb = against(o, "multibody", "derived/perfect")?;
-            let calibrated = against(o, "multibody/calibrated", "calibrated/perfect");
+            let mb = judgement_against(o, "multibody", "derived/perfect")?;
+            let calibrated = judgement_against(o, "multibody/calibrated", "calibrated/perfect");
             Some(PlanFinding {
                 scenario: o.report.name.clone(),
                 multibody_miss: *mb.metrics.get(&Metric::PositionFinal)?,
                 multibody_heading_error: *mb.metrics.get(&Metric::HeadingFinal)?,
                 derived_miss: metric(
-                    against(o, "derived", "derived/perfect"),
+                    judgement_against(o, "derived", "derived/perfect"),
                     Metric::PositionFinal,
                 ),
                 calibrated_plan_miss: metric(calibrated, Metric::PositionFinal),
