@@ -92,6 +92,15 @@ const PENDULUM: Swing = Swing {
     feet_rate: [0.0, 0.0],
 };
 
+/// ω² = m₂·g·lp / I_pendulum: the pendulum's small-swing frequency about the
+/// shaft, from the URDF's own masses and inertias.
+fn pendulum_omega() -> f64 {
+    let urdf = generate_urdf(&Params::default());
+    let robot = load_urdf_str(&urdf, "<generated>", &LoadOptions::default()).unwrap();
+    let d = Description::from_loaded(&robot, "<generated>").unwrap();
+    (d.m2 * Params::default().g * d.lp / d.pendulum_inertia).sqrt()
+}
+
 /// The largest |T + V − E₀| over 2 s of the pendulum's swing from 0.4 rad, over
 /// the energy of the swing, m₂·g·lp·(1 − cos 0.4) as a scale.
 fn pendulum_energy_error(h: f64) -> f64 {
@@ -110,12 +119,8 @@ fn the_pendulum_swing_conserves_energy_to_first_order_in_the_step() {
     let errors = [h, h / 2.0, h / 4.0].map(pendulum_energy_error);
     println!("energy error over the swing energy at h, h/2, h/4: {errors:?}");
     // Semi-implicit Euler on an oscillator of frequency ω keeps a modified energy
-    // exactly; the true one oscillates about it by O(ω·h) of itself. Here
-    // ω² = m₂·g·lp / I_pendulum, the small-swing frequency about the shaft.
-    let urdf = generate_urdf(&Params::default());
-    let robot = load_urdf_str(&urdf, "<generated>", &LoadOptions::default()).unwrap();
-    let d = Description::from_loaded(&robot, "<generated>").unwrap();
-    let omega = (d.m2 * Params::default().g * d.lp / d.pendulum_inertia).sqrt();
+    // exactly; the true one oscillates about it by O(ω·h) of itself.
+    let omega = pendulum_omega();
     assert!(
         errors[0] < 2.0 * omega * h,
         "{:.3e} at the default step, beyond 2·ω·h = {:.3e}",
@@ -196,8 +201,7 @@ fn the_servo_work_rapier_writes_back_closes_the_energy_books() {
     // the free swing stays within 2·ω·h of its energy (above), and so do the
     // books of the driven one, here against the largest energy reached.
     let h = settings.dt / settings.solver_iterations as f64;
-    let p = Params::default();
-    let omega = (p.g / p.lp).sqrt();
+    let omega = pendulum_omega();
     assert!(
         residual.abs() < 2.0 * omega * h * highest,
         "the books are off by {residual:.3e} J, beyond 2·ω·h·E = {:.3e} J",
