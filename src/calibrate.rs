@@ -69,8 +69,6 @@ pub struct Point {
     pub kappa: f64,
     /// Distance along the arc per wheel radian \[m\].
     pub rho: f64,
-    /// The turning radius ρ/κ \[m\].
-    pub radius: f64,
 }
 
 /// A value and its standard error over the start phases.
@@ -182,23 +180,23 @@ fn measure(robot: &Robot, plan: &Plan, d: f64, rate: f64, phase: usize) -> Resul
     let (a, b, _) = whole_cycles(s, from, desc.feet);
     let (turn, roll) = (s[b].theta - s[a].theta, (s[b].phi - s[a].phi).abs());
     if turn.abs() < 1e-3 || roll < 1e-3 {
-        return Err(Error::Diverged {
-            time: s[b].t,
+        return Err(Error::Argument {
+            flag: "calibrate",
+            value: format!("d = {d} m at {rate} rad/s"),
             message: format!(
-                "calibration run at d = {d} m, {rate} rad/s: turned {turn:.2e} rad over {roll:.2e} rad of wheel, expected a turn to measure"
+                "turned {turn:.2e} rad over {roll:.2e} rad of wheel in {:.1} s: expected a turn to measure",
+                s[b].t - s[a].t
             ),
         });
     }
     let chord = (s[b].x - s[a].x).hypot(s[b].y - s[a].y);
     let rho = chord * (turn / 2.0) / (turn / 2.0).sin() / roll;
-    let kappa = turn.abs() / roll;
     Ok(Point {
         d,
         rate,
         phase,
-        kappa,
+        kappa: turn.abs() / roll,
         rho,
-        radius: rho / kappa,
     })
 }
 

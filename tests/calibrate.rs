@@ -46,8 +46,8 @@ fn the_calibrated_r_min_is_the_radius_the_multibody_turns_on_at_full_travel() {
     );
     // The start phases agree to well under the 2 %.
     assert!(fit.r_min.standard_error < 0.005 * fit.r_min.value);
-    // Each run's κ and ρ reproduce the fitted cone to the phases' spread: the
-    // radii are linear in d.
+    // Each run's κ is the fitted cone's to twice the phases' own spread (2.6 %
+    // at d = 0.1, the shortest turn): the radii are linear in d.
     for point in &c.points {
         let (r1, r2) = (
             fit.c2.value - fit.c1.value * point.d,

@@ -273,7 +273,7 @@ pub(crate) struct CalibrateArgs {
     /// Start phases per (d, motor speed), spread over one foot pitch.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=32))]
     pub(crate) phases: u32,
-    /// Print JSON (every run's κ and fitted radius too).
+    /// Print JSON (every run's κ and ρ too; its turning radius is ρ/κ).
     #[arg(long)]
     pub(crate) json: bool,
     #[command(flatten)]
