@@ -143,16 +143,14 @@ impl ShardResult {
     /// Reads `dir/`[`SHARD_FILE`].
     pub fn read(dir: &Path) -> Result<Self, Error> {
         let path = dir.join(SHARD_FILE);
-        let bytes = std::fs::read(&path).map_err(|e| Error::Shard {
-            dir: dir.display().to_string(),
-            message: format!(
-                "cannot read {SHARD_FILE} ({e}): expected the --out of a `validate --shard K/N` run that finished"
-            ),
+        let bytes = std::fs::read(&path).map_err(|e| {
+            refuse(
+                dir,
+                format!("cannot read {SHARD_FILE} ({e}): expected the --out of a `validate --shard K/N` run that finished"),
+            )
         })?;
-        ciborium::from_reader(bytes.as_slice()).map_err(|e| Error::Shard {
-            dir: dir.display().to_string(),
-            message: format!("{SHARD_FILE} is not a monodrive shard ({e})"),
-        })
+        ciborium::from_reader(bytes.as_slice())
+            .map_err(|e| refuse(dir, format!("{SHARD_FILE} is not a monodrive shard ({e})")))
     }
 }
 
@@ -167,10 +165,6 @@ pub fn merge(shards: &[(PathBuf, ShardResult)]) -> Result<(Vec<(PathBuf, JobReco
             value: String::new(),
             message: "expected at least one shard directory".into(),
         });
-    };
-    let refuse = |dir: &Path, message: String| Error::Shard {
-        dir: dir.display().to_string(),
-        message,
     };
     let mut seen: Vec<Option<&Path>> = vec![None; first.shard.count];
     for (dir, s) in shards {
@@ -290,12 +284,20 @@ fn check_complete(dir: &Path, s: &ShardResult) -> Result<(), Error> {
     if s.complete {
         return Ok(());
     }
-    Err(Error::Shard {
-        dir: dir.display().to_string(),
-        message: format!(
+    Err(refuse(
+        dir,
+        format!(
             "shard {} was interrupted and holds {} of its jobs: expected a shard that finished (run it again)",
             s.shard,
             s.records.len()
         ),
-    })
+    ))
+}
+
+/// The error refusing the shard in `dir`.
+fn refuse(dir: &Path, message: String) -> Error {
+    Error::Shard {
+        dir: dir.display().to_string(),
+        message,
+    }
 }
