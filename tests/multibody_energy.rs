@@ -13,12 +13,16 @@
 //! - a servo driving the pendulum puts in the work Rapier writes back to the
 //!   motor (Rapier patch 5), and T + V grows by that work, to the integrator's
 //!   own energy error: the books close at the default 2 substeps.
+//! - the dynamics themselves conserve T + V: Rapier's explicit accelerations
+//!   (Rapier patch 6) integrated by RK4 keep it to 1e-6 over 10 s at the
+//!   default step, with an error of fourth order or higher in the step.
 
 use monodrive::multibody::Settings;
 use monodrive::params::Params;
 use monodrive::robot::{generate_urdf, load_urdf_str, Description, LoadOptions, LoadedRobot};
 use rapier3d_f64::dynamics::{JointAxis, MotorModel};
 use rapier3d_f64::math::Vector;
+use rapier3d_f64::na::DVector;
 
 /// How the swing starts.
 struct Swing {
@@ -153,6 +157,77 @@ fn the_implicit_foot_spring_loses_energy_as_backward_euler_predicts() {
             "h = {h:e}: {measured:.5} against {predicted:.5}"
         );
     }
+}
+
+/// One classic RK4 step of `h` on Rapier's free, explicit dynamics
+/// (`Multibody::free_accelerations`, Rapier patch 6: its own mass matrix,
+/// Coriolis, gravity and spring terms), each stage displaced from the step's
+/// start, to which the joints are restored, not displaced back.
+fn rk4_step(robot: &mut LoadedRobot, h: f64) {
+    let (mb, bodies) = robot.multibody_and_bodies_mut();
+    let start: Vec<_> = mb.links().map(|link| link.joint).collect();
+    let v0 = mb.generalized_velocity().into_owned();
+    let mut stage = |disp: &DVector<f64>, v: &DVector<f64>| {
+        for (link, joint) in mb.links_mut().zip(&start) {
+            link.joint = *joint;
+        }
+        mb.apply_displacements(disp.as_slice());
+        mb.generalized_velocity_mut().copy_from(v);
+        mb.free_accelerations(bodies).into_owned()
+    };
+    let a1 = stage(&DVector::zeros(v0.len()), &v0);
+    let v2 = &v0 + &a1 * (h / 2.0);
+    let a2 = stage(&(&v0 * (h / 2.0)), &v2);
+    let v3 = &v0 + &a2 * (h / 2.0);
+    let a3 = stage(&(&v2 * (h / 2.0)), &v3);
+    let v4 = &v0 + &a3 * h;
+    let a4 = stage(&(&v3 * h), &v4);
+    let disp = (&v0 + &v2 * 2.0 + &v3 * 2.0 + &v4) * (h / 6.0);
+    let v = &v0 + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * (h / 6.0);
+    stage(&disp, &v);
+}
+
+/// The pendulum swinging from 0.4 rad while both wheels' feet oscillate on their
+/// springs, contact-free, frictionless and undamped.
+const SWING_AND_FEET: Swing = Swing {
+    gravity: 9.81,
+    pendulum: 0.4,
+    feet_rate: [0.2, -0.1],
+};
+
+/// The largest |T + V − E₀| over `duration` of [`SWING_AND_FEET`] by RK4 at `h`,
+/// over the largest kinetic energy on the way (the energy the motion exchanges).
+fn rk4_energy_error(h: f64, duration: f64) -> f64 {
+    let mut robot = swinging_robot(&SWING_AND_FEET, h);
+    let g = SWING_AND_FEET.gravity;
+    rk4_step(&mut robot, 0.0); // T and V at the URDF's own dynamics' state.
+    let (mut scale, v0) = robot.energies(g);
+    let e0 = scale + v0;
+    let mut worst = 0.0_f64;
+    for _ in 0..(duration / h).round() as usize {
+        rk4_step(&mut robot, h);
+        let (kinetic, potential) = robot.energies(g);
+        scale = scale.max(kinetic);
+        worst = worst.max((kinetic + potential - e0).abs());
+    }
+    worst / scale
+}
+
+#[test]
+fn the_exact_dynamics_conserve_energy_to_1e_6_over_10_s() {
+    // Rapier's step is first order (above); its dynamics are not the limit: at
+    // the default step they keep T + V by RK4 alone.
+    let h = Settings::default().dt;
+    let error = rk4_energy_error(h, 10.0);
+    println!("RK4 at {h} s over 10 s: |Δ(T + V)| / T_max = {error:.3e}");
+    assert!(error < 1e-6, "{error:.3e}");
+    // The error is RK4's own: it falls as h⁴ or faster (h⁵ where, as for an
+    // oscillator, RK4's drift outgrows its phase error). A mass matrix, Coriolis
+    // or spring term inconsistent with T + V would leave a drift that does not.
+    let (coarse, fine) = (rk4_energy_error(2e-3, 2.0), rk4_energy_error(1e-3, 2.0));
+    let order = (coarse / fine).log2();
+    println!("over 2 s: {coarse:.3e} at 2 ms, {fine:.3e} at 1 ms, order {order:.2}");
+    assert!((3.5..5.5).contains(&order), "order {order:.2}");
 }
 
 /// The held robot's pendulum driven by the thesis' servo (K = w², D = 2w,

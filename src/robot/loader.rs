@@ -236,6 +236,18 @@ impl LoadedRobot {
             .expect("the root's multibody exists")
     }
 
+    /// The multibody together with the rigid-bodies of its links, both mutably (as
+    /// [`Multibody::free_accelerations`] needs them).
+    pub fn multibody_and_bodies_mut(&mut self) -> (&mut Multibody, &mut RigidBodySet) {
+        let id = self.multibody_index().expect("robot has a multibody");
+        let mb = self
+            .world
+            .multibody_joints
+            .get_multibody_mut(id)
+            .expect("the root's multibody exists");
+        (mb, &mut self.world.bodies)
+    }
+
     /// Total number of multibody DoFs (6 for a floating root, plus every joint's).
     pub fn ndofs(&self) -> usize {
         if self.has_multibody() {
