@@ -171,6 +171,7 @@ fn measure(robot: &Robot, plan: &Plan, d: f64, rate: f64, phase: usize) -> Resul
         pgs_iterations: None,
         log_rate: 100.0,
         reduced: ReducedKind::Full,
+        push: None,
     };
     let run = run_dynamic(robot, &spec, RunId::Multibody, &|_| {})?;
     if let crate::validate::runs::Outcome::Diverged { time, message } = run.outcome {

@@ -215,6 +215,19 @@ impl CarriagePlan {
         (d, rate)
     }
 
+    /// From `t` on, head for `d` (a feedback set point). The history before `t`
+    /// is compacted to the carriage's position at `t`, so that evaluating the
+    /// plan stays O(1) over a run of many set points. This leaves d(t′) for
+    /// t′ ≥ t unchanged once t ≥ |d(t)|/d_dot, the time the carriage needs to
+    /// get there from 0 (before that the history is kept whole).
+    pub fn retarget(&mut self, t: f64, d: f64) {
+        let (now, _) = self.eval(t);
+        if t >= now.abs() / self.d_dot {
+            self.targets = vec![(0.0, now)];
+        }
+        self.targets.push((t, d));
+    }
+
     /// The times at which d(t) has a corner or a jump: each target's start
     /// and the moment it is reached, in increasing order.
     pub fn breakpoints(&self) -> Vec<f64> {
@@ -235,5 +248,29 @@ impl CarriagePlan {
             return 0.0;
         };
         start + (target - self.eval(start).0).abs() / self.d_dot
+    }
+}
+
+/// A push: a torque about the vertical on the shaft, from `at` for
+/// `duration`, that makes the feet slip and turns the robot off its path.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Push {
+    /// Start \[s\].
+    pub at: f64,
+    /// How long it acts \[s\].
+    pub duration: f64,
+    /// Torque about +z (positive turns the robot left) \[N·m\].
+    pub torque: f64,
+}
+
+impl Push {
+    /// The torque at time `t`.
+    pub fn torque_at(&self, t: f64) -> f64 {
+        if (self.at..self.at + self.duration).contains(&t) {
+            self.torque
+        } else {
+            0.0
+        }
     }
 }

@@ -21,6 +21,7 @@ pub mod reduced;
 pub mod robot;
 pub mod scenario;
 pub mod state;
+pub mod tracking;
 pub mod validate;
 
 pub use error::Error;

@@ -151,6 +151,10 @@ pub struct DynamicSpec {
     /// Which reduced model runs the variants.
     #[serde(default)]
     pub reduced: ReducedKind,
+    /// A disturbance on the multibody (the reduced models roll without slip
+    /// and do not feel it).
+    #[serde(default)]
+    pub push: Option<crate::control::Push>,
 }
 
 impl DynamicSpec {
@@ -225,6 +229,10 @@ pub enum RunId {
     Multibody,
     /// The multibody driven by another variant's plan (`multibody/calibrated`).
     MultibodyOn(Variant),
+    /// Closed-loop tracking of the commands' path ([`crate::tracking`]) on
+    /// the multibody (`None`: `multibody/tracking`) or on a reduced variant
+    /// (`derived/tracking`).
+    Tracking(Option<Variant>),
     /// A reduced dynamic model; `perfect` replaces the carriage's ramps by steps.
     Reduced {
         /// Which variant.
@@ -242,6 +250,9 @@ impl RunId {
         match self {
             RunId::Multibody => "multibody".into(),
             RunId::MultibodyOn(v) => format!("multibody/{}", v.as_str()),
+            RunId::Tracking(plant) => {
+                format!("{}/tracking", plant.map_or("multibody", Variant::as_str))
+            }
             RunId::Reduced { variant, perfect } => {
                 format!(
                     "{}{}",
@@ -266,6 +277,8 @@ impl RunId {
                 .map(RunId::Static);
         }
         match s.split_once('/') {
+            Some(("multibody", "tracking")) => Some(RunId::Tracking(None)),
+            Some((v, "tracking")) => variant(v).map(|v| RunId::Tracking(Some(v))),
             Some(("multibody", v)) => variant(v)
                 .filter(|v| *v != Variant::Derived)
                 .map(RunId::MultibodyOn),
@@ -285,7 +298,10 @@ impl RunId {
 impl RunId {
     /// Whether it is a multibody run.
     pub fn is_multibody(self) -> bool {
-        matches!(self, RunId::Multibody | RunId::MultibodyOn(_))
+        matches!(
+            self,
+            RunId::Multibody | RunId::MultibodyOn(_) | RunId::Tracking(None)
+        )
     }
 }
 
@@ -295,6 +311,8 @@ pub fn run_colour(run: &str) -> [u8; 3] {
     match run {
         "multibody" => [0xe6, 0x80, 0x1a],
         "multibody/calibrated" => [0x99, 0x33, 0x00],
+        "multibody/tracking" => [0xc0, 0x00, 0x30],
+        "calibrated/tracking" => [0x00, 0x90, 0x60],
         "calibrated" => [0x00, 0x60, 0xa0],
         "derived" => [0x00, 0xc8, 0xff],
         "as_printed" => [0xff, 0x00, 0xc8],
@@ -389,6 +407,11 @@ pub enum Metric {
     PathLengthRelative,
     /// Turning radius relative to the reference's (Δs/Δθ) \[-\].
     TurningRadiusRelative,
+    /// Distance between the two runs' end points, each at its own end: where
+    /// a plan's commands finish, or a tracker is done (the goal miss) \[m\].
+    GoalMiss,
+    /// Heading error between the two runs' ends \[rad\].
+    GoalHeading,
     /// Static: largest |Δr1| over the points \[m\].
     R1Max,
     /// Static: largest |Δr2| \[m\].

@@ -58,6 +58,9 @@ pub struct State {
     /// Work done by the carriage servo since t = 0 \[J\]; 0 for the reduced
     /// models, whose d(t) is prescribed.
     pub carriage_work: f64,
+    /// Work done by a push on the multibody since t = 0 \[J\] (0 without one).
+    #[serde(default)]
+    pub push_work: f64,
     /// Multibody: largest |q_foot − q_leader| over all feet \[m\]; 0 for the reduced models.
     pub coupling_error: f64,
     /// Reduced models: largest violation |C_i| of the velocity constraints

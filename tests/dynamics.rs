@@ -52,6 +52,7 @@ fn drive<const N: usize>(
             duration,
             sample_every: 0.1,
             stepping,
+            tracker: None,
         },
     )
     .unwrap()

@@ -30,6 +30,7 @@ fn x_after_20_s<const N: usize>(model: &impl ReducedModel<N>) -> f64 {
         duration: 20.0,
         sample_every: 20.0,
         stepping: DEFAULT_STEPPING,
+        tracker: None,
     };
     run(model, &drive).unwrap().samples.last().unwrap().x
 }

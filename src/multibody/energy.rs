@@ -6,8 +6,8 @@ use crate::error::Error;
 use crate::state::State;
 use serde::Serialize;
 
-/// Where the multibody's energy went between two samples: motor and carriage
-/// work against the change of kinetic + potential energy; the rest was
+/// Where the multibody's energy went between two samples: motor, carriage
+/// and push work against the change of kinetic + potential energy; the rest was
 /// dissipated (foot damping, contact, friction).
 #[derive(Debug, Clone, Copy, Serialize, serde::Deserialize)]
 pub struct EnergyAudit {
@@ -15,6 +15,9 @@ pub struct EnergyAudit {
     pub motor_work: f64,
     /// Carriage servo work \[J\].
     pub carriage_work: f64,
+    /// Work of a push \[J\].
+    #[serde(default)]
+    pub push_work: f64,
     /// Δ(T + V) \[J\].
     pub energy_change: f64,
     /// motor + carriage work − Δ(T + V) \[J\] (≥ 0 for a passive system).
@@ -26,12 +29,14 @@ impl EnergyAudit {
     pub fn between(a: &State, b: &State) -> Self {
         let motor_work = b.motor_work - a.motor_work;
         let carriage_work = b.carriage_work - a.carriage_work;
+        let push_work = b.push_work - a.push_work;
         let energy_change = b.kinetic + b.potential - a.kinetic - a.potential;
         Self {
             motor_work,
             carriage_work,
+            push_work,
             energy_change,
-            dissipated: motor_work + carriage_work - energy_change,
+            dissipated: motor_work + carriage_work + push_work - energy_change,
         }
     }
 }
@@ -62,14 +67,14 @@ impl EnergyGuard {
         Self {
             first: *first,
             gross: 0.0,
-            booked: first.motor_work + first.carriage_work,
+            booked: first.motor_work + first.carriage_work + first.push_work,
         }
     }
 
     /// Books sample `s` (in time order); a [`Error::Diverged`] once the run
     /// has created more energy than the limit allows.
     pub fn check(&mut self, s: &State) -> Result<(), Error> {
-        let work = s.motor_work + s.carriage_work;
+        let work = s.motor_work + s.carriage_work + s.push_work;
         self.gross += (work - self.booked).abs();
         self.booked = work;
         let created = -EnergyAudit::between(&self.first, s).dissipated;
@@ -77,7 +82,7 @@ impl EnergyGuard {
             return Err(Error::Diverged {
                 time: s.t,
                 message: format!(
-                    "energy grew by {created:.3} J more than the motor and carriage put in"
+                    "energy grew by {created:.3} J more than the motor, carriage and any push put in"
                 ),
             });
         }

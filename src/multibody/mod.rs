@@ -10,7 +10,7 @@ pub use simulate::{simulate, SimRequest, SimRun};
 pub use summary::{summarise, Summary};
 
 pub use crate::control::Inputs;
-use crate::control::{Pendulum, ServoGains};
+use crate::control::{Pendulum, Push, ServoGains};
 use crate::error::Error;
 use crate::frames;
 use crate::reduced::kinetostatic::{Kinetostatic, Stance};
@@ -18,6 +18,7 @@ use crate::robot::{
     foot_joint, foot_link, leader_joint, load_urdf_str, Description, LoadOptions, LoadedRobot,
 };
 use crate::state::State;
+use crate::tracking::Tracker;
 use rapier3d_f64::math::{Pose, Vector};
 use rapier3d_f64::prelude::*;
 use std::collections::HashMap;
@@ -191,6 +192,10 @@ pub struct MultibodySim {
     shaft: RigidBodyHandle,
     pendulum: Vec<usize>,
     pendulum_model: Pendulum,
+    tracker: Option<Tracker>,
+    push: Option<Push>,
+    /// The push's work since t = 0 \[J\].
+    push_work: f64,
     t: f64,
     phi: f64,
     phi_raw: f64,
@@ -341,6 +346,9 @@ impl MultibodySim {
             shaft,
             pendulum,
             pendulum_model,
+            tracker: None,
+            push: None,
+            push_work: 0.0,
             t: 0.0,
             phi: 0.0,
             phi_raw: 0.0,
@@ -364,6 +372,11 @@ impl MultibodySim {
                 time: self.t,
                 message: "Rapier stopped on a non-finite state within the step".into(),
             });
+        }
+        if let Some(push) = self.push {
+            // τ·ω_z over the step, at the torque it applied.
+            let wz = self.robot.world.bodies[self.shaft].angvel().z;
+            self.push_work += push.torque_at(self.t) * wz * self.settings.dt;
         }
         self.t += self.settings.dt;
         let a = self.shaft_axis();
@@ -391,10 +404,23 @@ impl MultibodySim {
         Ok(())
     }
 
-    /// Runs until time `t_end`, calling `sample` with the simulation and its
-    /// state every `every` steps (and at the start); stops with
-    /// [`Error::Diverged`] when a step does, or when a sample (already passed
-    /// to `sample`) fails the [`EnergyGuard`].
+    /// Closes the loop: from now on, at every sample of [`Self::run`], the
+    /// tracker sets the carriage target from the sensed pose (the run's own
+    /// frame: it starts at the origin, heading 0), and the run ends once the
+    /// tracker is done.
+    pub fn track(&mut self, tracker: Tracker) {
+        self.tracker = Some(tracker);
+    }
+
+    /// Pushes the robot as `push` says, from now on.
+    pub fn push(&mut self, push: Push) {
+        self.push = Some(push);
+    }
+
+    /// Runs until time `t_end` (or until the tracker is done), calling
+    /// `sample` with the simulation and its state every `every` steps (and at
+    /// the start); stops with [`Error::Diverged`] when a step does, or when a
+    /// sample (already passed to `sample`) fails the [`EnergyGuard`].
     pub fn run(
         &mut self,
         t_end: f64,
@@ -404,6 +430,9 @@ impl MultibodySim {
         let first = self.state();
         let mut guard = EnergyGuard::new(&first);
         sample(self, &first);
+        if !self.control(&first) {
+            return Ok(());
+        }
         let steps = ((t_end - self.t) / self.settings.dt).round() as usize;
         for k in 1..=steps {
             self.step()?;
@@ -411,9 +440,32 @@ impl MultibodySim {
                 let s = self.state();
                 sample(self, &s);
                 guard.check(&s)?;
+                if !self.control(&s) {
+                    break;
+                }
             }
         }
         Ok(())
+    }
+
+    /// The tracker's tick at state `s`: retargets the carriage; false once
+    /// the tracker is done (true without one).
+    fn control(&mut self, s: &State) -> bool {
+        let Some(tracker) = self.tracker.as_mut() else {
+            return true;
+        };
+        let pose = crate::motion::Pose {
+            x: s.x,
+            y: s.y,
+            theta: s.theta,
+        };
+        match tracker.set_point(pose) {
+            Some(d) => {
+                self.inputs.carriage.retarget(s.t, d);
+                true
+            }
+            None => false,
+        }
     }
 
     /// Sets the motor and carriage servos for the step starting at the current time.
@@ -435,6 +487,11 @@ impl MultibodySim {
         let joints = &mut self.robot.world.multibody_joints;
         self.motor.command(joints, motor);
         self.carriage.command(joints, carriage);
+        if let Some(push) = self.push {
+            let shaft = &mut self.robot.world.bodies[self.shaft];
+            shaft.reset_torques(false);
+            shaft.add_torque(Vector::Z * push.torque_at(t), true);
+        }
     }
 
     fn shaft_axis(&self) -> Vector {
@@ -576,6 +633,7 @@ impl MultibodySim {
             motor_torque: self.motor.applied,
             motor_work: self.motor.work,
             carriage_work: self.carriage.work,
+            push_work: self.push_work,
             coupling_error,
             constraint_error: 0.0,
         }

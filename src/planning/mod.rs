@@ -81,6 +81,7 @@ pub fn carriage_profile(
             duration: limit,
             sample_every: limit,
             stepping: DEFAULT_STEPPING,
+            tracker: None,
         },
     )?;
     let last = out.samples.last().expect("a run has its first sample");

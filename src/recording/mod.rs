@@ -82,6 +82,7 @@ pub fn state_topic(run: RunId) -> String {
     match run {
         RunId::Multibody => "/multibody/state".into(),
         RunId::MultibodyOn(v) => format!("/multibody/{}/state", v.as_str()),
+        RunId::Tracking(None) => "/multibody/tracking/state".into(),
         other => format!("/reduced/{}/state", other.name()),
     }
 }

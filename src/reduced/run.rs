@@ -10,6 +10,7 @@ use super::ode::{integrate, Dense, Flow, OdeError, Stats, Stepping};
 use crate::control::{CarriagePlan, Inputs};
 use crate::motion::{Command, Pose};
 use crate::state::State;
+use crate::tracking::Tracker;
 
 /// What the runner needs of a model whose state is `[f64; N]`.
 pub trait ReducedModel<const N: usize> {
@@ -54,6 +55,9 @@ pub struct Drive<'a> {
     pub sample_every: f64,
     /// Integrator settings.
     pub stepping: Stepping,
+    /// A closed loop instead of the commands: at every sample the tracker
+    /// sets the carriage target from the pose; the run ends when it is done.
+    pub tracker: Option<Tracker>,
 }
 
 /// What a run produced.
@@ -89,7 +93,23 @@ pub fn run<const N: usize>(
     let mut origin = (model.heading(&y), model.path(&y));
     let mut stats = Stats::default();
     let mut commands_done_at = None;
+    let mut tracker = drive.tracker.clone();
+    let mut next_tick = 0.0;
     while t < drive.duration {
+        if let Some(tracker) = tracker.as_mut().filter(|_| t >= next_tick) {
+            let s = model.record(t, &y, plan.eval(t), inputs);
+            let pose = Pose {
+                x: s.x,
+                y: s.y,
+                theta: s.theta,
+            };
+            let Some(d) = tracker.set_point(pose) else {
+                commands_done_at = Some(t);
+                break;
+            };
+            plan.retarget(t, d);
+            next_tick = (next_sample as f64 * drive.sample_every).max(t + 1e-9);
+        }
         let (before, now) = (plan.eval_before(t).0, plan.eval(t).0);
         if before != now {
             y = model.carriage_jump(&y, now);
@@ -99,7 +119,12 @@ pub fn run<const N: usize>(
             .into_iter()
             .find(|&b| b > t)
             .unwrap_or(f64::INFINITY)
-            .min(drive.duration);
+            .min(drive.duration)
+            .min(if tracker.is_some() {
+                next_tick
+            } else {
+                f64::INFINITY
+            });
         let current = drive.commands.get(command).copied();
         let event = |_: f64, y: &[f64; N]| match current {
             Some(Command::Turn { angle }) => model.heading(y) - origin.0 - angle,

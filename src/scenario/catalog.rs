@@ -67,6 +67,10 @@ pub const CATALOG: &[(&str, &str)] = &[
         include_str!("../../scenarios/fig-5.13.toml"),
     ),
     (
+        "scenarios/tracking.toml",
+        include_str!("../../scenarios/tracking.toml"),
+    ),
+    (
         "scenarios/validity-speed.toml",
         include_str!("../../scenarios/validity-speed.toml"),
     ),

@@ -75,12 +75,26 @@ impl Scenario {
                 "\"real\" when the multibody runs: the multibody's carriage cannot jump (compare `derived/perfect` against `derived` instead)",
             );
         }
+        let tracks = self
+            .compare
+            .iter()
+            .any(|c| c.model.ends_with("/tracking") || c.against.ends_with("/tracking"));
+        let has_path = matches!(
+            self.dynamic.as_ref().map(|d| &d.carriage),
+            Some(CarriageSpec::Commands { .. } | CarriageSpec::Goal { .. })
+        );
+        if tracks && !has_path {
+            return bad(
+                "dynamic.carriage.kind",
+                "\"commands\" or \"goal\" for a `…/tracking` run: it tracks their path",
+            );
+        }
         for (i, c) in self.compare.iter().enumerate() {
             let field = |f: &str| format!("compare[{}].{f}", i + 1);
             let names = if kinetostatic {
                 "multibody, exact, two_feet, as_printed, derived, or thesis"
             } else {
-                "multibody, as_printed, derived, as_printed/perfect or derived/perfect"
+                "multibody, multibody/V, V, V/perfect, multibody/tracking or V/tracking, with V one of as_printed, derived, calibrated"
             };
             let thesis = kinetostatic && c.model == THESIS;
             if !thesis && RunId::parse(&c.model, kinetostatic).is_none() {
@@ -102,7 +116,7 @@ impl Scenario {
                     } else if kinetostatic {
                         "a kinetostatic metric (r1_max, r2_max, height_max, beta_max, load_relative_max)".to_string()
                     } else {
-                        "a trajectory metric (position_*, heading_*, phi_rms, gamma_rms, r1_rms, r2_rms, path_length_relative, turning_radius_relative)".to_string()
+                        "a trajectory metric (position_*, heading_*, goal_miss, goal_heading, phi_rms, gamma_rms, r1_rms, r2_rms, path_length_relative, turning_radius_relative)".to_string()
                     };
                     return bad(&field(&format!("tolerances.{}", m.name())), &expected);
                 }
@@ -237,6 +251,20 @@ fn check_dynamic(s: &DynamicSpec, travel: f64, caps: Caps) -> Result<(), (&'stat
     }
     if !Settings::DT_RANGE.contains(&s.dt) {
         return Err(("dt", Settings::dt_expected()));
+    }
+    if let Some(p) = s.push {
+        if !(p.at.is_finite() && p.at >= 0.0 && p.at < s.duration) {
+            return Err((
+                "push.at",
+                format!("a time in [0, duration = {}) s", s.duration),
+            ));
+        }
+        if !positive(p.duration) {
+            return Err(("push.duration", "a finite time > 0 [s]".into()));
+        }
+        if !(p.torque.is_finite() && p.torque.abs() <= 100.0) {
+            return Err(("push.torque", "a finite torque within ±100 N·m".into()));
+        }
     }
     if s.duration / s.dt > caps.steps {
         return Err((

@@ -209,6 +209,10 @@ pub fn trajectory_metrics(a: &Trajectory, b: &Trajectory, turn_from: f64) -> BTr
             f64::NAN
         },
     );
+    if let (Some(ea), Some(eb)) = (a.samples.last(), b.samples.last()) {
+        m.insert(Metric::GoalMiss, (ea.x - eb.x).hypot(ea.y - eb.y));
+        m.insert(Metric::GoalHeading, (ea.theta - eb.theta).abs());
+    }
     m.insert(Metric::PhiRms, rms(&errors(|s| s.phi)));
     m.insert(Metric::GammaRms, rms(&errors(|s| s.gamma)));
     m.insert(Metric::R1Rms, rms(&errors(|s| s.r1)));

@@ -74,6 +74,11 @@ pub struct PlanFinding {
     pub calibrated_plan_miss: Option<f64>,
     /// Its heading there against that plan's \[rad\].
     pub calibrated_plan_heading_error: Option<f64>,
+    /// How far the multibody ends from calibrated's plan under closed loop
+    /// (`multibody/tracking`) \[m\].
+    pub closed_loop_miss: Option<f64>,
+    /// Its heading there against that plan's \[rad\].
+    pub closed_loop_heading_error: Option<f64>,
     /// The claim's verdict.
     pub verdict: Verdict,
 }
@@ -227,16 +232,19 @@ fn plans(outputs: &[JobRecord]) -> Vec<PlanFinding> {
         .filter_map(|o| {
             let mb = judgement_against(o, "multibody", "derived/perfect")?;
             let calibrated = judgement_against(o, "multibody/calibrated", "calibrated/perfect");
+            let tracking = judgement_against(o, "multibody/tracking", "calibrated/perfect");
             Some(PlanFinding {
                 scenario: o.report.name.clone(),
-                multibody_miss: *mb.metrics.get(&Metric::PositionFinal)?,
-                multibody_heading_error: *mb.metrics.get(&Metric::HeadingFinal)?,
+                multibody_miss: *mb.metrics.get(&Metric::GoalMiss)?,
+                multibody_heading_error: *mb.metrics.get(&Metric::GoalHeading)?,
                 derived_miss: metric(
                     judgement_against(o, "derived", "derived/perfect"),
-                    Metric::PositionFinal,
+                    Metric::GoalMiss,
                 ),
-                calibrated_plan_miss: metric(calibrated, Metric::PositionFinal),
-                calibrated_plan_heading_error: metric(calibrated, Metric::HeadingFinal),
+                calibrated_plan_miss: metric(calibrated, Metric::GoalMiss),
+                calibrated_plan_heading_error: metric(calibrated, Metric::GoalHeading),
+                closed_loop_miss: metric(tracking, Metric::GoalMiss),
+                closed_loop_heading_error: metric(tracking, Metric::GoalHeading),
                 verdict: mb.verdict,
             })
         })
@@ -455,20 +463,22 @@ fn plans_markdown(md: &mut String, plans: &[PlanFinding]) {
         return;
     }
     let _ = writeln!(md, "### Chapter 5's plans driven on the multibody\n");
-    let _ = writeln!(md, "Each plan's d(t) (thesis 5.2), from `derived` and from `calibrated` (derived's equations on radii fitted to the multibody), driven open loop on the multibody; each goal is the end of its plan (the variant on perfect steps).\n");
-    let _ = writeln!(md, "| scenario | multibody goal miss, derived's plan | heading error | multibody goal miss, calibrated's plan | heading error | derived's own miss (real ramps) | verdict (derived's plan) |");
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "Each plan's d(t) (thesis 5.2), from `derived` and from `calibrated` (derived's equations on radii fitted to the multibody), driven open loop on the multibody to the plan's end; and closed loop, the carriage set from the pose's error to the commands' path on the calibrated radius (`multibody/tracking`, `src/tracking.rs`) until the robot passes the path's end. Each goal is the end of its plan (the variant on perfect steps); a miss is between the two runs' ends.\n");
+    let _ = writeln!(md, "| scenario | multibody goal miss, derived's plan | heading error | calibrated's plan | heading error | closed loop | heading error | derived's own miss (real ramps) | verdict (derived's plan) |");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
     let mm = |m: Option<f64>| m.map_or("–".into(), |m| format!("{:.0} mm", 1000.0 * m));
     let mrad = |m: Option<f64>| m.map_or("–".into(), |m| format!("{:.0} mrad", 1000.0 * m));
     for p in plans {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             p.scenario,
             mm(Some(p.multibody_miss)),
             mrad(Some(p.multibody_heading_error)),
             mm(p.calibrated_plan_miss),
             mrad(p.calibrated_plan_heading_error),
+            mm(p.closed_loop_miss),
+            mrad(p.closed_loop_heading_error),
             mm(p.derived_miss),
             p.verdict.as_str()
         );

@@ -219,8 +219,13 @@ pub fn run_job(job: &Job, progress: &(dyn Fn(f64) + Sync)) -> JobOutput {
 /// `robot` with its radii fitted to the multibody ([`crate::calibrate::cached`])
 /// at the job's motor speed, when a `calibrated` run needs them.
 fn calibrated_if_needed(mut robot: Robot, job: &Job) -> Result<Robot, Error> {
-    let needs = job.scenario.runs().iter().any(|r| {
-        matches!(r, RunId::Reduced { variant, .. } if *variant == crate::reduced::Variant::Calibrated)
+    let needs = job.scenario.runs().iter().any(|r| match r {
+        RunId::Reduced { variant, .. } | RunId::MultibodyOn(variant) => {
+            *variant == crate::reduced::Variant::Calibrated
+        }
+        // The tracker plans on, and inverts, calibrated's steering.
+        RunId::Tracking(_) => true,
+        RunId::Multibody | RunId::Static(_) => false,
     });
     if needs {
         let rate = match job.scenario.dynamic.as_ref().map(|d| &d.alpha) {

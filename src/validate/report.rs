@@ -249,7 +249,7 @@ fn scenario_section(md: &mut String, o: &JobRecord) {
                 )),
                 run.energy.map_or("–".into(), |e| format!(
                     "{} / {} / {}",
-                    number(e.motor_work + e.carriage_work),
+                    number(e.motor_work + e.carriage_work + e.push_work),
                     number(e.energy_change),
                     number(e.dissipated)
                 )),

@@ -1,7 +1,7 @@
 //! Running the models a scenario names on identical inputs: trajectories for
 //! dynamic scenarios, measured equilibria for kinetostatic ones.
 
-use crate::control::{AlphaProfile, CarriagePlan, Inputs};
+use crate::control::{AlphaProfile, CarriagePlan, Inputs, Push};
 use crate::error::Error;
 use crate::motion::Pose;
 use crate::multibody::{MultibodySim, Settings};
@@ -13,6 +13,7 @@ use crate::reduced::{dynamic::Dynamic, planar::Planar, Variant};
 use crate::robot::{generate_urdf, load_urdf_str, Description, LoadOptions};
 use crate::scenario::{CarriageSpec, DynamicSpec, ReducedKind, RunId, StaticSpec};
 use crate::state::State;
+use crate::tracking::{Path, Tracker, DEFAULT_LAMBDA};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -82,13 +83,15 @@ impl Robot {
 }
 
 /// The carriage plan of a run: d(t) as the scenario gives it, or as the
-/// planar model of `planner` turns its commands into set points (thesis 5.2).
+/// planar model of `planner` turns its commands into set points (thesis 5.2),
+/// with the time its commands finish: a run on a plan ends there, at the
+/// plan's goal.
 pub fn carriage_plan(
     robot: &Robot,
     spec: &DynamicSpec,
     perfect: bool,
     planner: Variant,
-) -> Result<CarriagePlan, Error> {
+) -> Result<(CarriagePlan, Option<f64>), Error> {
     let d_dot = |t: Transitions| {
         if perfect {
             f64::INFINITY
@@ -107,20 +110,24 @@ pub fn carriage_plan(
             (&spec.alpha, spec.law),
             spec.duration,
         )?;
-        Ok::<_, Error>(CarriagePlan {
+        let plan = CarriagePlan {
             targets: profile.targets,
             d_dot: profile.d_dot,
-        })
+        };
+        Ok::<_, Error>((plan, profile.finished_at))
     };
     match &spec.carriage {
-        CarriageSpec::Hold { d } => Ok(CarriagePlan::hold(*d, d_dot(Transitions::Real))),
+        CarriageSpec::Hold { d } => Ok((CarriagePlan::hold(*d, d_dot(Transitions::Real)), None)),
         CarriageSpec::Steps {
             points,
             transitions,
-        } => Ok(CarriagePlan {
-            targets: points.clone(),
-            d_dot: d_dot(*transitions),
-        }),
+        } => {
+            let plan = CarriagePlan {
+                targets: points.clone(),
+                d_dot: d_dot(*transitions),
+            };
+            Ok((plan, None))
+        }
         CarriageSpec::Commands {
             commands,
             transitions,
@@ -156,14 +163,25 @@ pub fn run_dynamic(
         RunId::MultibodyOn(variant) => (false, variant),
         _ => (false, Variant::Derived),
     };
+    let tracking = matches!(id, RunId::Tracking(_));
+    let (carriage, finished_at) = if tracking {
+        (CarriagePlan::hold(0.0, robot.description.d_dot), None)
+    } else {
+        carriage_plan(robot, spec, perfect, planner)?
+    };
     let inputs = Inputs {
         alpha: spec.alpha.clone(),
         law: spec.law,
-        carriage: carriage_plan(robot, spec, perfect, planner)?,
+        carriage,
     };
+    // A run on a plan ends with it (a tracking run when its tracker is done).
+    let duration = finished_at.map_or(spec.duration, |end| end.min(spec.duration));
+    // The multibody runs in its own frame (from the origin, heading 0) and is
+    // placed at the start afterwards; the reduced models start there.
+    let tracker = |start: Pose| tracking.then(|| tracker(robot, spec, start)).transpose();
     let every = 1.0 / spec.log_rate;
     let (samples, links, outcome) = match id {
-        RunId::Multibody | RunId::MultibodyOn(_) => {
+        RunId::Multibody | RunId::MultibodyOn(_) | RunId::Tracking(None) => {
             let settings = Settings {
                 dt: spec.dt,
                 solver_iterations: spec.substeps,
@@ -171,9 +189,17 @@ pub fn run_dynamic(
                 g: robot.g,
                 ..Settings::default()
             };
-            let duration = spec.multibody_duration.unwrap_or(spec.duration);
-            let (mut samples, mut links, outcome) =
-                run_multibody(robot, settings, inputs, duration, every, progress)?;
+            let duration = spec
+                .multibody_duration
+                .map_or(duration, |d| d.min(duration));
+            let run = MultibodyRun {
+                inputs,
+                duration,
+                every,
+                tracker: tracker(Pose::default())?,
+                push: spec.push,
+            };
+            let (mut samples, mut links, outcome) = run_multibody(robot, settings, run, progress)?;
             for s in &mut samples {
                 place(s, spec.start);
             }
@@ -182,15 +208,16 @@ pub fn run_dynamic(
             }
             (samples, links, outcome)
         }
-        RunId::Reduced { variant, .. } => {
+        RunId::Reduced { variant, .. } | RunId::Tracking(Some(variant)) => {
             let drive = Drive {
                 inputs: &inputs,
                 commands: &[],
                 d_max: robot.description.carriage_travel,
                 start: spec.start,
-                duration: spec.duration,
+                duration,
                 sample_every: every,
                 stepping: DEFAULT_STEPPING,
+                tracker: tracker(spec.start)?,
             };
             let d = &robot.description;
             let result = match spec.reduced {
@@ -224,6 +251,23 @@ pub fn run_dynamic(
     })
 }
 
+/// The closed loop of a `…/tracking` run ([`crate::tracking`]): the commands'
+/// path from `start` on the radius `calibrated`'s steering turns at full
+/// travel (the radius the robot can drive), tracked by inverting that steering.
+fn tracker(robot: &Robot, spec: &DynamicSpec, start: Pose) -> Result<Tracker, Error> {
+    let kin = Kinetostatic::from_description(&robot.description, robot.g);
+    let steering = Steering::new(&kin, Variant::Calibrated)?;
+    let travel = robot.description.carriage_travel;
+    let radius = steering.turning_radius(travel).abs();
+    let commands = match &spec.carriage {
+        CarriageSpec::Commands { commands, .. } => commands.clone(),
+        CarriageSpec::Goal { to, .. } => dubins::shortest(spec.start, *to, radius)?.commands,
+        CarriageSpec::Hold { .. } | CarriageSpec::Steps { .. } => Vec::new(),
+    };
+    let path = Path::of_commands(start, &commands, radius);
+    Ok(Tracker::new(path, steering, travel, DEFAULT_LAMBDA))
+}
+
 /// Moves a sample of a run started at the origin, heading 0, to `start`
 /// (the ground is flat and isotropic, so this is the run started there).
 fn place(s: &mut State, start: Pose) {
@@ -247,20 +291,44 @@ fn placed(start: Pose, x: f64, y: f64) -> (f64, f64) {
     (start.x + cs * x - sn * y, start.y + sn * x + cs * y)
 }
 
-/// Steps the multibody to `duration`, sampling every `every` seconds, and
-/// stops it as diverged when its state turns non-finite or it fails the
-/// [`EnergyGuard`].
+/// What one multibody run does.
+struct MultibodyRun {
+    inputs: Inputs,
+    /// Simulated time \[s\].
+    duration: f64,
+    /// Sample period \[s\].
+    every: f64,
+    /// Closes the loop on the carriage at every sample, if present.
+    tracker: Option<Tracker>,
+    /// A disturbance.
+    push: Option<Push>,
+}
+
+/// Steps the multibody to `duration` (or until its tracker is done),
+/// sampling every `every` seconds, and stops it as diverged when its state
+/// turns non-finite or it fails the [`EnergyGuard`].
 fn run_multibody(
     robot: &Robot,
     settings: Settings,
-    inputs: Inputs,
-    duration: f64,
-    every: f64,
+    run: MultibodyRun,
     progress: &(dyn Fn(f64) + Sync),
 ) -> Result<(Vec<State>, LinkTrack, Outcome), Error> {
+    let MultibodyRun {
+        inputs,
+        duration,
+        every,
+        tracker,
+        push,
+    } = run;
     let loaded = load_urdf_str(&robot.urdf, "<generated>", &LoadOptions::default())?;
     let stride = ((every / settings.dt).round() as usize).max(1);
     let mut sim = MultibodySim::from_loaded(loaded, robot.description.clone(), settings, inputs)?;
+    if let Some(tracker) = tracker {
+        sim.track(tracker);
+    }
+    if let Some(push) = push {
+        sim.push(push);
+    }
     let mut samples = Vec::new();
     let mut links = LinkTrack {
         links: sim.links(),
@@ -373,7 +441,14 @@ pub fn run_static_multibody(
         g: robot.g,
         ..Settings::statics()
     };
-    let (samples, links, outcome) = run_multibody(robot, settings, inputs, t, 0.01, progress)?;
+    let run = MultibodyRun {
+        inputs,
+        duration: t,
+        every: 0.01,
+        tracker: None,
+        push: None,
+    };
+    let (samples, links, outcome) = run_multibody(robot, settings, run, progress)?;
     let mut points = Vec::new();
     for &(a, b) in &windows {
         let window: Vec<&State> = samples
