@@ -42,6 +42,7 @@ fn models(c: &mut Criterion) {
             duration: SIMULATED,
             sample_every: 0.01,
             stepping: DEFAULT_STEPPING,
+            tracker: None,
         };
         for variant in Variant::THESIS {
             let full = Dynamic::new(&desc, p.g, variant).unwrap();
