@@ -89,3 +89,63 @@ fn frictionless_statics_match_the_stance_aware_kinetostatics() {
     }
     println!("{}", rows.join("\n"));
 }
+
+/// The largest |γ| the robot can hold at d = 0 on two feet per wheel: the
+/// motor's torque is internal, so it stands only while the centre of mass,
+/// M2·lp·sin γ / (M1 + M2) ahead of the shaft, stays over the feet at
+/// ±q·sin(π/N) (q the hub-to-foot length, from the two-feet statics).
+fn tipping_gamma(params: &Params) -> f64 {
+    let d = Description::from_urdf(&generate_urdf(params), "<generated>").unwrap();
+    let stance = Stance::TwoFeet {
+        feet: d.feet,
+        foot_radius: d.foot_radius,
+    };
+    let rest = Kinetostatic::from_description(&d, params.g)
+        .solve(0.0, 0.0, stance)
+        .unwrap();
+    let half_angle = std::f64::consts::PI / f64::from(d.feet);
+    let q = (rest.r1 - d.foot_radius) / half_angle.cos();
+    ((d.m1 + d.m2) * q * half_angle.sin() / (d.m2 * d.lp)).asin()
+}
+
+/// |γ| the multibody measures after the motor swings the pendulum to `gamma`
+/// at d = 0 and holds it for 1 s.
+fn held_gamma(gamma: f64) -> f64 {
+    use monodrive::scenario::StaticSpec;
+    use monodrive::validate::runs::{run_static_multibody, Robot};
+    let robot = Robot::new(&Params::default()).unwrap();
+    let spec = StaticSpec {
+        d: vec![0.0],
+        gamma: vec![gamma],
+        hold: 1.0,
+        gamma_range: [-1.0, 1.0],
+        reference: Vec::new(),
+        dt: Settings::default().dt,
+    };
+    let (points, _) = run_static_multibody(&robot, &spec, &|_| {}).unwrap();
+    points[0].gamma.abs()
+}
+
+/// Why the multibody does not run the γ sweeps of Figs. 3.3–3.4 (issue 13):
+/// a held γ can be posed only over the support, 0.41 rad at d = 0 for Table
+/// 3.1 (less towards the travel's ends, where the small wheel's feet are
+/// closer), and within it the statics' γ effect is below the multibody's
+/// agreement with them.
+#[test]
+fn a_held_pendulum_stands_only_while_its_weight_is_over_the_feet() {
+    let bound = tipping_gamma(&Params::default());
+    println!("tipping bound {bound:.4} rad");
+    assert!((0.35..0.45).contains(&bound), "{bound}");
+    // Inside the bound the pendulum stays where the motor holds it.
+    let inside = held_gamma(0.8 * bound);
+    assert!(
+        (inside - 0.8 * bound).abs() < 0.02,
+        "{inside} against {}",
+        0.8 * bound
+    );
+    // Beyond it the robot rolls onto its next foot, and the weight comes back
+    // over the support: the pendulum hangs at less than the bound.
+    let beyond = held_gamma(1.25 * bound);
+    println!("held at 0.8·bound: {inside:.4} rad; posed 1.25·bound, measured {beyond:.4} rad");
+    assert!(beyond < bound, "{beyond} beyond the bound {bound}");
+}
