@@ -172,6 +172,7 @@ fn measure(robot: &Robot, plan: &Plan, d: f64, rate: f64, phase: usize) -> Resul
         log_rate: 100.0,
         reduced: ReducedKind::Full,
         push: None,
+        phases: 1,
     };
     let run = run_dynamic(robot, &spec, RunId::Multibody, &|_| {})?;
     if let crate::validate::runs::Outcome::Diverged { time, message } = run.outcome {

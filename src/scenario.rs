@@ -155,9 +155,26 @@ pub struct DynamicSpec {
     /// and do not feel it).
     #[serde(default)]
     pub push: Option<crate::control::Push>,
+    /// Start phases K: with K > 1 every run of the job runs K times, the
+    /// motor's ramp started k/K of a foot pitch's time later in run k, and
+    /// each claim is judged over the K phases ([`DynamicSpec::phase`]).
+    #[serde(default = "one")]
+    pub phases: usize,
 }
 
 impl DynamicSpec {
+    /// The spec of start phase `k` of [`Self::phases`]: the motor's ramp
+    /// starts k/K of a foot pitch's time (2π/N over the ramp's rate) later,
+    /// so the window ends at another point of the walk from foot to foot.
+    pub fn phase(&self, k: usize, feet: u32) -> Self {
+        let mut spec = self.clone();
+        if let AlphaProfile::Ramp { rate, start } = &mut spec.alpha {
+            let pitch_time = std::f64::consts::TAU / f64::from(feet) / rate.abs();
+            *start += k as f64 / self.phases as f64 * pitch_time;
+        }
+        spec
+    }
+
     /// The carriage position the run holds, when it holds one.
     pub fn held_d(&self) -> Option<f64> {
         match self.carriage {
@@ -373,6 +390,9 @@ pub enum Expected {
     Fail,
     /// A run it depends on is known to diverge.
     Diverged,
+    /// Over a start-phase ensemble, the tolerance is known to lie inside the
+    /// metric's spread.
+    Inconclusive,
 }
 
 /// A metric a tolerance can bound. Errors are absolute unless named relative.
@@ -452,6 +472,9 @@ impl Metric {
 /// The model named `thesis` in a kinetostatic comparison: the figures' ranges.
 pub const THESIS: &str = "thesis";
 
+fn one() -> usize {
+    1
+}
 fn zero_list() -> Vec<f64> {
     vec![0.0]
 }

@@ -640,3 +640,49 @@ fn full_claims_run_only_with_full_and_the_goal_miss_is_the_distance_between_the_
     assert!(mb.theta > 0.1 && miss < 0.2, "{mb:?} against {plan:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A start-phase ensemble's verdict (issue 14): PASS only when every phase is
+/// within every bound, FAIL when some metric is beyond its bound in every
+/// phase, and INCONCLUSIVE when a bound lies inside a metric's spread; the
+/// metrics become the means, with their spread.
+#[test]
+fn an_ensemble_is_inconclusive_when_its_tolerance_lies_inside_the_spread() {
+    use monodrive::scenario::{Claim, Expected};
+    use monodrive::validate::compare::Judgement;
+    use std::collections::BTreeMap;
+    let claim = Claim {
+        model: RunId::Multibody,
+        against: None,
+        expect: Expected::Pass,
+        tolerances: BTreeMap::from([(Metric::PositionFinal, 0.1)]),
+        why: String::new(),
+    };
+    let phases = |values: &[f64]| -> Vec<BTreeMap<Metric, f64>> {
+        values
+            .iter()
+            .map(|&v| BTreeMap::from([(Metric::PositionFinal, v), (Metric::HeadingRms, 2.0 * v)]))
+            .collect()
+    };
+    let judge = |values: &[f64]| Judgement::ensemble(&claim, &phases(values), false);
+    assert_eq!(judge(&[0.02, 0.05, 0.09]).verdict, Verdict::Pass);
+    assert_eq!(judge(&[0.11, 0.2, 0.3]).verdict, Verdict::Fail);
+    let straddling = judge(&[0.04, 0.08, 0.12, 0.16]);
+    assert_eq!(straddling.verdict, Verdict::Inconclusive);
+    assert!(!straddling.verdict.is_expected(Expected::Pass));
+    assert!(straddling.verdict.is_expected(Expected::Inconclusive));
+    // The metric is the mean, with s/√K and the range beside it.
+    let s = straddling.spread[&Metric::PositionFinal];
+    assert!((straddling.metrics[&Metric::PositionFinal] - 0.1).abs() < 1e-15);
+    let sd = (0.008_f64 / 3.0).sqrt(); // Σ(v − 0.1)² = 0.008 over K − 1 = 3.
+    assert!(
+        (s.standard_error - sd / 2.0).abs() < 1e-15,
+        "{}",
+        s.standard_error
+    );
+    assert_eq!((s.min, s.max, s.phases), (0.04, 0.16, 4));
+    // An unbounded metric gets a spread too, but no say in the verdict.
+    assert!((straddling.spread[&Metric::HeadingRms].mean - 0.2).abs() < 1e-15);
+    // A divergence in any phase stays a divergence.
+    let diverged = Judgement::ensemble(&claim, &phases(&[0.02, 0.03]), true);
+    assert_eq!(diverged.verdict, Verdict::Diverged);
+}

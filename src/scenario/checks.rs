@@ -252,6 +252,16 @@ fn check_dynamic(s: &DynamicSpec, travel: f64, caps: Caps) -> Result<(), (&'stat
     if !Settings::DT_RANGE.contains(&s.dt) {
         return Err(("dt", Settings::dt_expected()));
     }
+    if !(1..=64).contains(&s.phases) {
+        return Err(("phases", "a whole number in 1..=64".into()));
+    }
+    let ramps = matches!(s.alpha, AlphaProfile::Ramp { rate, .. } if rate != 0.0);
+    if s.phases > 1 && !ramps {
+        return Err((
+            "phases",
+            "1 unless alpha is a ramp of non-zero rate (a phase shifts the ramp's start by part of a foot pitch's time)".into(),
+        ));
+    }
     if let Some(p) = s.push {
         if !(p.at.is_finite() && p.at >= 0.0 && p.at < s.duration) {
             return Err((

@@ -18,6 +18,9 @@ pub enum Verdict {
     Fail,
     /// A run it depends on diverged.
     Diverged,
+    /// Over a start-phase ensemble, some bound lies inside a metric's spread
+    /// (its min–max over the phases): some phases pass and others fail.
+    Inconclusive,
 }
 
 impl Verdict {
@@ -28,6 +31,7 @@ impl Verdict {
             (Verdict::Pass, Expected::Pass)
                 | (Verdict::Fail, Expected::Fail)
                 | (Verdict::Diverged, Expected::Diverged)
+                | (Verdict::Inconclusive, Expected::Inconclusive)
         )
     }
 
@@ -37,6 +41,7 @@ impl Verdict {
             Verdict::Pass => "PASS",
             Verdict::Fail => "FAIL",
             Verdict::Diverged => "DIVERGED",
+            Verdict::Inconclusive => "INCONCLUSIVE",
         }
     }
 }
@@ -60,6 +65,41 @@ pub struct Judgement {
     pub expected: Expected,
     /// Why it is expected.
     pub why: String,
+    /// Over a start-phase ensemble, each metric's spread (`metrics` then
+    /// holds the means); empty for a single run.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub spread: BTreeMap<Metric, Spread>,
+}
+
+/// A metric over the start phases of an ensemble.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+pub struct Spread {
+    /// Mean over the phases.
+    pub mean: f64,
+    /// Standard error of the mean, s/√K.
+    pub standard_error: f64,
+    /// Smallest phase's value.
+    pub min: f64,
+    /// Largest phase's value.
+    pub max: f64,
+    /// K, the phases.
+    pub phases: usize,
+}
+
+impl Spread {
+    /// The spread of `values` (K ≥ 1); NaN where any value is.
+    pub fn of(values: &[f64]) -> Self {
+        let k = values.len() as f64;
+        let mean = values.iter().sum::<f64>() / k;
+        let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (k - 1.0).max(1.0);
+        Self {
+            mean,
+            standard_error: (var / k).sqrt(),
+            min: values.iter().copied().fold(f64::INFINITY, f64::min),
+            max: values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            phases: values.len(),
+        }
+    }
 }
 
 impl Judgement {
@@ -103,7 +143,51 @@ impl Judgement {
             verdict,
             expected: claim.expect,
             why: claim.why.clone(),
+            spread: BTreeMap::new(),
         }
+    }
+
+    /// Judges a start-phase ensemble: one metrics map per phase. `metrics`
+    /// become the means; a bound passes when every phase is within it and
+    /// fails when every phase is beyond it (or undefined). The claim is PASS
+    /// when every bound passes, FAIL when one fails, and otherwise
+    /// INCONCLUSIVE: the tolerance lies inside a metric's spread.
+    pub fn ensemble(claim: &Claim, phases: &[BTreeMap<Metric, f64>], diverged: bool) -> Self {
+        let mut spread = BTreeMap::new();
+        for m in phases.first().map(|p| p.keys()).into_iter().flatten() {
+            let values: Vec<f64> = phases
+                .iter()
+                .map(|p| p.get(m).copied().unwrap_or(f64::NAN))
+                .collect();
+            spread.insert(*m, Spread::of(&values));
+        }
+        let means = spread.iter().map(|(m, s)| (*m, s.mean)).collect();
+        let mut judgement = Self::new(claim, means, diverged);
+        let beyond = |v: f64, bound: f64| v.is_nan() || v.abs() > bound;
+        let (mut all_within, mut one_beyond) = (true, false);
+        for (m, &bound) in &claim.tolerances {
+            let Some(s) = spread.get(m) else {
+                one_beyond = true;
+                continue;
+            };
+            let fails = phases
+                .iter()
+                .map(|p| beyond(p.get(m).copied().unwrap_or(f64::NAN), bound));
+            let failing = fails.filter(|&f| f).count();
+            one_beyond |= failing == phases.len();
+            all_within &= failing == 0 && !s.mean.is_nan();
+        }
+        if !diverged {
+            judgement.verdict = if one_beyond {
+                Verdict::Fail
+            } else if all_within {
+                Verdict::Pass
+            } else {
+                Verdict::Inconclusive
+            };
+        }
+        judgement.spread = spread;
+        judgement
     }
 }
 

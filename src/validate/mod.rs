@@ -292,28 +292,41 @@ fn run_dynamic_job(
     report: &mut JobReport,
     progress: &(dyn Fn(f64) + Sync),
 ) -> Result<(Vec<Trajectory>, Curves), Error> {
-    let trajectories: Vec<Trajectory> = ids
+    // Every (phase, run) in parallel; phase 0 is the scenario as written.
+    let feet = robot.description.feet;
+    let jobs: Vec<(usize, RunId)> = (0..spec.phases)
+        .flat_map(|k| ids.iter().map(move |&id| (k, id)))
+        .collect();
+    let mut members: Vec<Vec<Trajectory>> = vec![Vec::new(); spec.phases];
+    let ran: Vec<(usize, Trajectory)> = jobs
         .par_iter()
-        .map(|&id| runs::run_dynamic(robot, spec, id, progress))
-        .collect::<Result<_, _>>()?;
-    let turn_from = spec.settled_at(robot.description.d_dot);
-    let by_id = |id: RunId| {
-        trajectories
-            .iter()
-            .find(|t| t.run == id)
-            .expect("every run ran")
-    };
-    for claim in claims {
-        let (a, b) = (
-            by_id(claim.model),
-            by_id(claim.against.expect("dynamic claims name a run")),
-        );
-        report.judgements.push(Judgement::new(
-            claim,
-            trajectory_metrics(a, b, turn_from),
-            diverged(a) || diverged(b),
-        ));
+        .map(|&(k, id)| {
+            Ok((
+                k,
+                runs::run_dynamic(robot, &spec.phase(k, feet), id, progress)?,
+            ))
+        })
+        .collect::<Result<_, Error>>()?;
+    for (k, t) in ran {
+        members[k].push(t);
     }
+    let turn_from = spec.settled_at(robot.description.d_dot);
+    for claim in claims {
+        let against = claim.against.expect("dynamic claims name a run");
+        let (mut metrics, mut any_diverged) = (Vec::new(), false);
+        for member in &members {
+            let by_id = |id: RunId| member.iter().find(|t| t.run == id).expect("every run ran");
+            let (a, b) = (by_id(claim.model), by_id(against));
+            metrics.push(trajectory_metrics(a, b, turn_from));
+            any_diverged |= diverged(a) || diverged(b);
+        }
+        report.judgements.push(if spec.phases > 1 {
+            Judgement::ensemble(claim, &metrics, any_diverged)
+        } else {
+            Judgement::new(claim, metrics.remove(0), any_diverged)
+        });
+    }
+    let trajectories = members.swap_remove(0);
     for t in &trajectories {
         let end = t.samples.last().map_or(0.0, |s| s.t);
         report.runs.push(run_report(
@@ -549,7 +562,7 @@ pub fn estimated_cost(job: &Job) -> f64 {
     }
     let simulated = match (&s.kinetostatic, &s.dynamic) {
         (Some(k), _) => (k.d.len() * k.gamma.len()) as f64 * (k.hold + 1.0),
-        (_, Some(d)) => d.multibody_duration.unwrap_or(d.duration),
+        (_, Some(d)) => d.phases as f64 * d.multibody_duration.unwrap_or(d.duration),
         _ => 0.0,
     };
     multibodies as f64 * simulated * f64::from(s.robot.feet) / 16.0
@@ -560,17 +573,48 @@ pub fn all_as_expected(records: &[JobRecord]) -> bool {
     records.iter().all(JobRecord::as_expected)
 }
 
-/// A verdict count: (PASS, FAIL, DIVERGED, unexpected).
-pub fn tally(outputs: &[JobRecord]) -> (usize, usize, usize, usize) {
-    let mut t = (0, 0, 0, 0);
+/// How many verdicts of each kind, and how many not as expected.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Tally {
+    /// PASS verdicts.
+    pub pass: usize,
+    /// FAIL verdicts.
+    pub fail: usize,
+    /// DIVERGED verdicts.
+    pub diverged: usize,
+    /// INCONCLUSIVE verdicts (start-phase ensembles).
+    pub inconclusive: usize,
+    /// Verdicts not as expected.
+    pub unexpected: usize,
+}
+
+impl std::fmt::Display for Tally {
+    /// "44 PASS, 11 FAIL, 0 DIVERGED", with the INCONCLUSIVE count when there are any.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} PASS, {} FAIL, {} DIVERGED",
+            self.pass, self.fail, self.diverged
+        )?;
+        if self.inconclusive > 0 {
+            write!(f, ", {} INCONCLUSIVE", self.inconclusive)?;
+        }
+        Ok(())
+    }
+}
+
+/// The verdicts of `outputs`, counted.
+pub fn tally(outputs: &[JobRecord]) -> Tally {
+    let mut t = Tally::default();
     for j in outputs.iter().flat_map(|o| &o.report.judgements) {
         match j.verdict {
-            Verdict::Pass => t.0 += 1,
-            Verdict::Fail => t.1 += 1,
-            Verdict::Diverged => t.2 += 1,
+            Verdict::Pass => t.pass += 1,
+            Verdict::Fail => t.fail += 1,
+            Verdict::Diverged => t.diverged += 1,
+            Verdict::Inconclusive => t.inconclusive += 1,
         }
         if !j.verdict.is_expected(j.expected) {
-            t.3 += 1;
+            t.unexpected += 1;
         }
     }
     t

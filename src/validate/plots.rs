@@ -457,7 +457,8 @@ pub fn validity_map(dir: &Path, m: &super::findings::ValidityMap) -> Result<Stri
     Ok(file)
 }
 
-/// A cell's fill: green for PASS, vermilion for FAIL, grey for DIVERGED,
+/// A cell's fill: green for PASS, vermilion for FAIL, grey for DIVERGED, sky
+/// blue for INCONCLUSIVE,
 /// mixed from white by the error's share of 50 %.
 fn verdict_fill(value: f64, verdict: super::compare::Verdict) -> RGBColor {
     use super::compare::Verdict;
@@ -465,6 +466,7 @@ fn verdict_fill(value: f64, verdict: super::compare::Verdict) -> RGBColor {
         Verdict::Pass => (0.0, 158.0, 115.0),
         Verdict::Fail => (213.0, 94.0, 0.0),
         Verdict::Diverged => (120.0, 120.0, 120.0),
+        Verdict::Inconclusive => (86.0, 180.0, 233.0),
     };
     let share = if value.is_finite() {
         0.25 + 0.75 * (value.abs() / 0.5).min(1.0)

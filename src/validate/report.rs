@@ -150,13 +150,14 @@ fn interrupted_banner(not_run: &[String]) -> String {
 
 fn markdown(outputs: &[JobRecord], findings: &Findings, wall: f64) -> String {
     let mut md = String::new();
-    let (pass, fail, diverged, unexpected) = super::tally(outputs);
+    let tally = super::tally(outputs);
     let _ = writeln!(md, "# monodrive validation report\n");
     let _ = writeln!(
         md,
-        "monodrive {}; {} scenario runs; {pass} PASS, {fail} FAIL, {diverged} DIVERGED, {unexpected} not as expected; wall time {wall:.1} s.\n",
+        "monodrive {}; {} scenario runs; {tally}, {} not as expected; wall time {wall:.1} s.\n",
         env!("CARGO_PKG_VERSION"),
-        outputs.len()
+        outputs.len(),
+        tally.unexpected
     );
     md.push_str(&findings::markdown(findings));
     let _ = writeln!(md, "## Verdicts\n");
@@ -278,10 +279,25 @@ fn scenario_section(md: &mut String, o: &JobRecord) {
                 format!(" — {}", j.why)
             }
         );
+        if let Some(k) = j.spread.values().next().map(|s| s.phases) {
+            let _ = writeln!(
+                md,
+                "Over {k} start phases: each value is the mean ± its standard error [min … max].\n"
+            );
+        }
         let _ = writeln!(md, "| metric | value | bound |\n|---|---|---|");
         for (m, v) in &j.metrics {
             let bound = j.tolerances.get(m).map_or(String::new(), |b| number(*b));
-            let _ = writeln!(md, "| {} | {} | {bound} |", m.name(), number(*v));
+            let value = j.spread.get(m).map_or(number(*v), |s| {
+                format!(
+                    "{} ± {} [{} … {}]",
+                    number(s.mean),
+                    number(s.standard_error),
+                    number(s.min),
+                    number(s.max)
+                )
+            });
+            let _ = writeln!(md, "| {} | {value} | {bound} |", m.name());
         }
         md.push('\n');
     }

@@ -141,10 +141,11 @@ fn conclude(
     not_run: &[String],
     baseline: &BaselineArgs,
 ) -> Result<Outcome, Error> {
-    let (pass, fail, diverged, unexpected) = validate::tally(records);
+    let tally = validate::tally(records);
     println!(
-        "{} scenarios, {pass} PASS, {fail} FAIL, {diverged} DIVERGED; {unexpected} not as expected; {wall:.1} s; report in {}",
+        "{} scenarios, {tally}; {} not as expected; {wall:.1} s; report in {}",
         records.len(),
+        tally.unexpected,
         out.join("report.md").display()
     );
     if !not_run.is_empty() {
