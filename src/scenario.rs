@@ -378,6 +378,9 @@ pub struct Options {
     pub allow_large: bool,
     /// Keep the claims marked `full = true` (`--full`); without, they are dropped.
     pub full: bool,
+    /// Run every dynamic job whose motor ramps over this many start phases,
+    /// in place of its file's `phases` (`--phases K`).
+    pub phases: Option<usize>,
 }
 
 /// An expected verdict.
@@ -582,6 +585,11 @@ impl Scenario {
         let mut jobs = Self::parse_all(text, file, options.allow_large)?;
         for job in &mut jobs {
             job.scenario.compare.retain(|c| options.full || !c.full);
+            if let (Some(k), Some(d)) = (options.phases, job.scenario.dynamic.as_mut()) {
+                if matches!(d.alpha, AlphaProfile::Ramp { rate, .. } if rate != 0.0) {
+                    d.phases = k;
+                }
+            }
         }
         Ok(jobs)
     }

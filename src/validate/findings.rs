@@ -4,7 +4,7 @@
 //! Every row names the scenario and metric it rests on.
 
 use super::compare::{Judgement, Verdict};
-use super::report::number;
+use super::format::{percent, value};
 use super::{JobRecord, Kind};
 use crate::scenario::Metric;
 use serde::Serialize;
@@ -350,26 +350,6 @@ fn map(
         fixed,
         cells,
     })
-}
-
-fn percent(x: f64) -> String {
-    if x.is_nan() {
-        "–".into()
-    } else {
-        format!("{:.2} %", 100.0 * x)
-    }
-}
-
-fn value(metric: Metric, x: f64) -> String {
-    match metric {
-        Metric::R1Max | Metric::R2Max | Metric::HeightMax => format!("{:.2} mm", 1000.0 * x),
-        Metric::HeadingChangeRelative
-        | Metric::PositionFinalRelative
-        | Metric::PathLengthRelative
-        | Metric::TurningRadiusRelative
-        | Metric::LoadRelativeMax => percent(x),
-        _ => number(x),
-    }
 }
 
 /// The findings as the report's first section.

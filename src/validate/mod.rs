@@ -5,6 +5,7 @@
 pub mod baseline;
 pub mod compare;
 pub mod findings;
+pub mod format;
 pub mod plots;
 pub mod report;
 pub mod runs;

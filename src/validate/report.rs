@@ -3,23 +3,13 @@
 //! its plots).
 
 use super::findings::{self, Findings};
+use super::format::number;
 use super::{plots, JobOutput, JobRecord};
 use crate::error::Error;
 use crate::output::{write_atomically, Manifest};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
-
-/// A number for a table: four decimals, or three significant digits when small.
-pub fn number(x: f64) -> String {
-    if x.is_nan() {
-        "–".into()
-    } else if x == 0.0 || (x.abs() >= 0.01 && x.abs() < 1e5) {
-        format!("{x:.4}")
-    } else {
-        format!("{x:.3e}")
-    }
-}
 
 /// The verdict table printed at the end of a run.
 pub fn summary_table(outputs: &[JobRecord]) -> String {

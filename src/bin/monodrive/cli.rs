@@ -109,6 +109,11 @@ pub(crate) struct ReadArgs {
     /// multibody (several wall minutes; the main job leaves them out).
     #[arg(long)]
     pub(crate) full: bool,
+    /// Run every dynamic scenario whose motor ramps over K start phases (its
+    /// ramp started k/K of a foot pitch later in run k), each claim judged
+    /// over them: INCONCLUSIVE when a bound lies inside the spread. Costs K×.
+    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u8).range(1..=64))]
+    pub(crate) phases: Option<u8>,
 }
 
 impl ReadArgs {
@@ -117,6 +122,7 @@ impl ReadArgs {
         monodrive::scenario::Options {
             allow_large: self.allow_large,
             full: self.full,
+            phases: self.phases.map(usize::from),
         }
     }
 }

@@ -1,0 +1,38 @@
+//! How the report and the findings write numbers: one place, so that both
+//! (and the terminal's tables) print a value the same way.
+
+use crate::scenario::Metric;
+
+/// A number for a table: four decimals, or three significant digits when small.
+pub fn number(x: f64) -> String {
+    if x.is_nan() {
+        "–".into()
+    } else if x == 0.0 || (x.abs() >= 0.01 && x.abs() < 1e5) {
+        format!("{x:.4}")
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// A fraction as a percentage with two decimals.
+pub fn percent(x: f64) -> String {
+    if x.is_nan() {
+        "–".into()
+    } else {
+        format!("{:.2} %", 100.0 * x)
+    }
+}
+
+/// A metric's value in the unit a reader expects of it: mm for the static
+/// lengths, % for the relative errors, [`number`] otherwise.
+pub fn value(metric: Metric, x: f64) -> String {
+    match metric {
+        Metric::R1Max | Metric::R2Max | Metric::HeightMax => format!("{:.2} mm", 1000.0 * x),
+        Metric::HeadingChangeRelative
+        | Metric::PositionFinalRelative
+        | Metric::PathLengthRelative
+        | Metric::TurningRadiusRelative
+        | Metric::LoadRelativeMax => percent(x),
+        _ => number(x),
+    }
+}
