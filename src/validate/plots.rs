@@ -8,6 +8,7 @@ use crate::error::Error;
 use crate::state::State;
 use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
 /// A run's colour, the same in every plot.
@@ -528,11 +529,18 @@ fn draw_validity_map(path: &Path, m: &super::findings::ValidityMap) -> Result<()
         let fill = verdict_fill(value, verdict);
         let rectangle = Rectangle::new([(col, r), (col + 1.0, r + 1.0)], fill.filled());
         c.draw_series([rectangle]).map_err(|e| err(e.to_string()))?;
-        let text = format!("{:.1} % {}", 100.0 * value, verdict.as_str());
-        let font = ("sans-serif", 13).into_font().color(&BLACK);
+        // The error above the verdict, both centred in the cell.
+        let font = ("sans-serif", 13)
+            .into_font()
+            .color(&BLACK)
+            .pos(Pos::new(HPos::Center, VPos::Center));
         let centre = (col + 0.5, r + 0.5);
-        c.draw_series([EmptyElement::at(centre) + Text::new(text, (-40, -6), font)])
-            .map_err(|e| err(e.to_string()))?;
+        let value = format!("{:.1} %", 100.0 * value);
+        let lines = [(value, -8), (verdict.as_str().to_string(), 8)];
+        for (text, dy) in lines {
+            c.draw_series([EmptyElement::at(centre) + Text::new(text, (0, dy), font.clone())])
+                .map_err(|e| err(e.to_string()))?;
+        }
     }
     root.present().map_err(|e| err(e.to_string()))
 }
