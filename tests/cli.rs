@@ -41,7 +41,7 @@ fn urdf_check_reports_the_default_robot() {
 
 #[test]
 fn bad_input_exits_non_zero_with_a_message() {
-    let cases: [(&[&str], &str); 22] = [
+    let cases: [(&[&str], &str); 23] = [
         (
             &["sim", "--set", "k=10", "--duration", "0.1"],
             "the robot cannot stand: at d = 0 m",
@@ -80,6 +80,10 @@ fn bad_input_exits_non_zero_with_a_message() {
         (
             &["validate", "--jobs", "100000"],
             "--jobs \"100000\": expected at most 256 worker threads",
+        ),
+        (
+            &["validate", "--phases", "0"],
+            "invalid value '0' for '--phases <K>'",
         ),
         (
             &["urdf", "--set", "feet=1000000"],

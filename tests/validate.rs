@@ -686,3 +686,40 @@ fn an_ensemble_is_inconclusive_when_its_tolerance_lies_inside_the_spread() {
     let diverged = Judgement::ensemble(&claim, &phases(&[0.02, 0.03]), true);
     assert_eq!(diverged.verdict, Verdict::Diverged);
 }
+
+/// `--phases K` sets K on every dynamic job whose motor ramps, and leaves the
+/// kinetostatic and constant-motor jobs alone.
+#[test]
+fn phases_from_the_command_line_reach_every_ramped_dynamic_job() {
+    use monodrive::scenario::{catalog_with, Options};
+    let options = Options {
+        phases: Some(3),
+        ..Default::default()
+    };
+    let jobs = catalog_with(None, options).unwrap();
+    let ramped = |j: &Job| {
+        j.scenario.dynamic.as_ref().is_some_and(|d| {
+            matches!(d.alpha, monodrive::control::AlphaProfile::Ramp { rate, .. } if rate != 0.0)
+        })
+    };
+    assert!(jobs.iter().filter(|j| ramped(j)).count() > 20);
+    for j in &jobs {
+        if let Some(d) = &j.scenario.dynamic {
+            assert_eq!(d.phases, if ramped(j) { 3 } else { 1 }, "{}", j.name);
+        }
+    }
+    // Without it, the files say: fig-4.2a runs 8.
+    let files = catalog_with(None, Options::default()).unwrap();
+    let phases = |name: &str| {
+        files
+            .iter()
+            .find(|j| j.name == name)
+            .unwrap()
+            .scenario
+            .dynamic
+            .as_ref()
+            .unwrap()
+            .phases
+    };
+    assert_eq!((phases("fig-4.2a"), phases("fig-4.2b")), (8, 1));
+}
