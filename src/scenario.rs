@@ -430,6 +430,12 @@ pub enum Metric {
     PathLengthRelative,
     /// Turning radius relative to the reference's (Δs/Δθ) \[-\].
     TurningRadiusRelative,
+    /// Heading change over the reference's whole foot cycles (from the start
+    /// to the last whole foot pitch of its φ), relative to the reference's:
+    /// the walk's turning, not where in a step the window ends \[-\].
+    HeadingRateRelative,
+    /// Speed Δs/Δt over the same whole foot cycles, relative to the reference's \[-\].
+    SpeedRelative,
     /// Distance between the two runs' end points, each at its own end: where
     /// a plan's commands finish, or a tracker is done (the goal miss) \[m\].
     GoalMiss,

@@ -199,7 +199,7 @@ fn trajectory_metrics_on_hand_computed_cases() {
     };
     // The same circle shifted by (3, 4) mm: every distance is 5 mm, headings equal.
     let shifted = on_circle(derived, 0.5, 0.1, 10.0, (0.003, 0.004));
-    let m = trajectory_metrics(&shifted, &reference, 0.0);
+    let m = trajectory_metrics(&shifted, &reference, 0.0, 0.1);
     for metric in [
         Metric::PositionRms,
         Metric::PositionMax,
@@ -217,7 +217,7 @@ fn trajectory_metrics_on_hand_computed_cases() {
     // A circle of twice the radius at the same speed: half the heading change,
     // radius +100 %; heading error grows linearly, so its RMS is final/√3.
     let wide = on_circle(derived, 1.0, 0.1, 10.0, (0.0, 0.0));
-    let m = trajectory_metrics(&wide, &reference, 0.0);
+    let m = trajectory_metrics(&wide, &reference, 0.0, 0.1);
     assert!((m[&Metric::HeadingChangeRelative] - 0.5).abs() < 1e-9);
     assert!((m[&Metric::TurningRadiusRelative] - 1.0).abs() < 1e-3);
     assert!((m[&Metric::PathLengthRelative]).abs() < 1e-3);
@@ -501,12 +501,17 @@ fn a_grid_expands_into_its_named_cells_with_their_overrides() {
     }
     // A where-rule replaces the compare list of its cells only.
     let feet = catalog(Some("validity-feet")).unwrap();
-    let expect: Vec<_> = feet
+    let own_claim: Vec<_> = feet
         .iter()
-        .map(|j| (j.scenario.robot.feet, j.scenario.compare[0].expect))
+        .map(|j| {
+            let why = &j.scenario.compare[0].why;
+            (
+                j.scenario.robot.feet,
+                why.starts_with("the edge of the claim"),
+            )
+        })
         .collect();
-    use monodrive::scenario::Expected::{Fail, Pass};
-    assert_eq!(expect, [(6, Fail), (8, Pass), (12, Pass), (24, Pass)]);
+    assert_eq!(own_claim, [(6, true), (8, false), (12, false), (24, false)]);
 }
 
 #[test]
@@ -547,7 +552,7 @@ fn a_three_axis_grid_gives_a_map_per_pair_of_axes_per_value_of_the_third() {
                         && m.fixed.iter().all(|f| has(&f.0, f.1))
                 };
                 let job = outputs.iter().find(at).expect("a job per cell");
-                let heading = job.report.judgements[0].metrics[&Metric::HeadingChangeRelative];
+                let heading = job.report.judgements[0].metrics[&Metric::HeadingRateRelative];
                 let value = cell.map(|x| x.0).expect("every cell ran");
                 assert!(value.is_finite(), "{} {r} {c}: {value}", m.stem());
                 assert_eq!(value, heading, "{} {r} {c}", m.stem());
@@ -722,4 +727,49 @@ fn phases_from_the_command_line_reach_every_ramped_dynamic_job() {
             .phases
     };
     assert_eq!((phases("fig-4.2a"), phases("fig-4.2b")), (8, 1));
+}
+
+/// Cycle-averaged metrics (issue 14): a walk whose heading wobbles once per
+/// foot pitch of φ, θ = 0.1·t + 0.02·(1 − cos(2π·φ/pitch)), against the smooth
+/// θ = 0.1·t. Over the whole window, which ends half a pitch into a step, the
+/// heading change is 0.04/1.04 off; over the whole cycles it is exact, to
+/// the sample spacing.
+#[test]
+fn cycle_averaged_rates_drop_the_step_phase_at_the_window_end() {
+    let (pitch, rate) = (0.4, 0.5); // φ = 0.5·t: 12.5 pitches in 10 s.
+    let walk = |run: RunId, wobble: f64| Trajectory {
+        run,
+        samples: (0..=1000)
+            .map(|k| {
+                let t = k as f64 * 0.01;
+                let phi = rate * t;
+                State {
+                    t,
+                    x: 0.01 * t,
+                    phi,
+                    theta: 0.1 * t + wobble * (1.0 - (std::f64::consts::TAU * phi / pitch).cos()),
+                    ..State::default()
+                }
+            })
+            .collect(),
+        links: Default::default(),
+        outcome: Outcome::Finished,
+        wall_seconds: 0.0,
+    };
+    let smooth = walk(
+        RunId::Reduced {
+            variant: monodrive::reduced::Variant::Derived,
+            perfect: false,
+        },
+        0.0,
+    );
+    let m = trajectory_metrics(&smooth, &walk(RunId::Multibody, 0.02), 0.0, pitch);
+    assert!((m[&Metric::HeadingChangeRelative] - 0.04 / 1.04).abs() < 1e-9);
+    // To the sample spacing: the cycles end at the first sample past 12 pitches.
+    let rate_error = m[&Metric::HeadingRateRelative];
+    assert!(rate_error < 1e-4, "{rate_error}");
+    assert!(m[&Metric::SpeedRelative] < 1e-9);
+    // Without a whole pitch there is no cycle to average over.
+    let m = trajectory_metrics(&smooth, &walk(RunId::Multibody, 0.02), 0.0, 10.0);
+    assert!(m[&Metric::HeadingRateRelative].is_nan());
 }

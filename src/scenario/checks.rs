@@ -116,7 +116,7 @@ impl Scenario {
                     } else if kinetostatic {
                         "a kinetostatic metric (r1_max, r2_max, height_max, beta_max, load_relative_max)".to_string()
                     } else {
-                        "a trajectory metric (position_*, heading_*, goal_miss, goal_heading, phi_rms, gamma_rms, r1_rms, r2_rms, path_length_relative, turning_radius_relative)".to_string()
+                        "a trajectory metric (position_*, heading_*, speed_relative, goal_miss, goal_heading, phi_rms, gamma_rms, r1_rms, r2_rms, path_length_relative, turning_radius_relative)".to_string()
                     };
                     return bad(&field(&format!("tolerances.{}", m.name())), &expected);
                 }

@@ -138,7 +138,7 @@ fn headline(o: &JobRecord) -> Vec<Metric> {
     if o.report.kind == Kind::Kinetostatic {
         vec![Metric::R1Max, Metric::R2Max]
     } else {
-        vec![Metric::HeadingChangeRelative, Metric::PositionFinalRelative]
+        vec![Metric::HeadingRateRelative, Metric::PositionFinalRelative]
     }
 }
 
@@ -303,7 +303,7 @@ fn map(
     (r, c): (usize, usize),
     fixed: Vec<(String, f64)>,
 ) -> Option<ValidityMap> {
-    let metric = Metric::HeadingChangeRelative;
+    let metric = Metric::HeadingRateRelative;
     let values: Vec<(f64, f64, f64, Verdict)> = cases
         .iter()
         .filter_map(|o| {

@@ -29,6 +29,8 @@ pub fn value(metric: Metric, x: f64) -> String {
     match metric {
         Metric::R1Max | Metric::R2Max | Metric::HeightMax => format!("{:.2} mm", 1000.0 * x),
         Metric::HeadingChangeRelative
+        | Metric::HeadingRateRelative
+        | Metric::SpeedRelative
         | Metric::PositionFinalRelative
         | Metric::PathLengthRelative
         | Metric::TurningRadiusRelative
