@@ -301,7 +301,10 @@ fn validate_exits_3_when_a_verdict_is_not_the_expected_one() {
     let stdout = String::from_utf8_lossy(&status.stdout);
     assert_eq!(status.status.code(), Some(3), "{stdout}");
     assert!(
-        stdout.contains("not as expected") && stdout.contains("heading_final"),
+        stdout.contains("NOT AS EXPECTED (")
+            && stdout.contains("1 of ")
+            && stdout.contains("verdicts not as expected")
+            && stdout.contains("heading_final"),
         "{stdout}"
     );
     assert!(out.join("report.md").is_file() && out.join("report.json").is_file());
@@ -382,4 +385,35 @@ fn a_closed_stdout_ends_the_output_quietly() {
         "{:?}",
         done.status
     );
+}
+
+/// `-o`, `-j` and `-q` are `--out`, `--jobs` and `--quiet`; each verdict reads
+/// "as expected (…)", under the count of verdicts not as expected.
+#[test]
+fn short_flags_and_the_verdict_wording() {
+    let out = std::env::temp_dir().join(format!("monodrive-short-{}", std::process::id()));
+    let dir = out.to_str().unwrap();
+    let (ok, stdout, stderr) = monodrive(&[
+        "run",
+        "tests/data/scenarios/good/small.toml",
+        "-o",
+        dir,
+        "-j",
+        "1",
+        "-q",
+        "--no-logs",
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(stderr.is_empty(), "-q leaves no progress bars: {stderr}");
+    assert!(stdout.contains("as expected (PASS)") && stdout.contains("as expected (FAIL)"));
+    assert!(
+        stdout.contains("0 of 2 verdicts not as expected"),
+        "{stdout}"
+    );
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        report.contains("**0 of 2 verdicts not as expected**"),
+        "{report}"
+    );
+    std::fs::remove_dir_all(&out).unwrap();
 }

@@ -103,6 +103,19 @@ impl Spread {
 }
 
 impl Judgement {
+    /// The verdict as the terminal and the report word it: "as expected
+    /// (FAIL)" when it is what the claim expects (a FAIL of the printed
+    /// formulas is a finding), else "NOT AS EXPECTED (PASS, expected FAIL)".
+    pub fn reading(&self) -> String {
+        let verdict = self.verdict.as_str();
+        if self.verdict.is_expected(self.expected) {
+            format!("as expected ({verdict})")
+        } else {
+            let expected = format!("{:?}", self.expected).to_uppercase();
+            format!("NOT AS EXPECTED ({verdict}, expected {expected})")
+        }
+    }
+
     /// Each metric beyond its bound as "name value > bound", values as `show` writes them.
     pub fn beyond(&self, show: impl Fn(Metric, f64) -> String) -> Vec<String> {
         self.exceeded

@@ -590,6 +590,13 @@ pub struct Tally {
     pub unexpected: usize,
 }
 
+impl Tally {
+    /// Every verdict counted.
+    pub fn total(&self) -> usize {
+        self.pass + self.fail + self.diverged + self.inconclusive
+    }
+}
+
 impl std::fmt::Display for Tally {
     /// "44 PASS, 11 FAIL, 0 DIVERGED", with the INCONCLUSIVE count when there are any.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

@@ -22,8 +22,8 @@ pub fn summary_table(outputs: &[JobRecord]) -> String {
         .max(8);
     let _ = writeln!(
         out,
-        "{:<w$} {:<30} {:<6} {:<9} worst metric (value / bound)",
-        "scenario", "model vs against", "expect", "verdict"
+        "{:<w$} {:<30} {:<24} worst metric (value / bound)",
+        "scenario", "model vs against", "verdict"
     );
     for o in outputs {
         if let Some(e) = &o.report.error {
@@ -37,18 +37,12 @@ pub fn summary_table(outputs: &[JobRecord]) -> String {
                 .max_by(|a, b| (a.1 / a.2).total_cmp(&(b.1 / b.2)))
                 .map(|(m, v, b)| format!("{} {} / {}", m.name(), number(v), number(*b)))
                 .unwrap_or_default();
-            let mark = if j.verdict.is_expected(j.expected) {
-                ""
-            } else {
-                "  <-- not as expected"
-            };
             let _ = writeln!(
                 out,
-                "{:<w$} {:<30} {:<6} {:<9} {worst}{mark}",
+                "{:<w$} {:<30} {:<24} {worst}",
                 o.report.name,
                 format!("{} vs {}", j.model, j.against),
-                format!("{:?}", j.expected).to_lowercase(),
-                j.verdict.as_str(),
+                j.reading(),
             );
         }
     }
@@ -144,38 +138,41 @@ fn markdown(outputs: &[JobRecord], findings: &Findings, wall: f64) -> String {
     let _ = writeln!(md, "# monodrive validation report\n");
     let _ = writeln!(
         md,
-        "monodrive {}; {} scenario runs; {tally}, {} not as expected; wall time {wall:.1} s.\n",
+        "**{} of {} verdicts not as expected** ({tally}). monodrive {}; {} scenario runs; wall time {wall:.1} s.\n",
+        tally.unexpected,
+        tally.total(),
         env!("CARGO_PKG_VERSION"),
         outputs.len(),
-        tally.unexpected
+    );
+    let _ = writeln!(
+        md,
+        "Each claim says which verdict it expects: PASS where a model should agree within its tolerances, FAIL where it is known not to (the thesis' printed formulas failing is a finding, not a bug). So the number that flags a problem is the count of verdicts not as expected.\n"
     );
     md.push_str(&findings::markdown(findings));
     let _ = writeln!(md, "## Verdicts\n");
     let _ = writeln!(
         md,
-        "| scenario | model | against | expected | verdict | metrics beyond bound |"
+        "| scenario | model | against | verdict | metrics beyond bound |"
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|");
+    let _ = writeln!(md, "|---|---|---|---|---|");
     for o in outputs {
         if let Some(e) = &o.report.error {
             let _ = writeln!(md, "| {} | – | – | – | ERROR | {e} |", o.report.name);
         }
         for j in &o.report.judgements {
             let beyond = j.beyond(|_, v| number(v));
-            let flag = if j.verdict.is_expected(j.expected) {
-                ""
+            let reading = if j.verdict.is_expected(j.expected) {
+                j.reading()
             } else {
-                " ⚠"
+                format!("**{}** ⚠", j.reading())
             };
             let _ = writeln!(
                 md,
-                "| [{}](#{}) | {} | {} | {:?} | {}{flag} | {} |",
+                "| [{}](#{}) | {} | {} | {reading} | {} |",
                 o.report.name,
                 anchor(&o.report.name),
                 j.model,
                 j.against,
-                j.expected,
-                j.verdict.as_str(),
                 beyond.join("; ")
             );
         }

@@ -78,7 +78,7 @@ pub(crate) struct SpeedAccuracyArgs {
     #[arg(long, default_value = "validity-speed[alpha_rate-1-d-0.3]")]
     pub(crate) scenario: String,
     /// Directory for speed-accuracy.{md,json,svg}.
-    #[arg(long, value_name = "DIR", default_value = "out")]
+    #[arg(short, long, value_name = "DIR", default_value = "out")]
     pub(crate) out: PathBuf,
 }
 
@@ -133,7 +133,7 @@ pub(crate) struct MergeArgs {
     #[arg(required = true, value_name = "SHARD_DIR")]
     pub(crate) shards: Vec<PathBuf>,
     /// Directory for the merged report.md, report.json, plots and logs.
-    #[arg(long, value_name = "DIR", default_value = "out")]
+    #[arg(short, long, value_name = "DIR", default_value = "out")]
     pub(crate) out: PathBuf,
     #[command(flatten)]
     pub(crate) baseline: BaselineArgs,
@@ -162,13 +162,13 @@ pub(crate) struct RunArgs {
 #[derive(Args)]
 pub(crate) struct OutputArgs {
     /// Directory for report.md, report.json and the plots.
-    #[arg(long, value_name = "DIR", default_value = "out")]
+    #[arg(short, long, value_name = "DIR", default_value = "out")]
     pub(crate) out: PathBuf,
     /// Worker threads (0: one per core).
-    #[arg(long, default_value_t = 0)]
+    #[arg(short, long, default_value_t = 0)]
     pub(crate) jobs: usize,
     /// No progress bars.
-    #[arg(long)]
+    #[arg(short, long)]
     pub(crate) quiet: bool,
     /// Do not write the MCAP logs (DIR/logs/<scenario>.mcap).
     #[arg(long)]
@@ -274,7 +274,7 @@ pub(crate) enum UrdfCommand {
 #[derive(Args)]
 pub(crate) struct CalibrateArgs {
     /// Also write the fit to this TOML file (c1, c2, r_min under [calibrated], derived's under [derived]).
-    #[arg(long, value_name = "FILE.toml")]
+    #[arg(short, long, value_name = "FILE.toml")]
     pub(crate) out: Option<PathBuf>,
     /// Start phases per (d, motor speed), spread over one foot pitch.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=32))]

@@ -143,9 +143,10 @@ fn conclude(
 ) -> Result<Outcome, Error> {
     let tally = validate::tally(records);
     println!(
-        "{} scenarios, {tally}; {} not as expected; {wall:.1} s; report in {}",
-        records.len(),
+        "{} of {} verdicts not as expected ({tally}); {} scenarios, {wall:.1} s; report in {}",
         tally.unexpected,
+        tally.total(),
+        records.len(),
         out.join("report.md").display()
     );
     if !not_run.is_empty() {
