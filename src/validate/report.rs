@@ -49,8 +49,13 @@ pub fn summary_table(outputs: &[JobRecord]) -> String {
     out
 }
 
+/// The version of `report.json`'s layout (`docs/report-json.md`): raised
+/// whenever a field is renamed, removed or changes its meaning or unit.
+pub const REPORT_SCHEMA_VERSION: u32 = 1;
+
 #[derive(Serialize)]
 struct ReportJson<'a> {
+    schema_version: u32,
     version: &'static str,
     wall_seconds: f64,
     /// Whether the run was interrupted (SIGINT/SIGTERM) before every job ran.
@@ -104,6 +109,7 @@ pub fn write(
         manifest.add(Path::new("plots").join(plots::validity_map(&plot_dir, m)?));
     }
     let json = ReportJson {
+        schema_version: REPORT_SCHEMA_VERSION,
         version: env!("CARGO_PKG_VERSION"),
         wall_seconds,
         interrupted: !not_run.is_empty(),
