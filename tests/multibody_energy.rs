@@ -19,7 +19,7 @@
 
 use monodrive::multibody::Settings;
 use monodrive::params::Params;
-use monodrive::robot::{generate_urdf, load_urdf_str, Description, LoadOptions, LoadedRobot};
+use monodrive::robot::{generate_urdf, load_urdf_str, Base, Description, LoadOptions, LoadedRobot};
 use rapier3d_f64::dynamics::{JointAxis, MotorModel};
 use rapier3d_f64::math::Vector;
 use rapier3d_f64::na::DVector;
@@ -39,7 +39,7 @@ struct Swing {
 fn swinging_robot(swing: &Swing, h: f64) -> LoadedRobot {
     let urdf = generate_urdf(&Params::default());
     let options = LoadOptions {
-        fixed_base: true,
+        base: Base::Fixed,
         ..LoadOptions::default()
     };
     let mut robot = load_urdf_str(&urdf, "<generated>", &options).unwrap();

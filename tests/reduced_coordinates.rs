@@ -5,7 +5,9 @@
 //! mimic joints.
 
 use monodrive::params::Params;
-use monodrive::robot::{generate_urdf, load_urdf_file, load_urdf_str, LoadOptions, LoadedRobot};
+use monodrive::robot::{
+    generate_urdf, load_urdf_file, load_urdf_str, Base, LoadOptions, LoadedRobot,
+};
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6};
 use std::path::Path;
 
@@ -121,7 +123,7 @@ fn the_scissor_wheels_solve_on_t_transpose_m_t() {
 fn the_panda_fingers_solve_on_t_transpose_m_t() {
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/others/panda.urdf");
     let options = LoadOptions {
-        fixed_base: true,
+        base: Base::Fixed,
         ..LoadOptions::default()
     };
     let robot = load_urdf_file(&file, &options).unwrap();

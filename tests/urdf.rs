@@ -3,7 +3,7 @@
 
 use monodrive::params::Params;
 use monodrive::robot::{
-    generate_urdf, load_urdf_file, load_urdf_str, CheckReport, Description, LoadOptions,
+    generate_urdf, load_urdf_file, load_urdf_str, Base, CheckReport, Description, LoadOptions,
 };
 use monodrive::Error;
 use std::path::Path;
@@ -105,7 +105,7 @@ fn urdfs_written_by_others_load() {
     ];
     for (file, links, mass, couplings) in cases {
         let options = LoadOptions {
-            fixed_base: true,
+            base: Base::Fixed,
             ..LoadOptions::default()
         };
         let robot = load_urdf_file(&data(file), &options).unwrap_or_else(|e| panic!("{file}: {e}"));
@@ -121,7 +121,7 @@ fn urdfs_written_by_others_load() {
     let panda = load_urdf_file(
         &data("others/panda.urdf"),
         &LoadOptions {
-            fixed_base: true,
+            base: Base::Fixed,
             ..LoadOptions::default()
         },
     )
@@ -143,7 +143,7 @@ fn a_loaded_spring_obeys_hookes_law() {
     let mut robot = load_urdf_file(
         &data("bad/good.urdf"),
         &LoadOptions {
-            fixed_base: true,
+            base: Base::Fixed,
             ..LoadOptions::default()
         },
     )
@@ -293,9 +293,9 @@ fn links_of_the_robot_touch_the_world_only() {
 fn third_party_links_keep_their_urdf_inertia() {
     // The Panda's fingers have two equal moments and collision boxes beside their
     // origin: the case that Rapier's collider sum used to scramble (vendor/PATCHES.md).
-    for (name, fixed_base) in [("panda.urdf", true), ("double_pendulum.urdf", true)] {
+    for name in ["panda.urdf", "double_pendulum.urdf"] {
         let options = LoadOptions {
-            fixed_base,
+            base: Base::Fixed,
             ..LoadOptions::default()
         };
         let robot = load_urdf_file(&data("others").join(name), &options).unwrap();
@@ -359,10 +359,66 @@ fn oversized_urdfs_are_refused_before_they_are_built() {
     assert!(e.contains("has 1001 links; expected at most 1000"), "{e}");
     // A robot known to be that large, by name.
     let large = LoadOptions {
-        fixed_base: true,
+        base: Base::Fixed,
         allow_large: true,
         ..LoadOptions::default()
     };
     let robot = load_urdf_str(&chain, "chain.urdf", &large).unwrap();
     assert_eq!(robot.links.len(), 1001);
+}
+
+/// The fixed-base conventions of ROS and PyBullet (issue 16): a root with no
+/// mass, or one named `world`, is fixed; `Base::Floating` refuses a massless
+/// root by name. On its fixed mount the `world`-rooted pendulum swings with
+/// the period of a compound pendulum, 2π·√((I + m·l²)/(m·g·l)).
+#[test]
+fn a_massless_or_world_root_is_a_fixed_base() {
+    let load = |name: &str, base: Base| {
+        let path = data("fixed_base").join(name);
+        let options = LoadOptions {
+            base,
+            ..LoadOptions::default()
+        };
+        load_urdf_file(&path, &options)
+    };
+    let cartpole = load("massless_root.urdf", Base::Conventional).unwrap();
+    let report = CheckReport::new(&cartpole);
+    assert!(report.fixed_base);
+    assert_eq!(report.dofs, 2, "the cart's slide and the pole's hinge only");
+    let Err(error) = load("massless_root.urdf", Base::Floating) else {
+        panic!("a massless floating base loaded");
+    };
+    let message = error.to_string();
+    assert!(
+        message.contains("\"rail\"") && message.contains("floating base"),
+        "{message}"
+    );
+    assert!(
+        !CheckReport::new(&load("../others/panda.urdf", Base::Conventional).unwrap()).fixed_base
+    );
+
+    let mut pendulum = load("world_root.urdf", Base::Conventional).unwrap();
+    assert!(CheckReport::new(&pendulum).fixed_base);
+    let swing = pendulum.joint("swing").unwrap().clone();
+    let mut disp = vec![0.0; pendulum.ndofs()];
+    disp[swing.dof] = 0.05;
+    pendulum.displace(&disp);
+    pendulum.world.gravity = rapier3d_f64::math::Vector::new(0.0, 0.0, -9.81);
+    pendulum.world.integration_parameters.dt = 1e-4;
+    let (mut crossings, mut last) = (Vec::new(), 0.05);
+    for step in 1..=40_000 {
+        pendulum.world.step();
+        let angle = pendulum.joint_position(&swing);
+        if last > 0.0 && angle <= 0.0 {
+            crossings.push(step as f64 * 1e-4);
+        }
+        last = angle;
+    }
+    let period = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+    let (m, l, i): (f64, f64, f64) = (1.0, 0.5, 0.002);
+    let expected = std::f64::consts::TAU * ((i + m * l * l) / (m * 9.81 * l)).sqrt();
+    assert!(
+        (period / expected - 1.0).abs() < 2e-3,
+        "period {period} against {expected}"
+    );
 }

@@ -15,7 +15,9 @@ pub struct CheckReport {
     pub bodies: usize,
     /// Colliders created.
     pub colliders: usize,
-    /// Degrees of freedom of the multibody (6 of them for the floating base).
+    /// Whether the root is attached to the world (else it floats).
+    pub fixed_base: bool,
+    /// Degrees of freedom of the multibody (6 of them for a floating base).
     pub dofs: usize,
     /// Sum of the links' masses \[kg\].
     pub total_mass: f64,
@@ -67,6 +69,7 @@ impl CheckReport {
             tree,
             bodies: robot.links.len(),
             colliders: robot.world.colliders.len(),
+            fixed_base: robot.world.bodies[robot.links[robot.root].body].is_fixed(),
             dofs: robot.ndofs(),
             total_mass: robot.links.iter().map(|l| l.mass).sum(),
             couplings: robot.couplings.clone(),
@@ -86,7 +89,8 @@ impl fmt::Display for CheckReport {
         for e in &self.tree {
             let joint = match (&e.joint, e.kind) {
                 (Some(j), Some(k)) => format!("  <- {j} ({})", k.as_str()),
-                _ => "  (root)".into(),
+                _ if self.fixed_base => "  (root, fixed to the world)".into(),
+                _ => "  (root, floating)".into(),
             };
             writeln!(
                 f,

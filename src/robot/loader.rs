@@ -38,11 +38,24 @@ const MAX_MIMIC: f64 = 1e6;
 const MAX_LINKS: usize = 1000;
 const MAX_LINKS_LARGE: usize = 100_000;
 
+/// Whether the root link floats or is attached to the world.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Base {
+    /// The ROS and PyBullet convention: fixed when the root link is named
+    /// `world` or has no mass (with nothing of mass fixed to it), else floating.
+    #[default]
+    Conventional,
+    /// Attached to the world (`--fixed-base`).
+    Fixed,
+    /// Floating, so the root must have mass (`--floating-base`).
+    Floating,
+}
+
 /// How a URDF is loaded.
 #[derive(Debug, Clone)]
 pub struct LoadOptions {
-    /// Attach the root to the world (a fixed base) instead of letting it float.
-    pub fixed_base: bool,
+    /// Whether the root floats or is attached to the world.
+    pub base: Base,
     /// Friction of colliders whose link has no `<gazebo><mu1>`.
     pub default_friction: f64,
     /// Lift the size caps (a URDF's bytes and links) 16- and 100-fold, for a
@@ -53,7 +66,7 @@ pub struct LoadOptions {
 impl Default for LoadOptions {
     fn default() -> Self {
         Self {
-            fixed_base: false,
+            base: Base::Conventional,
             default_friction: 1.0,
             allow_large: false,
         }
@@ -561,10 +574,18 @@ fn build(
     options: &LoadOptions,
 ) -> Result<LoadedRobot, Error> {
     let tree = Tree::check(robot, xml, options.allow_large)?;
-    check_masses(robot, xml, &tree, options)?;
+    let fixed_base = match options.base {
+        Base::Fixed => true,
+        Base::Floating => false,
+        Base::Conventional => {
+            robot.links[tree.root].name == "world" || cluster_mass(robot, &tree, tree.root) <= 0.0
+        }
+    };
+    check_masses(robot, xml, &tree, fixed_base)?;
     let gazebo = xml.gazebo()?;
     check_references(robot, xml, &tree, &gazebo)?;
-    let (mut world, links, mut ignored) = insert_bodies(robot, &tree, &gazebo, options);
+    let bodies = insert_bodies(robot, &tree, &gazebo, options, fixed_base);
+    let (mut world, links, mut ignored) = bodies;
     let handles = insert_joints(robot, xml, &tree, &mut world, &links, &mut ignored)?;
     let root = tree.root;
     let mut loaded = LoadedRobot {
@@ -595,24 +616,11 @@ fn check_masses(
     robot: &urdf_rs::Robot,
     xml: &UrdfXml,
     tree: &Tree,
-    options: &LoadOptions,
+    fixed_base: bool,
 ) -> Result<(), Error> {
     let err = |tag: &str, name: &str, message: String| xml.error(tag, name, message);
-    let (index, children, kinds, root) = (&tree.index, &tree.children, &tree.kinds, tree.root);
-    // Moving links need mass: each rigid cluster (a link plus the links welded to it by fixed joints) that moves must weigh something.
-    let cluster_mass = |l: usize| -> f64 {
-        let mut total = 0.0;
-        let mut stack = vec![l];
-        while let Some(l) = stack.pop() {
-            total += robot.links[l].inertial.mass.value;
-            for &j in &children[l] {
-                if kinds[j] == JointKind::Fixed {
-                    stack.push(index[robot.joints[j].child.link.as_str()]);
-                }
-            }
-        }
-        total
-    };
+    let (index, kinds, root) = (&tree.index, &tree.kinds, tree.root);
+    let cluster_mass = |l: usize| cluster_mass(robot, tree, l);
     for (j, joint) in robot.joints.iter().enumerate() {
         let c = index[joint.child.link.as_str()];
         if kinds[j] != JointKind::Fixed && cluster_mass(c) <= 0.0 {
@@ -626,15 +634,31 @@ fn check_masses(
             ));
         }
     }
-    if !options.fixed_base && cluster_mass(root) <= 0.0 {
+    if !fixed_base && cluster_mass(root) <= 0.0 {
         return Err(err(
             "link",
             &robot.links[root].name,
-            "is the floating base but has no mass; expected an <inertial> with mass > 0 (or load it with a fixed base)".into(),
+            "is the floating base (--floating-base) but has no mass; expected an <inertial> with mass > 0 (or load it with a fixed base)".into(),
         ));
     }
 
     Ok(())
+}
+
+/// The mass of link `l`'s rigid cluster: the link and every link welded to it
+/// by fixed joints \[kg\].
+fn cluster_mass(robot: &urdf_rs::Robot, tree: &Tree, l: usize) -> f64 {
+    let mut total = 0.0;
+    let mut stack = vec![l];
+    while let Some(l) = stack.pop() {
+        total += robot.links[l].inertial.mass.value;
+        for &j in &tree.children[l] {
+            if tree.kinds[j] == JointKind::Fixed {
+                stack.push(tree.index[robot.joints[j].child.link.as_str()]);
+            }
+        }
+    }
+    total
 }
 
 /// `<mimic>` and Gazebo spring references name existing 1-DoF joints.
@@ -730,6 +754,7 @@ fn insert_bodies(
     tree: &Tree,
     gazebo: &super::xml::Gazebo,
     options: &LoadOptions,
+    fixed_base: bool,
 ) -> (PhysicsWorld, Vec<LoadedLink>, Vec<String>) {
     let (index, order, root, parent_joint) =
         (&tree.index, &tree.order, tree.root, &tree.parent_joint);
@@ -746,7 +771,7 @@ fn insert_bodies(
     let mut ignored = Vec::new();
     for (i, link) in robot.links.iter().enumerate() {
         let (mass, com, inertia) = link_inertial(link);
-        let builder = if i == root && options.fixed_base {
+        let builder = if i == root && fixed_base {
             RigidBodyBuilder::fixed()
         } else {
             RigidBodyBuilder::dynamic()

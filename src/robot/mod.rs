@@ -11,6 +11,6 @@ pub use check::{CheckReport, TreeEntry};
 pub use description::Description;
 pub use generate::{foot_joint, foot_link, generate_urdf, leader_joint};
 pub use loader::{
-    load_urdf_file, load_urdf_str, Coupling, JointKind, LoadOptions, LoadedJoint, LoadedLink,
+    load_urdf_file, load_urdf_str, Base, Coupling, JointKind, LoadOptions, LoadedJoint, LoadedLink,
     LoadedRobot, Spring,
 };

@@ -268,6 +268,15 @@ pub(crate) enum UrdfCommand {
         /// Load a URDF beyond the size caps (64 MiB, 1000 links).
         #[arg(long)]
         allow_large: bool,
+        /// Attach the root link to the world. By default it is fixed when it is
+        /// named `world` or has no mass (the ROS and PyBullet convention), and
+        /// floats otherwise.
+        #[arg(long, conflicts_with = "floating_base")]
+        fixed_base: bool,
+        /// Let the root link float, even when it is named `world` or has no mass
+        /// (which is then an error).
+        #[arg(long)]
+        floating_base: bool,
     },
 }
 
