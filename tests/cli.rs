@@ -428,3 +428,19 @@ fn short_flags_and_the_verdict_wording() {
     }
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+/// A drive shorter than a foot pitch has no whole foot cycle to average
+/// over: `sim` says so instead of printing a speed ratio of part of a step.
+#[test]
+fn sim_says_when_a_drive_is_too_short_for_a_whole_foot_cycle() {
+    let (ok, stdout, stderr) = monodrive(&["sim", "--duration", "2"]);
+    assert!(ok, "{stderr}");
+    assert!(
+        stdout.contains("too short to average whole foot cycles"),
+        "{stdout}"
+    );
+    assert!(!stdout.contains("c2·phi_dot"), "{stdout}");
+    let (ok, stdout, _) = monodrive(&["sim", "--duration", "8", "--alpha-rate", "1"]);
+    assert!(ok && stdout.contains("whole foot cycles, from"), "{stdout}");
+    assert!(stdout.contains("c2·phi_dot"), "{stdout}");
+}

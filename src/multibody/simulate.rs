@@ -111,6 +111,60 @@ pub struct SimRun {
     pub drive_start: f64,
 }
 
+impl std::fmt::Display for SimRun {
+    /// The summary as `monodrive sim` prints it; without a whole foot cycle
+    /// after the drive starts it says so instead of giving rates and ratios
+    /// that a part of a step would set.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let s = &self.summary;
+        writeln!(
+            f,
+            "drive from t = {:.3} s to {:.3} s",
+            self.drive_start, s.duration
+        )?;
+        if s.foot_cycles == 0 {
+            writeln!(f, "too short to average whole foot cycles: the wheels turned less than one foot pitch (2π/N) in the drive; run longer (--duration)")?;
+        } else {
+            writeln!(
+                f,
+                "averages over {} whole foot cycles, from {:.3} s to {:.3} s",
+                s.foot_cycles, s.window_start, s.window_end
+            )?;
+        }
+        writeln!(f, "distance            {:.4} m", s.distance)?;
+        if s.foot_cycles > 0 {
+            writeln!(
+                f,
+                "net speed           {:.5} m/s  ({:.4} × c2·phi_dot)",
+                s.net_speed, s.speed_ratio
+            )?;
+            writeln!(
+                f,
+                "heading change      {:.3}°  ({:.3}°/m)",
+                s.heading_change_deg, s.heading_per_metre_deg
+            )?;
+        } else {
+            writeln!(f, "heading change      {:.3}°", s.heading_change_deg)?;
+        }
+        writeln!(
+            f,
+            "r1, r2              {:.5} m, {:.5} m   (spring lengths {:.5}, {:.5} m)",
+            s.r1, s.r2, s.q1, s.q2
+        )?;
+        writeln!(f, "loads R1, R2        {:.3} N, {:.3} N", s.load1, s.load2)?;
+        match (s.turning_radius, s.cone_radius) {
+            (Some(t), Some(c)) => writeln!(
+                f,
+                "turning radius      {t:.4} m  (cone formula from measured radii: {c:.4} m)"
+            )?,
+            _ if s.foot_cycles == 0 => {}
+            _ => writeln!(f, "turning radius      straight")?,
+        }
+        writeln!(f, "max coupling error  {:.3e} m", s.max_coupling_error)?;
+        writeln!(f, "max contact slip    {:.3e} m/s", s.max_slip)
+    }
+}
+
 /// Runs the robot of `urdf` (`file` names it in errors).
 pub fn simulate(urdf: &str, file: &str, request: &SimRequest) -> Result<SimRun, Error> {
     let options = LoadOptions {

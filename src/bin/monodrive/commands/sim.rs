@@ -53,33 +53,10 @@ pub(crate) fn run(a: &SimArgs) -> Result<(), Error> {
         .to_string();
         monodrive::output::write_atomically(path, json.as_bytes())?;
     }
-    let s = &run.summary;
     if a.json {
-        print_json(s);
+        print_json(&run.summary);
     } else {
-        println!("drive from t = {:.3} s to {:.3} s; averages over {} whole foot cycles from {:.3} s to {:.3} s", run.drive_start, s.duration, s.foot_cycles, s.window_start, s.window_end);
-        println!("distance            {:.4} m", s.distance);
-        println!(
-            "net speed           {:.5} m/s  ({:.4} × c2·phi_dot)",
-            s.net_speed, s.speed_ratio
-        );
-        println!(
-            "heading change      {:.3}°  ({:.3}°/m)",
-            s.heading_change_deg, s.heading_per_metre_deg
-        );
-        println!(
-            "r1, r2              {:.5} m, {:.5} m   (spring lengths {:.5}, {:.5} m)",
-            s.r1, s.r2, s.q1, s.q2
-        );
-        println!("loads R1, R2        {:.3} N, {:.3} N", s.load1, s.load2);
-        match (s.turning_radius, s.cone_radius) {
-            (Some(t), Some(c)) => println!(
-                "turning radius      {t:.4} m  (cone formula from measured radii: {c:.4} m)"
-            ),
-            _ => println!("turning radius      straight"),
-        }
-        println!("max coupling error  {:.3e} m", s.max_coupling_error);
-        println!("max contact slip    {:.3e} m/s", s.max_slip);
+        print!("{run}");
     }
     Ok(())
 }
