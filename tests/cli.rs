@@ -444,3 +444,31 @@ fn sim_says_when_a_drive_is_too_short_for_a_whole_foot_cycle() {
     assert!(ok && stdout.contains("whole foot cycles, from"), "{stdout}");
     assert!(stdout.contains("c2·phi_dot"), "{stdout}");
 }
+
+/// `sim --samples FILE` writes the drive and every sample, as
+/// `benches/mujoco/side_by_side.py` reads them.
+#[test]
+fn sim_writes_its_samples_for_the_side_by_side_bench() {
+    let path = std::env::temp_dir().join(format!("monodrive-samples-{}.json", std::process::id()));
+    let file = path.to_str().unwrap();
+    let (ok, _, stderr) = monodrive(&["sim", "--duration", "1", "--d", "0.1", "--samples", file]);
+    assert!(ok, "{stderr}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(json["d"], 0.1);
+    assert_eq!(json["dt"], 1e-3);
+    let samples = json["samples"].as_array().unwrap();
+    let (first, last) = (&samples[0], &samples[samples.len() - 1]);
+    assert_eq!(first["t"], 0.0);
+    let end = json["drive_start"].as_f64().unwrap() + 1.0;
+    // Every 10th step is kept: the last sample is within 10 ms of the end.
+    assert!(
+        (last["t"].as_f64().unwrap() - end).abs() <= 0.01 + 1e-9,
+        "{last}"
+    );
+    assert!(
+        (last["d"].as_f64().unwrap() - 0.1).abs() < 1e-3,
+        "the carriage held d"
+    );
+    std::fs::remove_file(&path).unwrap();
+}

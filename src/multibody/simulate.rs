@@ -111,6 +111,26 @@ pub struct SimRun {
     pub drive_start: f64,
 }
 
+impl SimRun {
+    /// The run as `sim --samples FILE` writes it, the input of
+    /// `benches/mujoco/side_by_side.py`: the request's drive (`d` \[m\],
+    /// `alpha_rate` \[rad/s\], `law`, `drive_start`, `dt` \[s\], `g` \[m/s²\],
+    /// `carriage_w` \[rad/s\]) and every sample ([`State`], SI units).
+    pub fn samples_json(&self, request: &SimRequest) -> serde_json::Value {
+        let settings = &request.settings;
+        serde_json::json!({
+            "d": request.d,
+            "alpha_rate": request.alpha_rate,
+            "law": request.law,
+            "drive_start": self.drive_start,
+            "dt": settings.dt,
+            "g": settings.g,
+            "carriage_w": settings.carriage_w,
+            "samples": self.samples,
+        })
+    }
+}
+
 impl std::fmt::Display for SimRun {
     /// The summary as `monodrive sim` prints it; without a whole foot cycle
     /// after the drive starts it says so instead of giving rates and ratios

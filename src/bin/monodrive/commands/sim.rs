@@ -39,18 +39,7 @@ pub(crate) fn run(a: &SimArgs) -> Result<(), Error> {
     request.settings.g = g;
     let run = simulate(&urdf, &file, &request)?;
     if let Some(path) = &a.samples {
-        let settings = &request.settings;
-        let json = serde_json::json!({
-            "d": request.d,
-            "alpha_rate": request.alpha_rate,
-            "law": request.law,
-            "drive_start": run.drive_start,
-            "dt": settings.dt,
-            "g": settings.g,
-            "carriage_w": settings.carriage_w,
-            "samples": run.samples,
-        })
-        .to_string();
+        let json = run.samples_json(&request).to_string();
         monodrive::output::write_atomically(path, json.as_bytes())?;
     }
     if a.json {
