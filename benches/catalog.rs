@@ -23,8 +23,9 @@ fn time(jobs: &[monodrive::scenario::Job], threads: usize, logs: bool, repeat: u
     let times = (0..repeat)
         .map(|_| {
             let clock = Instant::now();
-            let outputs = validate(jobs, threads, false, logs.then_some(dir.as_path()))
-                .expect("the catalog runs");
+            let writer = logs.then(|| monodrive::recording::log_writer(&dir).expect("a log dir"));
+            let after_each = writer.as_ref().map(|w| w as monodrive::validate::AfterJob);
+            let outputs = validate(jobs, threads, false, after_each).expect("the catalog runs");
             assert!(monodrive::validate::all_as_expected(
                 &monodrive::validate::records(&outputs)
             ));

@@ -108,6 +108,15 @@ fn error_chain(e: &dyn std::error::Error) -> String {
     text
 }
 
+/// Writes each job's log to `dir/<job>.mcap`, as [`crate::validate::validate`]
+/// calls it after each job (`dir` is created first).
+pub fn log_writer(
+    dir: &Path,
+) -> Result<impl Fn(&JobOutput) -> Result<(), Error> + Sync + '_, Error> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    Ok(move |out: &JobOutput| write_job(&dir.join(format!("{}.mcap", out.job.stem())), out))
+}
+
 /// Writes one job's log to `path` (replacing it atomically: a reader sees the old
 /// log or the complete new one).
 pub fn write_job(path: &Path, out: &JobOutput) -> Result<(), Error> {

@@ -435,29 +435,34 @@ fn run_static_job(
     Ok((trajectories, curves))
 }
 
+/// What runs on each job's output as soon as the job is done, on its worker
+/// thread (the binary writes the job's MCAP log,
+/// [`crate::recording::log_writer`]); an error becomes the job's error.
+pub type AfterJob<'a> = &'a (dyn Fn(&JobOutput) -> Result<(), Error> + Sync);
+
 /// Runs `jobs` on `threads` worker threads (0: one per core), showing
-/// progress bars when `progress` is set, and writes each job's MCAP log to
-/// `logs/<job>.mcap` when given. The results are in the jobs' order and do
-/// not depend on the thread count.
+/// progress bars when `progress` is set, and calls `after_each` on each job's
+/// output when given. The results are in the jobs' order and do not depend on
+/// the thread count.
 pub fn validate(
     jobs: &[Job],
     threads: usize,
     progress: bool,
-    logs: Option<&std::path::Path>,
+    after_each: Option<AfterJob>,
 ) -> Result<Vec<JobOutput>, Error> {
     let never = std::sync::atomic::AtomicBool::new(false);
-    let outputs = validate_until(jobs, threads, progress, logs, &never)?;
+    let outputs = validate_until(jobs, threads, progress, after_each, &never)?;
     Ok(outputs.into_iter().flatten().collect())
 }
 
 /// As [`validate`], but once `stop` is set no further job starts: the running
-/// ones finish (and write their logs), and each job that never started is
+/// ones finish (and run `after_each`), and each job that never started is
 /// `None`.
 pub fn validate_until(
     jobs: &[Job],
     threads: usize,
     progress: bool,
-    logs: Option<&std::path::Path>,
+    after_each: Option<AfterJob>,
     stop: &std::sync::atomic::AtomicBool,
 ) -> Result<Vec<Option<JobOutput>>, Error> {
     use std::sync::atomic::Ordering;
@@ -468,9 +473,6 @@ pub fn validate_until(
             value: threads.to_string(),
             message: format!("expected at most {MAX_THREADS} worker threads (0: one per core)"),
         });
-    }
-    if let Some(dir) = logs {
-        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     }
     use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
     let pool = rayon::ThreadPoolBuilder::new()
@@ -513,11 +515,8 @@ pub fn validate_until(
                 bar.set_prefix("running");
                 bar.set_message(job.name.clone());
                 let mut out = run_job(job, &|f| bar.set_position((f * 1000.0) as u64));
-                if let Some(dir) = logs {
-                    let path = dir.join(format!("{}.mcap", job.stem()));
-                    if let Err(e) = crate::recording::write_job(&path, &out) {
-                        out.report.error.get_or_insert(e.to_string());
-                    }
+                if let Some(Err(e)) = after_each.map(|f| f(&out)) {
+                    out.report.error.get_or_insert(e.to_string());
                 }
                 bar.finish_and_clear();
                 bars.remove(&bar);

@@ -29,13 +29,13 @@ pub(crate) fn run(
     let logs = (!output.no_logs).then(|| staging.dir().join("logs"));
     let mine: Vec<usize> = shard.map_or_else(|| (0..jobs.len()).collect(), |s| s.jobs(&jobs));
     let selected: Vec<scenario::Job> = mine.iter().map(|&i| jobs[i].clone()).collect();
-    let finished = validate::validate_until(
-        &selected,
-        output.jobs,
-        !output.quiet,
-        logs.as_deref(),
-        &stop,
-    )?;
+    let writer = logs
+        .as_deref()
+        .map(monodrive::recording::log_writer)
+        .transpose()?;
+    let after_each = writer.as_ref().map(|w| w as validate::AfterJob);
+    let finished =
+        validate::validate_until(&selected, output.jobs, !output.quiet, after_each, &stop)?;
     let not_run: Vec<String> = selected
         .iter()
         .zip(&finished)
