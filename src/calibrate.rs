@@ -1,4 +1,4 @@
-//! `monodrive calibrate`: the reduced model's effective radii r1,2 = c2 ∓ c1·d
+//! `monodrive calibrate`: the reduced model's effective radii r1,2 = c2 ± c1·d
 //! fitted to the multibody, so that planning can use the radius the robot
 //! actually drives (issue 13).
 //!
@@ -250,7 +250,7 @@ impl Calibration {
         let (c1, c2, r) = self.derived;
         let f = &self.fits[0];
         let mut out = format!(
-            "# monodrive calibrate: the reduced model's radii r1,2 = c2 ∓ c1·d fitted to {} multibody runs\n\
+            "# monodrive calibrate: the reduced model's radii r1,2 = c2 ± c1·d fitted to {} multibody runs\n\
              # (± the standard error over the start phases); [calibrated] is at the first motor speed.\n\
              [calibrated]\n\
              rate = {}  # [rad/s], the motor ramp\n\

@@ -39,7 +39,7 @@ pub enum Variant {
     AsPrinted,
     /// Re-derived from the thesis' own assumptions.
     Derived,
-    /// `Derived`'s equations on the radii r1,2 = c2 ∓ c1·d fitted to the
+    /// `Derived`'s equations on the radii r1,2 = c2 ± c1·d fitted to the
     /// multibody ([`crate::calibrate`]) instead of the kinetostatics' own.
     Calibrated,
 }

@@ -46,7 +46,7 @@ pub struct Description {
     pub yaw_inertia: f64,
     /// Mass of all feet of both wheels: what moves out to the wheel radius \[kg\].
     pub foot_mass: f64,
-    /// Radii r1,2 = c2 ∓ c1·d fitted to the multibody (`monodrive calibrate`);
+    /// Radii r1,2 = c2 ± c1·d fitted to the multibody (`monodrive calibrate`);
     /// not in the URDF, so None until a calibration sets it.
     pub calibrated: Option<crate::reduced::kinetostatic::Linear>,
 }

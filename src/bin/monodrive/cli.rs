@@ -56,7 +56,7 @@ pub(crate) enum Command {
     Sim(SimArgs),
     /// Solve the kinetostatics (eq. 3.1–3.5) at (d, gamma): r1, r2, beta, R1, R2 and the shaft height, exact and linearised.
     Kinetostatic(KinetostaticArgs),
-    /// Fit the reduced model's radii r1,2 = c2 ∓ c1·d to multibody runs over d, motor speed and start phase, and so R_min, each with its standard error.
+    /// Fit the reduced model's radii r1,2 = c2 ± c1·d to multibody runs over d, motor speed and start phase, and so R_min, each with its standard error.
     Calibrate(CalibrateArgs),
     /// Plan the shortest Dubins path between two poses for the robot's minimum turning radius, and the d(t) that drives it.
     Plan(PlanArgs),
