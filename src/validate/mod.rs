@@ -299,12 +299,21 @@ fn run_dynamic_job(
         .flat_map(|k| ids.iter().map(move |&id| (k, id)))
         .collect();
     let mut members: Vec<Vec<Trajectory>> = vec![Vec::new(); spec.phases];
+    // The job's progress is the mean of its runs' fractions done.
+    let done = std::sync::Mutex::new(vec![0.0; jobs.len()]);
+    let report_part = |i: usize, f: f64| {
+        let mut done = done.lock().unwrap_or_else(|e| e.into_inner());
+        done[i] = f;
+        progress(done.iter().sum::<f64>() / done.len() as f64);
+    };
     let ran: Vec<(usize, Trajectory)> = jobs
         .par_iter()
-        .map(|&(k, id)| {
+        .enumerate()
+        .map(|(i, &(k, id))| {
+            let part = |f: f64| report_part(i, f);
             Ok((
                 k,
-                runs::run_dynamic(robot, &spec.phase(k, feet), id, progress)?,
+                runs::run_dynamic(robot, &spec.phase(k, feet), id, &part)?,
             ))
         })
         .collect::<Result<_, Error>>()?;
@@ -489,14 +498,18 @@ pub fn validate_until(
     });
     let overall = bars.add(ProgressBar::new(jobs.len() as u64));
     overall.set_style(
-        ProgressStyle::with_template("{prefix:>12} [{bar:30}] {pos}/{len} scenarios, {elapsed}")
+        ProgressStyle::with_template("{prefix:>12} [{bar:30}] {pos}/{len} done, {elapsed} elapsed")
             .expect("template")
             .progress_chars("=> "),
     );
-    overall.set_prefix("validate");
-    let style = ProgressStyle::with_template("{prefix:>12} [{bar:30}] {msg}")
-        .expect("template")
-        .progress_chars("=> ");
+    overall.set_prefix("scenarios");
+    // Each job's bar follows its multibody's simulated time, with the ETA
+    // that rate gives.
+    let style = ProgressStyle::with_template(
+        "{prefix:>12} [{bar:30}] {percent:>3}% simulated, eta {eta:>4}: {msg}",
+    )
+    .expect("template")
+    .progress_chars("=> ");
     // Longest first, one job per task: the catalog's cost is dominated by a
     // few long multibody runs, which must not start last.
     let mut order: Vec<usize> = (0..jobs.len()).collect();
