@@ -7,6 +7,7 @@ use super::JobOutput;
 use crate::error::Error;
 use crate::state::State;
 use plotters::coord::{CoordTranslate, Shift};
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
@@ -22,8 +23,19 @@ struct Line {
     label: String,
     colour: RGBColor,
     points: Vec<(f64, f64)>,
-    /// Draw markers instead of a line.
-    markers: bool,
+    /// How it is drawn.
+    stroke: Stroke,
+}
+
+/// How a [`Line`] is drawn: one quantity per line style, a run per colour.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Stroke {
+    /// A solid line (r1, and every quantity with no partner).
+    Solid,
+    /// A dashed line (r2, beside r1 in the same colour).
+    Dashed,
+    /// Markers at the points (measured equilibria).
+    Markers,
 }
 
 fn bounds(lines: &[Line], equal: bool) -> ((f64, f64), (f64, f64)) {
@@ -120,7 +132,10 @@ fn draw_chart(
         .y_desc(axes.1)
         .draw()
         .map_err(|e| err(e.to_string()))?;
-    for l in lines {
+    // The multibody last, so that no reduced model's line hides it.
+    let mut ordered: Vec<&Line> = lines.iter().collect();
+    ordered.sort_by_key(|l| l.label.starts_with("multibody"));
+    for l in ordered {
         let style = ShapeStyle::from(l.colour).stroke_width(2);
         let pts = l
             .points
@@ -128,21 +143,28 @@ fn draw_chart(
             .copied()
             .filter(|p| p.0.is_finite() && p.1.is_finite());
         let colour = l.colour;
-        if l.markers {
-            c.draw_series(pts.map(|p| Circle::new(p, 4, style)))
-                .map_err(|e| err(e.to_string()))?
-                .label(l.label.clone())
-                .legend(move |(x, y)| {
-                    Circle::new((x + 10, y), 4, ShapeStyle::from(colour).stroke_width(2))
-                });
-        } else {
-            c.draw_series(LineSeries::new(pts, style))
-                .map_err(|e| err(e.to_string()))?
-                .label(l.label.clone())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-                });
-        }
+        let series = match l.stroke {
+            Stroke::Markers => c
+                .draw_series(pts.map(|p| Circle::new(p, 4, style)))
+                .map_err(|e| err(e.to_string()))?,
+            Stroke::Solid => c
+                .draw_series(LineSeries::new(pts, style))
+                .map_err(|e| err(e.to_string()))?,
+            Stroke::Dashed => c
+                .draw_series(DashedLineSeries::new(pts, 8, 5, style))
+                .map_err(|e| err(e.to_string()))?,
+        };
+        let stroke = l.stroke;
+        series.label(l.label.clone()).legend(move |(x, y)| {
+            let line = colour.stroke_width(2);
+            match stroke {
+                Stroke::Markers => Circle::new((x + 10, y), 4, line).into_dyn(),
+                Stroke::Solid => PathElement::new(vec![(x, y), (x + 20, y)], line).into_dyn(),
+                Stroke::Dashed => {
+                    DashedPathElement::new(vec![(x, y), (x + 20, y)], 8, 4, line).into_dyn()
+                }
+            }
+        });
     }
     legend_and_write(&mut c, &root, SeriesLabelPosition::UpperLeft, &err)
 }
@@ -277,7 +299,7 @@ pub fn scenario_plots(dir: &Path, o: &JobOutput) -> Result<Vec<String>, Error> {
             label: t.run.name(),
             colour: colour(&t.run.name()),
             points: series(&t.samples, f),
-            markers: false,
+            stroke: Stroke::Solid,
         };
         let paths = o
             .trajectories
@@ -318,7 +340,7 @@ pub fn scenario_plots(dir: &Path, o: &JobOutput) -> Result<Vec<String>, Error> {
                 label: label.into(),
                 colour: colour(&t.run.name()),
                 points: series(&t.samples, |s| (s.x, s.y)),
-                markers: false,
+                stroke: Stroke::Solid,
             })
             .collect();
             emit(
@@ -346,7 +368,7 @@ pub fn scenario_plots(dir: &Path, o: &JobOutput) -> Result<Vec<String>, Error> {
                         .zip(&mb.samples)
                         .map(|(a, b)| (b.t, (a.x - b.x).hypot(a.y - b.y)))
                         .collect(),
-                    markers: false,
+                    stroke: Stroke::Solid,
                 })
                 .collect();
             emit(
@@ -366,7 +388,11 @@ pub fn scenario_plots(dir: &Path, o: &JobOutput) -> Result<Vec<String>, Error> {
                         label: format!("{} {wheel}", t.run.name()),
                         colour: colour(&t.run.name()),
                         points: series(&t.samples, |s| (s.t, f(s))),
-                        markers: false,
+                        stroke: if wheel == "r1" {
+                            Stroke::Solid
+                        } else {
+                            Stroke::Dashed
+                        },
                     });
                 }
             }
@@ -384,7 +410,7 @@ pub fn scenario_plots(dir: &Path, o: &JobOutput) -> Result<Vec<String>, Error> {
             label: "multibody".into(),
             colour: colour("multibody"),
             points,
-            markers: true,
+            stroke: Stroke::Markers,
         };
         // Over γ (Figs. 3.3–3.12): the exact solution at every d of the
         // scenario, the other models at its first d.
@@ -403,7 +429,7 @@ pub fn scenario_plots(dir: &Path, o: &JobOutput) -> Result<Vec<String>, Error> {
                     label: model.clone(),
                     colour: colour(model),
                     points: pts.iter().map(|p| (p.d, f(p))).collect(),
-                    markers: false,
+                    stroke: Stroke::Solid,
                 })
                 .collect();
             let mut over_gamma = Vec::new();
@@ -421,7 +447,7 @@ pub fn scenario_plots(dir: &Path, o: &JobOutput) -> Result<Vec<String>, Error> {
                         colour(model)
                     },
                     points: pts.iter().map(|p| (p.gamma, f(p))).collect(),
-                    markers: false,
+                    stroke: Stroke::Solid,
                 });
             }
             if let Some(m) = measured {
