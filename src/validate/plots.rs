@@ -108,6 +108,13 @@ fn chart(
     crate::output::write_through(path, |temp| draw_chart(temp, title, axes, lines, equal))
 }
 
+/// An axis tick's label: the value to 6 decimals with trailing zeros dropped,
+/// and never "-0" (a tick at −1e-17 is at zero).
+fn tick(v: &f64) -> String {
+    let rounded = (v * 1e6).round() / 1e6;
+    format!("{}", if rounded == 0.0 { 0.0 } else { rounded })
+}
+
 fn draw_chart(
     path: &Path,
     title: &str,
@@ -130,6 +137,8 @@ fn draw_chart(
     c.configure_mesh()
         .x_desc(axes.0)
         .y_desc(axes.1)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
         .draw()
         .map_err(|e| err(e.to_string()))?;
     // The multibody last, so that no reduced model's line hides it.
@@ -569,4 +578,16 @@ fn draw_validity_map(path: &Path, m: &super::findings::ValidityMap) -> Result<()
         }
     }
     root.present().map_err(|e| err(e.to_string()))
+}
+
+#[cfg(test)]
+mod test {
+    #[test]
+    fn ticks_never_read_minus_zero() {
+        assert_eq!(super::tick(&-1e-17), "0");
+        assert_eq!(super::tick(&-0.0), "0");
+        assert_eq!(super::tick(&-0.4), "-0.4");
+        assert_eq!(super::tick(&(0.1 + 0.2)), "0.3");
+        assert_eq!(super::tick(&120.0), "120");
+    }
 }
