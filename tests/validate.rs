@@ -199,7 +199,7 @@ fn trajectory_metrics_on_hand_computed_cases() {
     };
     // The same circle shifted by (3, 4) mm: every distance is 5 mm, headings equal.
     let shifted = on_circle(derived, 0.5, 0.1, 10.0, (0.003, 0.004));
-    let m = trajectory_metrics(&shifted, &reference, 0.0, 0.1);
+    let m = trajectory_metrics(&shifted, &reference, 0.0, 16);
     for metric in [
         Metric::PositionRms,
         Metric::PositionMax,
@@ -217,7 +217,7 @@ fn trajectory_metrics_on_hand_computed_cases() {
     // A circle of twice the radius at the same speed: half the heading change,
     // radius +100 %; heading error grows linearly, so its RMS is final/√3.
     let wide = on_circle(derived, 1.0, 0.1, 10.0, (0.0, 0.0));
-    let m = trajectory_metrics(&wide, &reference, 0.0, 0.1);
+    let m = trajectory_metrics(&wide, &reference, 0.0, 16);
     assert!((m[&Metric::HeadingChangeRelative] - 0.5).abs() < 1e-9);
     assert!((m[&Metric::TurningRadiusRelative] - 1.0).abs() < 1e-3);
     assert!((m[&Metric::PathLengthRelative]).abs() < 1e-3);
@@ -736,7 +736,9 @@ fn phases_from_the_command_line_reach_every_ramped_dynamic_job() {
 /// the sample spacing.
 #[test]
 fn cycle_averaged_rates_drop_the_step_phase_at_the_window_end() {
-    let (pitch, rate) = (0.4, 0.5); // φ = 0.5·t: 12.5 pitches in 10 s.
+    // 16 feet, and φ = rate·t turns 12.5 foot pitches in 10 s.
+    let pitch = std::f64::consts::TAU / 16.0;
+    let rate = 12.5 * pitch / 10.0;
     let walk = |run: RunId, wobble: f64| Trajectory {
         run,
         samples: (0..=1000)
@@ -763,13 +765,13 @@ fn cycle_averaged_rates_drop_the_step_phase_at_the_window_end() {
         },
         0.0,
     );
-    let m = trajectory_metrics(&smooth, &walk(RunId::Multibody, 0.02), 0.0, pitch);
+    let m = trajectory_metrics(&smooth, &walk(RunId::Multibody, 0.02), 0.0, 16);
     assert!((m[&Metric::HeadingChangeRelative] - 0.04 / 1.04).abs() < 1e-9);
     // To the sample spacing: the cycles end at the first sample past 12 pitches.
     let rate_error = m[&Metric::HeadingRateRelative];
     assert!(rate_error < 1e-4, "{rate_error}");
     assert!(m[&Metric::SpeedRelative] < 1e-9);
-    // Without a whole pitch there is no cycle to average over.
-    let m = trajectory_metrics(&smooth, &walk(RunId::Multibody, 0.02), 0.0, 10.0);
+    // On one foot a pitch is 2π, more than φ turns: no cycle to average over.
+    let m = trajectory_metrics(&smooth, &walk(RunId::Multibody, 0.02), 0.0, 1);
     assert!(m[&Metric::HeadingRateRelative].is_nan());
 }

@@ -2,7 +2,7 @@
 //! against the scenario's tolerances.
 
 use super::runs::{Outcome, StaticPoint, Trajectory};
-use crate::metrics::{fit_circle, path_length, rms};
+use crate::metrics::{fit_circle, path_length, rms, whole_cycles};
 use crate::scenario::{Claim, Expected, Metric};
 use crate::state::State;
 use serde::Serialize;
@@ -266,60 +266,35 @@ impl RunFigures {
     }
 }
 
-/// The first common sample and the one where the reference's (`.1`) wheel
-/// angle φ has turned the largest whole number of `foot_pitch`es since: the
-/// window's whole foot cycles. None without one whole pitch.
-fn whole_cycles<'a>(
-    pairs: &[(&'a State, &'a State)],
-    foot_pitch: f64,
-) -> Option<[(&'a State, &'a State); 2]> {
-    let start = *pairs.first()?;
-    let turned = |b: &State| (b.phi - start.1.phi).abs();
-    let cycles = (turned(pairs.last()?.1) / foot_pitch).floor();
-    if cycles < 1.0 {
-        return None;
-    }
-    let end = *pairs
-        .iter()
-        .find(|(_, b)| turned(b) >= cycles * foot_pitch)?;
-    Some([start, end])
-}
-
 /// Heading rate and speed of `a` against `b` over `b`'s whole foot cycles
-/// (issue 14: cycle-averaged, so a walk's step phase at the window's end
-/// drops out); NaN without a whole cycle, or for a reference that does not turn.
-fn cycle_metrics(pairs: &[(&State, &State)], foot_pitch: f64) -> (f64, f64) {
-    let Some([(a0, b0), (a1, b1)]) = whole_cycles(pairs, foot_pitch) else {
+/// within their first `n` (common) samples, from the start: the robot stands
+/// on two feet at rest, a definite phase (issue 14: cycle-averaged, so a
+/// walk's step phase at the window's end drops out). NaN without a whole
+/// cycle, or for a reference that does not turn.
+fn cycle_metrics(a: &[State], b: &[State], n: usize, feet: u32) -> (f64, f64) {
+    let (i0, i1, cycles) = whole_cycles(&b[..n], 0.0, feet);
+    if cycles == 0 {
         return (f64::NAN, f64::NAN);
-    };
-    let span: Vec<(&State, &State)> = pairs
-        .iter()
-        .filter(|(_, b)| b.t >= b0.t && b.t <= b1.t)
-        .copied()
-        .collect();
-    let length = |pick: fn(&(&State, &State)) -> State| {
-        let samples: Vec<State> = span.iter().map(pick).collect();
-        path_length(&samples, PATH_RESOLUTION)
-    };
-    let (turn_a, turn_b) = (a1.theta - a0.theta, b1.theta - b0.theta);
+    }
+    let (turn_a, turn_b) = (a[i1].theta - a[i0].theta, b[i1].theta - b[i0].theta);
     let heading = if turn_b.abs() > 1e-3 {
         (turn_a - turn_b).abs() / turn_b.abs()
     } else {
         f64::NAN
     };
-    let (sa, sb) = (length(|p| *p.0), length(|p| *p.1));
+    let length = |s: &[State]| path_length(&s[i0..=i1], PATH_RESOLUTION);
+    let (sa, sb) = (length(a), length(b));
     (heading, (sa - sb).abs() / sb)
 }
 
 /// Trajectory metrics of `a` against `b` over their common window; the
 /// turning radius counts from `turn_from` on, and the cycle-averaged rates
-/// over `b`'s whole foot cycles of `foot_pitch` (2π/N) from the start (the
-/// robot stands on two feet at rest: a definite phase).
+/// over `b`'s whole foot cycles of a wheel of `feet` feet.
 pub fn trajectory_metrics(
     a: &Trajectory,
     b: &Trajectory,
     turn_from: f64,
-    foot_pitch: f64,
+    feet: u32,
 ) -> BTreeMap<Metric, f64> {
     let pairs = aligned(&a.samples, &b.samples);
     let mut m = BTreeMap::new();
@@ -362,7 +337,7 @@ pub fn trajectory_metrics(
         m.insert(Metric::GoalMiss, (ea.x - eb.x).hypot(ea.y - eb.y));
         m.insert(Metric::GoalHeading, (ea.theta - eb.theta).abs());
     }
-    let (heading_rate, speed) = cycle_metrics(&pairs, foot_pitch);
+    let (heading_rate, speed) = cycle_metrics(&a.samples, &b.samples, pairs.len(), feet);
     m.insert(Metric::HeadingRateRelative, heading_rate);
     m.insert(Metric::SpeedRelative, speed);
     m.insert(Metric::PhiRms, rms(&errors(|s| s.phi)));

@@ -321,14 +321,13 @@ fn run_dynamic_job(
         members[k].push(t);
     }
     let turn_from = spec.settled_at(robot.description.d_dot);
-    let foot_pitch = std::f64::consts::TAU / f64::from(feet);
     for claim in claims {
         let against = claim.against.expect("dynamic claims name a run");
         let (mut metrics, mut any_diverged) = (Vec::new(), false);
         for member in &members {
             let by_id = |id: RunId| member.iter().find(|t| t.run == id).expect("every run ran");
             let (a, b) = (by_id(claim.model), by_id(against));
-            metrics.push(trajectory_metrics(a, b, turn_from, foot_pitch));
+            metrics.push(trajectory_metrics(a, b, turn_from, feet));
             any_diverged |= diverged(a) || diverged(b);
         }
         report.judgements.push(if spec.phases > 1 {

@@ -208,8 +208,7 @@ pub fn run_study(
     let mut rows = Vec::new();
     for (i, &point) in grid.iter().enumerate() {
         let t = run(point)?;
-        let pitch = std::f64::consts::TAU / f64::from(robot.description.feet);
-        let all = trajectory_metrics(&t, &reference, turn_from, pitch);
+        let all = trajectory_metrics(&t, &reference, turn_from, robot.description.feet);
         let errors = METRICS.iter().map(|&(m, _)| (m, all[&m])).collect();
         rows.push(row(point, &t, errors));
         progress(i + 2, total);
