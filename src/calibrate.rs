@@ -15,7 +15,7 @@
 
 use crate::control::{AlphaProfile, THESIS_DRIVE};
 use crate::error::Error;
-use crate::metrics::whole_cycles;
+use crate::metrics::{whole_cycles, Spread};
 use crate::motion::Pose;
 use crate::reduced::kinetostatic::{Kinetostatic, Linear};
 use crate::reduced::steering::Steering;
@@ -227,18 +227,12 @@ fn fit(points: &[Point], rate: f64, k: usize, ls: f64) -> Result<Linear, Error> 
     })
 }
 
+/// The mean and standard error over the phases ([`Spread`]).
 fn estimate(values: impl Iterator<Item = f64>) -> Estimate {
-    let v: Vec<f64> = values.collect();
-    let n = v.len() as f64;
-    let mean = v.iter().sum::<f64>() / n;
-    let var = if v.len() > 1 {
-        v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)
-    } else {
-        0.0
-    };
+    let spread = Spread::of(&values.collect::<Vec<_>>());
     Estimate {
-        value: mean,
-        standard_error: (var / n).sqrt(),
+        value: spread.mean,
+        standard_error: spread.standard_error,
     }
 }
 

@@ -2,6 +2,7 @@
 //! RMS and path length.
 
 use crate::state::State;
+use serde::{Deserialize, Serialize};
 
 /// Indices `[start, end]` of the longest window after `t_from` that spans a
 /// whole number of foot cycles (φ advancing by 2π/N each), and that number.
@@ -120,4 +121,36 @@ pub fn path_length(samples: &[State], resolution: f64) -> f64 {
         }
     }
     length
+}
+
+/// A quantity over repeated runs (an ensemble's start phases, a
+/// calibration's): its mean, the mean's standard error and its range.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Spread {
+    /// Mean over the runs.
+    pub mean: f64,
+    /// Standard error of the mean, s/√K.
+    pub standard_error: f64,
+    /// Smallest value.
+    pub min: f64,
+    /// Largest value.
+    pub max: f64,
+    /// K, the runs.
+    pub phases: usize,
+}
+
+impl Spread {
+    /// The spread of `values` (K ≥ 1); NaN where any value is.
+    pub fn of(values: &[f64]) -> Self {
+        let k = values.len() as f64;
+        let mean = values.iter().sum::<f64>() / k;
+        let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (k - 1.0).max(1.0);
+        Self {
+            mean,
+            standard_error: (var / k).sqrt(),
+            min: values.iter().copied().fold(f64::INFINITY, f64::min),
+            max: values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            phases: values.len(),
+        }
+    }
 }

@@ -2,7 +2,7 @@
 //! against the scenario's tolerances.
 
 use super::runs::{Outcome, StaticPoint, Trajectory};
-use crate::metrics::{fit_circle, path_length, rms, whole_cycles};
+use crate::metrics::{fit_circle, path_length, rms, whole_cycles, Spread};
 use crate::scenario::{Claim, Expected, Metric};
 use crate::state::State;
 use serde::Serialize;
@@ -69,37 +69,6 @@ pub struct Judgement {
     /// holds the means); empty for a single run.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub spread: BTreeMap<Metric, Spread>,
-}
-
-/// A metric over the start phases of an ensemble.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
-pub struct Spread {
-    /// Mean over the phases.
-    pub mean: f64,
-    /// Standard error of the mean, s/√K.
-    pub standard_error: f64,
-    /// Smallest phase's value.
-    pub min: f64,
-    /// Largest phase's value.
-    pub max: f64,
-    /// K, the phases.
-    pub phases: usize,
-}
-
-impl Spread {
-    /// The spread of `values` (K ≥ 1); NaN where any value is.
-    pub fn of(values: &[f64]) -> Self {
-        let k = values.len() as f64;
-        let mean = values.iter().sum::<f64>() / k;
-        let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (k - 1.0).max(1.0);
-        Self {
-            mean,
-            standard_error: (var / k).sqrt(),
-            min: values.iter().copied().fold(f64::INFINITY, f64::min),
-            max: values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-            phases: values.len(),
-        }
-    }
 }
 
 impl Judgement {
