@@ -42,14 +42,21 @@ pub fn angle_about_shaft(a: Vector, v: Vector) -> f64 {
     v.dot(forward).atan2(v.dot(up))
 }
 
+/// `angle` moved by whole turns into [−π, π] (an angle already there is
+/// returned unchanged, to the bit).
+pub fn wrap(angle: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let mut a = angle;
+    while a > PI {
+        a -= TAU;
+    }
+    while a < -PI {
+        a += TAU;
+    }
+    a
+}
+
 /// Adds `raw` (in (−π, π]) to an unwrapped angle whose last raw value was `last_raw`.
 pub fn unwrap(unwrapped: f64, last_raw: f64, raw: f64) -> f64 {
-    let mut delta = raw - last_raw;
-    while delta > std::f64::consts::PI {
-        delta -= 2.0 * std::f64::consts::PI;
-    }
-    while delta < -std::f64::consts::PI {
-        delta += 2.0 * std::f64::consts::PI;
-    }
-    unwrapped + delta
+    unwrapped + wrap(raw - last_raw)
 }

@@ -15,6 +15,7 @@
 //! saturated at the travel. The run ends when the projection passes the
 //! path's end.
 
+use crate::frames::wrap;
 use crate::motion::{Command, Pose};
 use crate::reduced::steering::Steering;
 
@@ -58,12 +59,6 @@ impl Piece {
         let polar = |x: f64, y: f64| (y - cy).atan2(x - cx);
         self.length / 2.0 + wrap(polar(x, y) - polar(mid.x, mid.y)) / k
     }
-}
-
-/// An angle in [−π, π).
-fn wrap(angle: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    (angle + PI).rem_euclid(TAU) - PI
 }
 
 /// The path of a command list driven from `start` on radius `radius`.
