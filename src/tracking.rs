@@ -11,9 +11,8 @@
 //!
 //! makes e_y'' + 2λ·e_y' + λ²·e_y = 0: critically damped, decaying over 1/λ
 //! of path. κ becomes a carriage set point by inverting the steering's
-//! κ(d) = θ̇/v (the cone of thesis 3.2 on the planning variant's radii),
-//! saturated at the travel. The run ends when the projection passes the
-//! path's end.
+//! κ(d) = θ̇/v ([`Steering::carriage_for_curvature`]), saturated at the
+//! travel. The run ends when the projection passes the path's end.
 
 use crate::frames::wrap;
 use crate::motion::{Command, Pose};
@@ -148,13 +147,9 @@ impl Tracker {
         Some(self.carriage_for(curvature))
     }
 
-    /// The d at which the steering turns on `curvature`, within the travel:
-    /// κ·c2 = u·√(1 + u²) with u = tan β = 2·c1·d/ls (the cone, thesis 3.2).
+    /// The d at which the steering turns on `curvature`, within the travel.
     fn carriage_for(&self, curvature: f64) -> f64 {
-        let s = &self.steering;
-        let k = curvature * s.linear.c2;
-        let u = ((-1.0 + (1.0 + 4.0 * k * k).sqrt()) / 2.0).sqrt();
-        let d = k.signum() * u * s.ls / (2.0 * s.linear.c1);
+        let d = self.steering.carriage_for_curvature(curvature);
         d.clamp(-self.d_max, self.d_max)
     }
 }

@@ -134,3 +134,23 @@ fn as_printed_and_derived_differ_where_the_table_says() {
         "5.2.2 x-integral: {flat_p} vs {flat_d}"
     );
 }
+
+/// `carriage_for_curvature` inverts each variant's path curvature
+/// θ̇/v = heading_rate/speed: at the d it returns, the curvature is the one asked.
+#[test]
+fn carriage_for_curvature_inverts_the_path_curvature() {
+    let p = Params::default();
+    let d = Description::from_urdf(&generate_urdf(&p), "<generated>").unwrap();
+    let kin = Kinetostatic::from_description(&d, p.g);
+    for variant in [Variant::AsPrinted, Variant::Derived] {
+        let s = Steering::new(&kin, variant).unwrap();
+        for carriage in [-0.3, -0.05, 0.0, 0.12, 0.3] {
+            let curvature = s.heading_rate(carriage).value / s.speed(carriage).value;
+            let back = s.carriage_for_curvature(curvature);
+            assert!(
+                (back - carriage).abs() < 1e-12,
+                "{variant:?}: {carriage} → {back}"
+            );
+        }
+    }
+}

@@ -108,6 +108,22 @@ impl Steering {
         }
     }
 
+    /// The carriage position at which the variant's path curvature
+    /// θ̇/v = heading_rate/speed is `curvature` (the inverse of
+    /// 1/[`Self::turning_radius`] for the cone). As printed κ = c1·d/c2; on
+    /// the cone κ·c2 = u·√(1 + u²) with u = tan β = 2·c1·d/ls, so
+    /// u² = (√(1 + 4·(κ·c2)²) − 1)/2.
+    pub fn carriage_for_curvature(&self, curvature: f64) -> f64 {
+        let k = curvature * self.linear.c2;
+        match self.variant {
+            Variant::AsPrinted => k / self.linear.c1,
+            Variant::Derived | Variant::Calibrated => {
+                let u = (((1.0 + 4.0 * k * k).sqrt() - 1.0) / 2.0).sqrt();
+                k.signum() * u * self.ls / (2.0 * self.linear.c1)
+            }
+        }
+    }
+
     /// The small-angle forms of the cone, (θ̇/φ̇, v/φ̇, R), at d, from the
     /// variant's radii: (r1 − r2)/ls, (r1 + r2)/2 and their ratio.
     pub fn small_angle(&self, d: f64) -> (f64, f64, f64) {
