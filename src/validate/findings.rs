@@ -4,7 +4,7 @@
 //! Every row names the scenario and metric it rests on.
 
 use super::compare::{Judgement, Verdict};
-use super::format::{percent, value};
+use super::format::{percent, table, value};
 use super::{JobRecord, Kind};
 use crate::scenario::Metric;
 use serde::Serialize;
@@ -362,21 +362,25 @@ pub fn markdown(f: &Findings) -> String {
         "The multibody supports **`derived`**: its error is the smaller of the two variants' in {closer} of {of} comparisons, by a median factor of {:.1} (as_printed / derived).\n",
         f.median_ratio
     );
-    let _ = writeln!(md, "| scenario | metric (against the multibody) | derived | as_printed | verdicts (derived, as_printed) |");
-    let _ = writeln!(md, "|---|---|---|---|---|");
-    for r in &f.variants {
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | {} | {}, {} |",
-            r.scenario,
+    let header = [
+        "scenario",
+        "metric (against the multibody)",
+        "derived",
+        "as_printed",
+        "verdicts (derived, as_printed)",
+    ];
+    let rows = f.variants.iter().map(|r| {
+        let verdicts = format!("{}, {}", r.verdicts.0.as_str(), r.verdicts.1.as_str());
+        let (derived, printed) = (value(r.metric, r.derived), value(r.metric, r.as_printed));
+        vec![
+            r.scenario.clone(),
             r.metric.name(),
-            value(r.metric, r.derived),
-            value(r.metric, r.as_printed),
-            r.verdicts.0.as_str(),
-            r.verdicts.1.as_str()
-        );
-    }
-    md.push('\n');
+            derived,
+            printed,
+            verdicts,
+        ]
+    });
+    table(&mut md, &header, rows);
     if !f.turn_ratios.is_empty() {
         let less = f.turn_ratios.iter().filter(|r| r.1 < 1.0).count();
         let list: Vec<String> = f
@@ -419,22 +423,17 @@ fn parameters_markdown(md: &mut String, rows: &[ParameterFinding]) {
     let median = removed.get(removed.len() / 2).copied().unwrap_or(f64::NAN);
     let _ = writeln!(md, "### derived's error: its parameters or its structure\n");
     let _ = writeln!(md, "`calibrated` is derived's equations on radii fitted to the multibody (`monodrive calibrate`, at each job's motor speed). What it removes of derived's error was in derived's parameters; what stays is in its structure. In the median comparison it removes {}.\n", percent(median));
-    let _ = writeln!(
-        md,
-        "| scenario | metric (against the multibody) | derived | calibrated |"
-    );
-    let _ = writeln!(md, "|---|---|---|---|");
-    for r in rows {
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | {} |",
-            r.scenario,
-            r.metric.name(),
-            value(r.metric, r.derived),
-            value(r.metric, r.calibrated)
-        );
-    }
-    md.push('\n');
+    let header = [
+        "scenario",
+        "metric (against the multibody)",
+        "derived",
+        "calibrated",
+    ];
+    let rows = rows.iter().map(|r| {
+        let (derived, calibrated) = (value(r.metric, r.derived), value(r.metric, r.calibrated));
+        vec![r.scenario.clone(), r.metric.name(), derived, calibrated]
+    });
+    table(md, &header, rows);
 }
 
 fn plans_markdown(md: &mut String, plans: &[PlanFinding]) {
@@ -444,15 +443,22 @@ fn plans_markdown(md: &mut String, plans: &[PlanFinding]) {
     }
     let _ = writeln!(md, "### Chapter 5's plans driven on the multibody\n");
     let _ = writeln!(md, "Each plan's d(t) (thesis 5.2), from `derived` and from `calibrated` (derived's equations on radii fitted to the multibody), driven open loop on the multibody to the plan's end; and closed loop, the carriage set from the pose's error to the commands' path on the calibrated radius (`multibody/tracking`, `src/tracking.rs`) until the robot passes the path's end. Each goal is the end of its plan (the variant on perfect steps); a miss is between the two runs' ends.\n");
-    let _ = writeln!(md, "| scenario | multibody goal miss, derived's plan | heading error | calibrated's plan | heading error | closed loop | heading error | derived's own miss (real ramps) | verdict (derived's plan) |");
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
+    let header = [
+        "scenario",
+        "multibody goal miss, derived's plan",
+        "heading error",
+        "calibrated's plan",
+        "heading error",
+        "closed loop",
+        "heading error",
+        "derived's own miss (real ramps)",
+        "verdict (derived's plan)",
+    ];
     let mm = |m: Option<f64>| m.map_or("–".into(), |m| format!("{:.0} mm", 1000.0 * m));
     let mrad = |m: Option<f64>| m.map_or("–".into(), |m| format!("{:.0} mrad", 1000.0 * m));
-    for p in plans {
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-            p.scenario,
+    let rows = plans.iter().map(|p| {
+        vec![
+            p.scenario.clone(),
             mm(Some(p.multibody_miss)),
             mrad(Some(p.multibody_heading_error)),
             mm(p.calibrated_plan_miss),
@@ -460,10 +466,10 @@ fn plans_markdown(md: &mut String, plans: &[PlanFinding]) {
             mm(p.closed_loop_miss),
             mrad(p.closed_loop_heading_error),
             mm(p.derived_miss),
-            p.verdict.as_str()
-        );
-    }
-    md.push('\n');
+            p.verdict.as_str().to_string(),
+        ]
+    });
+    table(md, &header, rows);
 }
 
 fn map_markdown(md: &mut String, m: &ValidityMap) {

@@ -38,3 +38,14 @@ pub fn value(metric: Metric, x: f64) -> String {
         _ => number(x),
     }
 }
+
+/// A markdown table: the header, its rule, one line per row, and a blank line.
+pub fn table(md: &mut String, header: &[&str], rows: impl IntoIterator<Item = Vec<String>>) {
+    use std::fmt::Write as _;
+    let _ = writeln!(md, "| {} |", header.join(" | "));
+    let _ = writeln!(md, "|{}", "---|".repeat(header.len()));
+    for row in rows {
+        let _ = writeln!(md, "| {} |", row.join(" | "));
+    }
+    md.push('\n');
+}
