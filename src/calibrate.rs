@@ -156,7 +156,7 @@ fn cone(linear: Linear, ls: f64) -> Steering {
 fn measure(robot: &Robot, plan: &Plan, d: f64, rate: f64, phase: usize) -> Result<Point, Error> {
     let desc = &robot.description;
     let settle = d.abs() / desc.d_dot;
-    let pitch_time = std::f64::consts::TAU / f64::from(desc.feet) / rate;
+    let pitch_time = crate::control::foot_pitch_time(desc.feet, rate);
     let start = phase as f64 / plan.phases as f64 * pitch_time;
     let from = settle + start + Plan::SKIPPED_PITCHES * pitch_time;
     let spec = DynamicSpec {

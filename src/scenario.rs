@@ -169,7 +169,7 @@ impl DynamicSpec {
     pub fn phase(&self, k: usize, feet: u32) -> Self {
         let mut spec = self.clone();
         if let AlphaProfile::Ramp { rate, start } = &mut spec.alpha {
-            let pitch_time = std::f64::consts::TAU / f64::from(feet) / rate.abs();
+            let pitch_time = crate::control::foot_pitch_time(feet, *rate);
             *start += k as f64 / self.phases as f64 * pitch_time;
         }
         spec
