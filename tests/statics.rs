@@ -135,7 +135,11 @@ fn held_gamma(gamma: f64) -> f64 {
 fn a_held_pendulum_stands_only_while_its_weight_is_over_the_feet() {
     let bound = tipping_gamma(&Params::default());
     println!("tipping bound {bound:.4} rad");
-    assert!((0.35..0.45).contains(&bound), "{bound}");
+    // By hand from Table 3.1 (M1 = M2 = 2 kg, lp = 0.07 m, N = 16), the 1.5 mm
+    // feet and the two-feet rest height 71.654 mm (`monodrive kinetostatic
+    // --d 0 --variant two-feet`): q = 70.154 mm / cos(π/16) = 71.528 mm and
+    // asin(4 kg · q · sin(π/16) / (2 kg · 0.07 m)) = 0.41010 rad.
+    assert!((bound - 0.41010).abs() < 1e-4, "{bound}");
     // Inside the bound the pendulum stays where the motor holds it.
     let inside = held_gamma(0.8 * bound);
     assert!(
