@@ -29,6 +29,42 @@ fn urdf_prints_the_committed_robot() {
 }
 
 #[test]
+fn urdf_check_finds_package_meshes_on_the_command_line_or_in_the_environment() {
+    let panda = "tests/data/others/panda.urdf";
+    let (ok, _, stderr) = monodrive(&["urdf", "check", panda]);
+    assert!(
+        !ok && stderr.contains("package \"example-robot-data\" not found"),
+        "{stderr}"
+    );
+    let mut flag = Command::new(env!("CARGO_BIN_EXE_monodrive"));
+    flag.args([
+        "urdf",
+        "check",
+        panda,
+        "--json",
+        "--package-path",
+        "tests/data/others",
+    ]);
+    let mut env = Command::new(env!("CARGO_BIN_EXE_monodrive"));
+    env.args(["urdf", "check", panda, "--json"])
+        .env("ROS_PACKAGE_PATH", "/nonexistent:tests/data/others");
+    for mut command in [flag, env] {
+        let out = command
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(report["shapes"]["convex hull"], 9);
+        assert_eq!(report["shapes"]["box"], 8);
+    }
+}
+
+#[test]
 fn urdf_check_reports_the_default_robot() {
     let (ok, stdout, _) = monodrive(&["urdf", "check", "robot/monodrive.urdf", "--json"]);
     assert!(ok);

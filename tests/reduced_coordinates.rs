@@ -121,11 +121,13 @@ fn the_scissor_wheels_solve_on_t_transpose_m_t() {
 
 #[test]
 fn the_panda_fingers_solve_on_t_transpose_m_t() {
-    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/others/panda.urdf");
+    let others = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/others");
     let options = LoadOptions {
         base: Base::Fixed,
+        package_path: vec![others.clone()],
         ..LoadOptions::default()
     };
+    let file = others.join("panda.urdf");
     let robot = load_urdf_file(&file, &options).unwrap();
     // panda_finger_joint2 mimics panda_finger_joint1: siblings under the hand.
     check(robot, "panda", 1);

@@ -106,6 +106,7 @@ fn urdfs_written_by_others_load() {
     for (file, links, mass, couplings) in cases {
         let options = LoadOptions {
             base: Base::Fixed,
+            package_path: vec![data("others")],
             ..LoadOptions::default()
         };
         let robot = load_urdf_file(&data(file), &options).unwrap_or_else(|e| panic!("{file}: {e}"));
@@ -122,15 +123,11 @@ fn urdfs_written_by_others_load() {
         &data("others/panda.urdf"),
         &LoadOptions {
             base: Base::Fixed,
+            package_path: vec![data("others")],
             ..LoadOptions::default()
         },
     )
     .unwrap();
-    assert!(
-        panda.ignored.iter().any(|i| i.contains("mesh")),
-        "mesh collisions are reported: {:?}",
-        panda.ignored
-    );
     // 7 arm joints + 2 fingers.
     assert_eq!(panda.ndofs(), 9);
 }
@@ -296,6 +293,7 @@ fn third_party_links_keep_their_urdf_inertia() {
     for name in ["panda.urdf", "double_pendulum.urdf"] {
         let options = LoadOptions {
             base: Base::Fixed,
+            package_path: vec![data("others")],
             ..LoadOptions::default()
         };
         let robot = load_urdf_file(&data("others").join(name), &options).unwrap();
@@ -377,6 +375,7 @@ fn a_massless_or_world_root_is_a_fixed_base() {
         let path = data("fixed_base").join(name);
         let options = LoadOptions {
             base,
+            package_path: vec![data("others")],
             ..LoadOptions::default()
         };
         load_urdf_file(&path, &options)

@@ -2,6 +2,7 @@
 
 use super::loader::{Coupling, JointKind, LoadedRobot, Spring};
 use serde::Serialize;
+use std::collections::BTreeMap;
 use std::fmt;
 
 /// A loaded URDF, summarised.
@@ -15,6 +16,9 @@ pub struct CheckReport {
     pub bodies: usize,
     /// Colliders created.
     pub colliders: usize,
+    /// Colliders by shape: `box`, `cylinder`, `sphere`, `capsule`, and for
+    /// meshes `convex hull` or `triangle mesh`.
+    pub shapes: BTreeMap<&'static str, usize>,
     /// Whether the root is attached to the world (else it floats).
     pub fixed_base: bool,
     /// Degrees of freedom of the multibody (6 of them for a floating base).
@@ -69,6 +73,7 @@ impl CheckReport {
             tree,
             bodies: robot.links.len(),
             colliders: robot.world.colliders.len(),
+            shapes: shape_counts(robot),
             fixed_base: robot.world.bodies[robot.links[robot.root].body].is_fixed(),
             dofs: robot.ndofs(),
             total_mass: robot.links.iter().map(|l| l.mass).sum(),
@@ -79,6 +84,25 @@ impl CheckReport {
     }
 }
 
+/// How many colliders of each shape the robot has.
+fn shape_counts(robot: &LoadedRobot) -> BTreeMap<&'static str, usize> {
+    use rapier3d_f64::prelude::ShapeType;
+    let mut counts = BTreeMap::new();
+    for (_, c) in robot.world.colliders.iter() {
+        let name = match c.shape().shape_type() {
+            ShapeType::Cuboid => "box",
+            ShapeType::Cylinder => "cylinder",
+            ShapeType::Ball => "sphere",
+            ShapeType::Capsule => "capsule",
+            ShapeType::ConvexPolyhedron => "convex hull",
+            ShapeType::TriMesh => "triangle mesh",
+            _ => "other",
+        };
+        *counts.entry(name).or_insert(0) += 1;
+    }
+    counts
+}
+
 impl fmt::Display for CheckReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(
@@ -86,6 +110,14 @@ impl fmt::Display for CheckReport {
             "robot {:?}: {} bodies, {} colliders, {} DoFs, total mass {:.6} kg",
             self.name, self.bodies, self.colliders, self.dofs, self.total_mass
         )?;
+        let shapes: Vec<String> = self
+            .shapes
+            .iter()
+            .map(|(s, n)| format!("{n} {s}"))
+            .collect();
+        if !shapes.is_empty() {
+            writeln!(f, "colliders: {}", shapes.join(", "))?;
+        }
         for e in &self.tree {
             let joint = match (&e.joint, e.kind) {
                 (Some(j), Some(k)) => format!("  <- {j} ({})", k.as_str()),

@@ -5,8 +5,9 @@
 //! - link → dynamic rigid body whose mass properties are exactly its
 //!   `<inertial>` (COM, mass, full tensor rotated by `<origin rpy>`); colliders
 //!   have zero density so they add no mass;
-//! - `<collision>` box / cylinder / sphere / capsule → parry shapes (meshes are
-//!   reported as ignored);
+//! - `<collision>` box / cylinder / sphere / capsule → parry shapes, and
+//!   `<mesh>` (STL, OBJ, COLLADA; `package://` resolved) → its convex hull or
+//!   its triangles ([`super::mesh`]);
 //! - joint fixed / revolute / continuous / prismatic / planar / floating →
 //!   multibody joint with the joint frame's x axis along `<axis>`, and limits;
 //! - `<mimic joint multiplier offset>` → [`Multibody::add_dof_coupling`], exact
@@ -19,13 +20,14 @@
 //! Rapier's default 0.1 angular damping on multibody DoFs is zeroed, sleeping is
 //! off, and links of one multibody never collide with each other.
 
+use super::mesh::{MeshCollision, MeshSource};
 use super::xml::UrdfXml;
 use crate::error::Error;
 use rapier3d_f64::math::{Pose, Rotation, Vector};
 use rapier3d_f64::prelude::*;
 use serde::Serialize;
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Bounds on a URDF's numbers, beyond which it describes no robot this harness
 /// can simulate: masses \[kg\], coordinates, lengths and inertias (in m and
@@ -58,9 +60,14 @@ pub struct LoadOptions {
     pub base: Base,
     /// Friction of colliders whose link has no `<gazebo><mu1>`.
     pub default_friction: f64,
-    /// Lift the size caps (a URDF's bytes and links) 16- and 100-fold, for a
-    /// robot known to be that large (`--allow-large`).
+    /// Lift the size caps (a URDF's and its meshes' bytes, its links) 16-,
+    /// 16- and 100-fold, for a robot known to be that large (`--allow-large`).
     pub allow_large: bool,
+    /// The directories `package://NAME/…` is looked up in, in order
+    /// (`--package-path`, then [`super::package_path_from_env`]).
+    pub package_path: Vec<PathBuf>,
+    /// How `<collision><mesh>` is simulated.
+    pub mesh_collision: MeshCollision,
 }
 
 impl Default for LoadOptions {
@@ -69,6 +76,8 @@ impl Default for LoadOptions {
             base: Base::Conventional,
             default_friction: 1.0,
             allow_large: false,
+            package_path: Vec::new(),
+            mesh_collision: MeshCollision::ConvexHull,
         }
     }
 }
@@ -357,14 +366,24 @@ impl LoadedRobot {
     }
 }
 
-/// Loads a URDF file.
+/// Loads a URDF file; relative mesh filenames are relative to its directory.
 pub fn load_urdf_file(path: &Path, options: &LoadOptions) -> Result<LoadedRobot, Error> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    load_urdf_str(&text, &path.display().to_string(), options)
+    let dir = path.parent().unwrap_or(Path::new("."));
+    load(&text, &path.display().to_string(), Some(dir), options)
 }
 
 /// Loads URDF text; `file` names it in errors.
 pub fn load_urdf_str(text: &str, file: &str, options: &LoadOptions) -> Result<LoadedRobot, Error> {
+    load(text, file, None, options)
+}
+
+fn load(
+    text: &str,
+    file: &str,
+    urdf_dir: Option<&Path>,
+    options: &LoadOptions,
+) -> Result<LoadedRobot, Error> {
     let xml = UrdfXml::parse(text, file, options.allow_large)?;
     let robot = urdf_rs::read_from_string(text).map_err(|e| Error::Urdf {
         file: file.to_string(),
@@ -372,7 +391,13 @@ pub fn load_urdf_str(text: &str, file: &str, options: &LoadOptions) -> Result<Lo
         element: "robot".into(),
         message: format!("not a valid URDF: {e}"),
     })?;
-    build(&robot, &xml, options)
+    let mut meshes = MeshSource::new(
+        urdf_dir,
+        &options.package_path,
+        options.mesh_collision,
+        options.allow_large,
+    );
+    build(&robot, &xml, options, &mut meshes)
 }
 
 /// A URDF's checked topology: links and joints by name, each link's parent joint,
@@ -572,6 +597,7 @@ fn build(
     robot: &urdf_rs::Robot,
     xml: &UrdfXml,
     options: &LoadOptions,
+    meshes: &mut MeshSource,
 ) -> Result<LoadedRobot, Error> {
     let tree = Tree::check(robot, xml, options.allow_large)?;
     let fixed_base = match options.base {
@@ -584,8 +610,10 @@ fn build(
     check_masses(robot, xml, &tree, fixed_base)?;
     let gazebo = xml.gazebo()?;
     check_references(robot, xml, &tree, &gazebo)?;
-    let bodies = insert_bodies(robot, &tree, &gazebo, options, fixed_base);
-    let (mut world, links, mut ignored) = bodies;
+    let shapes = collision_shapes(robot, xml, meshes)?;
+    let bodies = insert_bodies(robot, &tree, &gazebo, options, fixed_base, shapes);
+    let (mut world, links) = bodies;
+    let mut ignored = Vec::new();
     let handles = insert_joints(robot, xml, &tree, &mut world, &links, &mut ignored)?;
     let root = tree.root;
     let mut loaded = LoadedRobot {
@@ -746,16 +774,35 @@ fn check_references(
     Ok(())
 }
 
+/// Each link's collision shapes, in the link's `<collision>` order; a mesh that
+/// cannot be found or read is an error naming the link.
+fn collision_shapes(
+    robot: &urdf_rs::Robot,
+    xml: &UrdfXml,
+    meshes: &mut MeshSource,
+) -> Result<Vec<Vec<SharedShape>>, Error> {
+    let mut shapes = Vec::with_capacity(robot.links.len());
+    for link in &robot.links {
+        let mut of_link = Vec::with_capacity(link.collision.len());
+        for col in &link.collision {
+            let shape = collision_shape(&col.geometry, meshes);
+            of_link.push(shape.map_err(|e| xml.error("link", &link.name, e))?);
+        }
+        shapes.push(of_link);
+    }
+    Ok(shapes)
+}
+
 /// One dynamic (or, for a fixed base, fixed) body per link at its zero-configuration
-/// world pose, with its `<inertial>` and its colliders; what cannot be simulated is
-/// listed as ignored.
+/// world pose, with its `<inertial>` and its colliders (`shapes`, per link).
 fn insert_bodies(
     robot: &urdf_rs::Robot,
     tree: &Tree,
     gazebo: &super::xml::Gazebo,
     options: &LoadOptions,
     fixed_base: bool,
-) -> (PhysicsWorld, Vec<LoadedLink>, Vec<String>) {
+    shapes: Vec<Vec<SharedShape>>,
+) -> (PhysicsWorld, Vec<LoadedLink>) {
     let (index, order, root, parent_joint) =
         (&tree.index, &tree.order, tree.root, &tree.parent_joint);
     // Bodies at their zero-configuration world poses.
@@ -768,8 +815,7 @@ fn insert_bodies(
         link_pose[c] = link_pose[p] * urdf_pose(&joint.origin);
     }
     let mut links = Vec::with_capacity(robot.links.len());
-    let mut ignored = Vec::new();
-    for (i, link) in robot.links.iter().enumerate() {
+    for ((i, link), shapes) in robot.links.iter().enumerate().zip(shapes) {
         let (mass, com, inertia) = link_inertial(link);
         let builder = if i == root && fixed_base {
             RigidBodyBuilder::fixed()
@@ -794,19 +840,14 @@ fn insert_bodies(
             .get(&link.name)
             .copied()
             .unwrap_or(options.default_friction);
-        for (c, col) in link.collision.iter().enumerate() {
-            match shape(&col.geometry) {
-                Some(shape) => {
-                    let collider = ColliderBuilder::new(shape)
-                        .position(urdf_pose(&col.origin) * shape_frame(&col.geometry))
-                        .density(0.0)
-                        .friction(friction)
-                        .friction_combine_rule(CoefficientCombineRule::Min)
-                        .restitution(0.0);
-                    world.insert_collider(collider, Some(body));
-                }
-                None => ignored.push(format!("link {:?} collision #{c}: {} (only box, cylinder, sphere and capsule are simulated)", link.name, geometry_name(&col.geometry))),
-            }
+        for (col, shape) in link.collision.iter().zip(shapes) {
+            let collider = ColliderBuilder::new(shape)
+                .position(urdf_pose(&col.origin) * shape_frame(&col.geometry))
+                .density(0.0)
+                .friction(friction)
+                .friction_combine_rule(CoefficientCombineRule::Min)
+                .restitution(0.0);
+            world.insert_collider(collider, Some(body));
         }
         links.push(LoadedLink {
             name: link.name.clone(),
@@ -818,7 +859,7 @@ fn insert_bodies(
         });
     }
 
-    (world, links, ignored)
+    (world, links)
 }
 
 /// The multibody joints, parents before children.
@@ -1246,8 +1287,9 @@ fn urdf_pose(origin: &urdf_rs::Pose) -> Pose {
     Pose::from_parts(Vector::from_array(origin.xyz.0), rpy_rotation(origin.rpy.0))
 }
 
-fn shape(g: &urdf_rs::Geometry) -> Option<SharedShape> {
-    Some(match g {
+/// A `<geometry>` as a parry shape (along parry's axes: see [`shape_frame`]).
+fn collision_shape(g: &urdf_rs::Geometry, meshes: &mut MeshSource) -> Result<SharedShape, String> {
+    Ok(match g {
         urdf_rs::Geometry::Box { size } => {
             SharedShape::cuboid(size.0[0] / 2.0, size.0[1] / 2.0, size.0[2] / 2.0)
         }
@@ -1258,7 +1300,9 @@ fn shape(g: &urdf_rs::Geometry) -> Option<SharedShape> {
             SharedShape::capsule_y(length / 2.0, *radius)
         }
         urdf_rs::Geometry::Sphere { radius } => SharedShape::ball(*radius),
-        urdf_rs::Geometry::Mesh { .. } => return None,
+        urdf_rs::Geometry::Mesh { filename, scale } => {
+            meshes.shape(filename, scale.as_ref().map_or([1.0; 3], |s| s.0))?
+        }
     })
 }
 

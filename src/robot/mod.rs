@@ -5,6 +5,7 @@ mod check;
 mod description;
 mod generate;
 mod loader;
+mod mesh;
 mod xml;
 
 pub use check::{CheckReport, TreeEntry};
@@ -14,3 +15,4 @@ pub use loader::{
     load_urdf_file, load_urdf_str, Base, Coupling, JointKind, LoadOptions, LoadedJoint, LoadedLink,
     LoadedRobot, Spring,
 };
+pub use mesh::{package_path_from_env, MeshCollision};

@@ -265,19 +265,45 @@ pub(crate) enum UrdfCommand {
         /// Print JSON.
         #[arg(long)]
         json: bool,
-        /// Load a URDF beyond the size caps (64 MiB, 1000 links).
-        #[arg(long)]
-        allow_large: bool,
-        /// Attach the root link to the world. By default it is fixed when it is
-        /// named `world` or has no mass (the ROS and PyBullet convention), and
-        /// floats otherwise.
-        #[arg(long, conflicts_with = "floating_base")]
-        fixed_base: bool,
-        /// Let the root link float, even when it is named `world` or has no mass
-        /// (which is then an error).
-        #[arg(long)]
-        floating_base: bool,
+        /// How the URDF is loaded.
+        #[command(flatten)]
+        load: LoadArgs,
     },
+}
+
+/// How a URDF file is loaded: its base, its meshes and its size caps.
+#[derive(Args)]
+pub(crate) struct LoadArgs {
+    /// Load a URDF beyond the size caps (64 MiB of URDF, 64 MiB per mesh, 1000 links).
+    #[arg(long)]
+    pub(crate) allow_large: bool,
+    /// Attach the root link to the world. By default it is fixed when it is
+    /// named `world` or has no mass (the ROS and PyBullet convention), and
+    /// floats otherwise.
+    #[arg(long, conflicts_with = "floating_base")]
+    pub(crate) fixed_base: bool,
+    /// Let the root link float, even when it is named `world` or has no mass
+    /// (which is then an error).
+    #[arg(long)]
+    pub(crate) floating_base: bool,
+    /// A directory holding ROS packages, for `package://NAME/…` mesh filenames
+    /// (DIR/NAME/…); repeat it for more. Searched before ROS_PACKAGE_PATH and
+    /// AMENT_PREFIX_PATH's share/.
+    #[arg(long, value_name = "DIR")]
+    pub(crate) package_path: Vec<PathBuf>,
+    /// How `<collision><mesh>` is simulated: its convex hull (as MuJoCo and
+    /// PyBullet do), or its triangles.
+    #[arg(long, value_enum, default_value_t = MeshMode::Hull)]
+    pub(crate) mesh_collision: MeshMode,
+}
+
+/// `--mesh-collision`.
+#[derive(Clone, Copy, ValueEnum)]
+pub(crate) enum MeshMode {
+    /// The mesh's convex hull.
+    Hull,
+    /// The mesh's triangles.
+    Trimesh,
 }
 
 #[derive(Args)]

@@ -1,32 +1,19 @@
 //! `monodrive urdf` (print the generated URDF) and `urdf check FILE`.
 
 use super::{params, print_json};
-use crate::cli::{RobotArgs, UrdfCommand};
-use monodrive::robot::{generate_urdf, load_urdf_file, Base, CheckReport, LoadOptions};
+use crate::cli::{LoadArgs, MeshMode, RobotArgs, UrdfCommand};
+use monodrive::robot::{
+    generate_urdf, load_urdf_file, package_path_from_env, Base, CheckReport, LoadOptions,
+    MeshCollision,
+};
 use monodrive::Error;
 
 /// Prints the URDF of `robot`'s parameters, or what loading `check`'s file gave.
 pub(crate) fn run(check: Option<UrdfCommand>, robot: &RobotArgs) -> Result<(), Error> {
     match check {
         None => print!("{}", generate_urdf(&params(robot)?)),
-        Some(UrdfCommand::Check {
-            file,
-            json,
-            allow_large,
-            fixed_base,
-            floating_base,
-        }) => {
-            let base = match (fixed_base, floating_base) {
-                (true, _) => Base::Fixed,
-                (_, true) => Base::Floating,
-                _ => Base::Conventional,
-            };
-            let options = LoadOptions {
-                allow_large,
-                base,
-                ..LoadOptions::default()
-            };
-            let robot = load_urdf_file(&file, &options)?;
+        Some(UrdfCommand::Check { file, json, load }) => {
+            let robot = load_urdf_file(&file, &load_options(&load))?;
             let report = CheckReport::new(&robot);
             if json {
                 print_json(&report);
@@ -36,4 +23,26 @@ pub(crate) fn run(check: Option<UrdfCommand>, robot: &RobotArgs) -> Result<(), E
         }
     }
     Ok(())
+}
+
+/// The loader's options from the command line's, with the environment's
+/// package directories after `--package-path`'s.
+pub(crate) fn load_options(a: &LoadArgs) -> LoadOptions {
+    let base = match (a.fixed_base, a.floating_base) {
+        (true, _) => Base::Fixed,
+        (_, true) => Base::Floating,
+        _ => Base::Conventional,
+    };
+    let mut package_path = a.package_path.clone();
+    package_path.extend(package_path_from_env());
+    LoadOptions {
+        allow_large: a.allow_large,
+        base,
+        package_path,
+        mesh_collision: match a.mesh_collision {
+            MeshMode::Hull => MeshCollision::ConvexHull,
+            MeshMode::Trimesh => MeshCollision::TriMesh,
+        },
+        ..LoadOptions::default()
+    }
 }

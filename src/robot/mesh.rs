@@ -1,0 +1,227 @@
+//! `<mesh>` collisions: the filename resolved (`package://`, `file://`,
+//! absolute, or relative to the URDF's directory), the file read by
+//! mesh-loader (STL, OBJ, COLLADA), scaled by `<mesh scale>`, and made a parry
+//! shape — its convex hull, as MuJoCo, PyBullet and Drake's point contact
+//! treat a moving body's mesh, or the triangle mesh itself.
+
+use rapier3d_f64::math::Vector;
+use rapier3d_f64::prelude::SharedShape;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// The largest mesh file read \[bytes\]; 16 times that with `--allow-large`.
+const MAX_MESH_BYTES: u64 = 64 << 20;
+
+/// How a `<collision><mesh>` is simulated.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum MeshCollision {
+    /// Its convex hull: robust contact, the other engines' default.
+    #[default]
+    ConvexHull,
+    /// Its triangles as they are (concave, hollow inside; fine against the
+    /// ground, not between two moving meshes).
+    TriMesh,
+}
+
+/// The directories that `package://NAME/…` is looked up in after any given on
+/// the command line: each of `ROS_PACKAGE_PATH`'s (ROS 1), then each
+/// `AMENT_PREFIX_PATH` prefix's `share/` (ROS 2, and pip's `cmeel.prefix`).
+pub fn package_path_from_env() -> Vec<PathBuf> {
+    let split = |var: &str| -> Vec<PathBuf> {
+        std::env::var_os(var)
+            .map(|v| std::env::split_paths(&v).collect())
+            .unwrap_or_default()
+    };
+    let mut dirs = split("ROS_PACKAGE_PATH");
+    dirs.extend(
+        split("AMENT_PREFIX_PATH")
+            .into_iter()
+            .map(|p| p.join("share")),
+    );
+    dirs.retain(|d| !d.as_os_str().is_empty());
+    dirs
+}
+
+/// Where a URDF's meshes are found and how they are made shapes.
+pub(super) struct MeshSource<'a> {
+    /// The URDF's directory, for relative filenames (None for URDF text).
+    pub urdf_dir: Option<&'a Path>,
+    /// The `package://` search path, in order.
+    pub packages: &'a [PathBuf],
+    /// Hull or triangles.
+    pub mode: MeshCollision,
+    /// Lift the file-size cap 16-fold.
+    pub allow_large: bool,
+    /// Shapes already made, by resolved file and scale.
+    made: HashMap<(PathBuf, [u64; 3]), SharedShape>,
+}
+
+impl<'a> MeshSource<'a> {
+    /// A source with nothing made yet.
+    pub fn new(
+        urdf_dir: Option<&'a Path>,
+        packages: &'a [PathBuf],
+        mode: MeshCollision,
+        allow_large: bool,
+    ) -> Self {
+        Self {
+            urdf_dir,
+            packages,
+            mode,
+            allow_large,
+            made: HashMap::new(),
+        }
+    }
+
+    /// The shape of `<mesh filename scale>`, in the mesh's own frame; the
+    /// error says what was wrong with the file or where it was looked for.
+    pub fn shape(&mut self, filename: &str, scale: [f64; 3]) -> Result<SharedShape, String> {
+        let path = self.resolve(filename)?;
+        let key = (path.clone(), scale.map(f64::to_bits));
+        if let Some(shape) = self.made.get(&key) {
+            return Ok(shape.clone());
+        }
+        let max = MAX_MESH_BYTES * if self.allow_large { 16 } else { 1 };
+        let shape = read_shape(&path, scale, self.mode, max).map_err(|e| {
+            if path == Path::new(filename) {
+                format!("mesh {filename:?}: {e}")
+            } else {
+                format!("mesh {filename:?} ({}): {e}", path.display())
+            }
+        })?;
+        self.made.insert(key, shape.clone());
+        Ok(shape)
+    }
+
+    /// The file a mesh filename names: `package://NAME/REST` is `DIR/NAME/REST`
+    /// (or `DIR/REST` when DIR is itself named NAME) for the first package
+    /// directory holding NAME; `file://` and plain paths are absolute or
+    /// relative to the URDF's directory.
+    fn resolve(&self, filename: &str) -> Result<PathBuf, String> {
+        let path = if let Some(rest) = filename.strip_prefix("package://") {
+            self.find_in_packages(filename, rest)?
+        } else {
+            let plain = Path::new(filename.strip_prefix("file://").unwrap_or(filename));
+            match self.urdf_dir {
+                _ if plain.is_absolute() => plain.to_path_buf(),
+                Some(dir) => dir.join(plain),
+                None => {
+                    return Err(format!(
+                        "mesh {filename:?} is relative, and URDF text has no directory to resolve it from; expected the URDF loaded from its file"
+                    ))
+                }
+            }
+        };
+        if path.is_file() {
+            Ok(path)
+        } else {
+            Err(format!(
+                "mesh {filename:?}: no file at {}; expected the mesh file there",
+                path.display()
+            ))
+        }
+    }
+
+    /// `package://NAME/REST` looked up in the package directories.
+    fn find_in_packages(&self, filename: &str, rest: &str) -> Result<PathBuf, String> {
+        let (package, inner) = rest.split_once('/').unwrap_or((rest, ""));
+        if package.is_empty() || inner.is_empty() {
+            return Err(format!("mesh {filename:?}: expected package://NAME/PATH"));
+        }
+        for dir in self.packages {
+            if dir.file_name().is_some_and(|n| n == package) {
+                return Ok(dir.join(inner));
+            }
+            if dir.join(package).is_dir() {
+                return Ok(dir.join(package).join(inner));
+            }
+        }
+        let searched = if self.packages.is_empty() {
+            "no package directories are set".to_string()
+        } else {
+            let dirs: Vec<String> = self
+                .packages
+                .iter()
+                .map(|d| d.display().to_string())
+                .collect();
+            format!("searched {}", dirs.join(", "))
+        };
+        Err(format!(
+            "mesh {filename:?}: package {package:?} not found ({searched}); expected --package-path DIR, with DIR/{package}/ in it, or ROS_PACKAGE_PATH / AMENT_PREFIX_PATH naming it"
+        ))
+    }
+}
+
+/// Reads a mesh file (at most `max_bytes`) and makes its shape, each vertex
+/// scaled component-wise by `scale`.
+fn read_shape(
+    path: &Path,
+    scale: [f64; 3],
+    mode: MeshCollision,
+    max_bytes: u64,
+) -> Result<SharedShape, String> {
+    let mesh = read_mesh(path, max_bytes)?;
+    let vertices: Vec<Vector> = mesh
+        .vertices
+        .iter()
+        .map(|&[x, y, z]| Vector::new(x as f64, y as f64, z as f64) * Vector::from_array(scale))
+        .collect();
+    if mesh.faces.is_empty() {
+        return Err("has no triangles; expected a closed surface".into());
+    }
+    if vertices.iter().any(|v| !v.is_finite()) {
+        return Err("has a non-finite vertex; expected finite coordinates".into());
+    }
+    let named = |&i: &u32| (i as usize) < vertices.len();
+    if !mesh.faces.iter().flatten().all(named) {
+        return Err("has a face that names a missing vertex".into());
+    }
+    match mode {
+        MeshCollision::ConvexHull => SharedShape::convex_hull(&vertices)
+            .filter(has_volume)
+            .ok_or_else(|| {
+                "its convex hull has no volume (a flat or degenerate mesh); expected a solid, or --mesh-collision trimesh".into()
+            }),
+        MeshCollision::TriMesh => SharedShape::trimesh(vertices, mesh.faces)
+            .map_err(|e| format!("not a valid triangle mesh: {e}")),
+    }
+}
+
+/// A mesh file's triangles, all its meshes merged into one.
+fn read_mesh(path: &Path, max_bytes: u64) -> Result<mesh_loader::Mesh, String> {
+    let bytes = std::fs::metadata(path).map_err(|e| e.to_string())?.len();
+    if bytes > max_bytes {
+        return Err(format!(
+            "{bytes} bytes; expected at most {max_bytes} (--allow-large lifts the cap 16-fold)"
+        ));
+    }
+    // mesh-loader asserts on some malformed COLLADA (an accessor longer than
+    // its array): its panic is this file's error, not the harness's.
+    let read =
+        std::panic::catch_unwind(|| mesh_loader::Loader::default().merge_meshes(true).load(path));
+    let unreadable = |why: String| format!("not a readable STL, OBJ or COLLADA mesh: {why}");
+    match read {
+        Ok(scene) => Ok(scene
+            .map_err(|e| unreadable(e.to_string()))?
+            .meshes
+            .into_iter()
+            .next()
+            .unwrap_or_default()),
+        Err(panic) => {
+            let why = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_default();
+            Err(unreadable(format!("the reader failed ({why})")))
+        }
+    }
+}
+
+/// Whether a hull encloses a volume: more than 1e-9 of its bounding box's
+/// (parry builds a hull of coplanar points, flat and without volume).
+fn has_volume(hull: &SharedShape) -> bool {
+    let extents = hull.compute_local_aabb().extents();
+    let volume = hull.mass_properties(1.0).mass();
+    volume > 1e-9 * extents.x * extents.y * extents.z && volume > 0.0
+}
