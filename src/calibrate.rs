@@ -20,8 +20,9 @@ use crate::motion::Pose;
 use crate::reduced::kinetostatic::{Kinetostatic, Linear};
 use crate::reduced::steering::Steering;
 use crate::reduced::Variant;
+use crate::robot::Robot;
 use crate::scenario::{CarriageSpec, DynamicSpec, ReducedKind, RunId};
-use crate::validate::runs::{run_dynamic, Robot};
+use crate::validate::runs::run_dynamic;
 use rayon::prelude::*;
 use serde::Serialize;
 

@@ -4,8 +4,7 @@
 use monodrive::calibrate::{calibrate, Plan};
 use monodrive::multibody::{simulate, SimRequest};
 use monodrive::params::Params;
-use monodrive::robot::generate_urdf;
-use monodrive::validate::runs::Robot;
+use monodrive::robot::Robot;
 
 #[test]
 fn the_calibrated_r_min_is_the_radius_the_multibody_turns_on_at_full_travel() {
@@ -26,7 +25,7 @@ fn the_calibrated_r_min_is_the_radius_the_multibody_turns_on_at_full_travel() {
         alpha_rate: 1.0,
         ..SimRequest::default()
     };
-    let run = simulate(&generate_urdf(&p), "<generated>", &request).unwrap();
+    let run = simulate(&robot, &request).unwrap();
     let driven = run.summary.turning_radius.unwrap();
     let off = |r: f64| (r / driven - 1.0).abs();
     println!(

@@ -3,9 +3,10 @@
 //! attachments against the run; a diverged run's file; reproducible bytes;
 //! `inspect --check` on damaged files.
 
+use monodrive::multibody::{simulate, SimRequest};
 use monodrive::recording::inspect::{self, decode};
-use monodrive::recording::{write_job, EPOCH_NS};
-use monodrive::robot::generate_urdf;
+use monodrive::recording::{write_job, write_sim, EPOCH_NS};
+use monodrive::robot::{generate_urdf, LoadOptions, Robot};
 use monodrive::scenario::{load_files, Job};
 use monodrive::validate::{run_job, JobOutput};
 use std::collections::BTreeMap;
@@ -142,6 +143,54 @@ fn a_log_reads_back_with_every_sample_metadata_and_attachment() {
             .as_str()
             .unwrap(),
         generate_urdf(&job.scenario.robot)
+    );
+    std::fs::remove_file(&path).unwrap();
+}
+
+#[test]
+fn a_sim_of_a_urdf_file_logs_its_frames_states_and_summary() {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("robot/monodrive.urdf");
+    let robot = Robot::from_file(&file, LoadOptions::default(), 9.81).unwrap();
+    let request = SimRequest {
+        duration: 1.0,
+        d: 0.2,
+        ..SimRequest::default()
+    };
+    let run = simulate(&robot, &request).unwrap();
+    let path = temp("sim.mcap");
+    write_sim(&path, &robot, &request, &run).unwrap();
+    let check = inspect::check(&path).unwrap();
+    assert!(check.problems.is_empty(), "{:?}", check.problems);
+    let by_topic = messages(&path);
+    assert_eq!(by_topic["/multibody/state"].len(), run.samples.len());
+    assert_eq!(by_topic["/multibody/tf"].len(), run.samples.len());
+    let (_, last) = by_topic["/multibody/state"].last().unwrap();
+    let end = run.samples.last().unwrap();
+    assert_eq!((field(last, "x"), field(last, "r2")), (end.x, end.r2));
+    // The root's world transform is the shaft's logged pose.
+    let (_, tf) = by_topic["/multibody/tf"].last().unwrap();
+    let transforms = tf.get_field_by_name("transforms").unwrap();
+    let root = &transforms.as_list().unwrap()[0];
+    let root = root.as_message().unwrap();
+    let translation = root.get_field_by_name("translation").unwrap();
+    let x = field(translation.as_message().unwrap(), "x");
+    assert_eq!(x, run.links.poses.last().unwrap()[0][0]);
+    let summary = inspect::summarise(&path).unwrap();
+    assert_eq!(summary.metadata["sim"]["d"], "0.2");
+    assert_eq!(summary.metadata["sim"]["urdf"], file.display().to_string());
+    let logs: Vec<String> = by_topic["/log"]
+        .iter()
+        .map(|(_, m)| {
+            m.get_field_by_name("message")
+                .unwrap()
+                .as_str()
+                .unwrap()
+                .to_string()
+        })
+        .collect();
+    assert!(
+        logs.iter().any(|l| l.starts_with("r1, r2")),
+        "the summary is logged: {logs:?}"
     );
     std::fs::remove_file(&path).unwrap();
 }

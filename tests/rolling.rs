@@ -2,15 +2,14 @@
 
 use monodrive::multibody::{simulate, SimRequest};
 use monodrive::params::Params;
-use monodrive::robot::generate_urdf;
+use monodrive::robot::Robot;
 
 #[test]
 fn rolls_straight_at_the_disk_speed_with_the_carriage_centred() {
-    let urdf = generate_urdf(&Params::default());
+    let robot = Robot::new(&Params::default()).unwrap();
     // α_d = 0.1 t, d = 0: about 0.3 m in 40 s.
     let run = simulate(
-        &urdf,
-        "<generated>",
+        &robot,
         &SimRequest {
             duration: 40.0,
             ..SimRequest::default()
@@ -45,7 +44,7 @@ fn rolls_straight_at_the_disk_speed_with_the_carriage_centred() {
 
 #[test]
 fn steers_towards_the_smaller_wheel_on_the_cone_radius() {
-    let urdf = generate_urdf(&Params::default());
+    let robot = Robot::new(&Params::default()).unwrap();
     // d = 0.2 loads wheel 2 (+y, left): it shrinks and the robot turns left.
     let request = SimRequest {
         duration: 20.0,
@@ -53,7 +52,7 @@ fn steers_towards_the_smaller_wheel_on_the_cone_radius() {
         alpha_rate: 0.5,
         ..SimRequest::default()
     };
-    let run = simulate(&urdf, "<generated>", &request).unwrap();
+    let run = simulate(&robot, &request).unwrap();
     let s = &run.summary;
     println!("{}", serde_json::to_string_pretty(s).unwrap());
     assert!(

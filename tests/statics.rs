@@ -4,7 +4,7 @@
 use monodrive::multibody::{simulate, Settings, SimRequest, Summary};
 use monodrive::params::Params;
 use monodrive::reduced::kinetostatic::{Kinetostatic, Stance};
-use monodrive::robot::{generate_urdf, load_urdf_str, Description, LoadOptions};
+use monodrive::robot::{generate_urdf, load_urdf_str, Description, LoadOptions, Robot};
 use monodrive::state::State;
 
 /// Holds the carriage at `d` (pendulum hanging, motor holding α = 0) with
@@ -18,7 +18,7 @@ fn rest(params: &Params, d: f64) -> (Summary, State) {
         settings: Settings::statics(),
         ..SimRequest::default()
     };
-    let run = simulate(&generate_urdf(params), "<generated>", &request).unwrap();
+    let run = simulate(&Robot::new(params).unwrap(), &request).unwrap();
     (run.summary, *run.samples.last().unwrap())
 }
 
@@ -112,7 +112,7 @@ fn tipping_gamma(params: &Params) -> f64 {
 /// at d = 0 and holds it for 1 s.
 fn held_gamma(gamma: f64) -> f64 {
     use monodrive::scenario::StaticSpec;
-    use monodrive::validate::runs::{run_static_multibody, Robot};
+    use monodrive::validate::runs::run_static_multibody;
     let robot = Robot::new(&Params::default()).unwrap();
     let spec = StaticSpec {
         d: vec![0.0],

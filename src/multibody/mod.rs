@@ -177,6 +177,15 @@ impl Actuated {
     }
 }
 
+/// The multibody's link frames over a run, for logging.
+#[derive(Debug, Clone, Default)]
+pub struct LinkTrack {
+    /// (URDF link name, parent link index).
+    pub links: Vec<(String, Option<usize>)>,
+    /// Per sample, each link's world pose (x, y, z, qx, qy, qz, qw).
+    pub poses: Vec<Vec<[f64; 7]>>,
+}
+
 /// The robot simulated as a Rapier multibody on flat ground.
 pub struct MultibodySim {
     robot: LoadedRobot,

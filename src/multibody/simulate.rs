@@ -1,10 +1,10 @@
 //! One `monodrive sim` run: the carriage ramps to d at d_dot, settles, then
 //! the motor follows α_d = rate·(t − t_drive) (the thesis: α_d = 0.1 t).
 
-use super::{summarise, Inputs, MultibodySim, Settings, Summary};
+use super::{summarise, Inputs, LinkTrack, MultibodySim, Settings, Summary};
 use crate::control::{AlphaProfile, CarriagePlan, MotorLaw};
 use crate::error::Error;
-use crate::robot::{load_urdf_str, Description, LoadOptions};
+use crate::robot::{Description, Robot};
 use crate::state::State;
 
 /// Settling time after the carriage reaches d, before the drive starts \[s\].
@@ -105,6 +105,8 @@ impl SimRequest {
 pub struct SimRun {
     /// The samples.
     pub samples: Vec<State>,
+    /// The link frames at each sample.
+    pub links: LinkTrack,
     /// Its summary.
     pub summary: Summary,
     /// When the drive started \[s\].
@@ -185,15 +187,11 @@ impl std::fmt::Display for SimRun {
     }
 }
 
-/// Runs the robot of `urdf` (`file` names it in errors).
-pub fn simulate(urdf: &str, file: &str, request: &SimRequest) -> Result<SimRun, Error> {
-    let options = LoadOptions {
-        allow_large: request.allow_large,
-        ..LoadOptions::default()
-    };
-    let robot = load_urdf_str(urdf, file, &options)?;
-    let description = Description::from_loaded(&robot, file)?;
-    request.validate(&description)?;
+/// Runs `robot` as `request` asks (its `allow_large` lifts the step cap; the
+/// URDF's own caps are the robot's load options).
+pub fn simulate(robot: &Robot, request: &SimRequest) -> Result<SimRun, Error> {
+    let description = &robot.description;
+    request.validate(description)?;
     let carriage = CarriagePlan::hold(request.d, description.d_dot);
     let drive_start = carriage.settled_at() + SETTLE;
     let inputs = Inputs {
@@ -204,17 +202,26 @@ pub fn simulate(urdf: &str, file: &str, request: &SimRequest) -> Result<SimRun, 
         law: request.law,
         carriage,
     };
-    let mut sim =
-        MultibodySim::from_loaded(robot, description.clone(), request.settings.clone(), inputs)?;
+    let mut settings = request.settings.clone();
+    settings.g = robot.g;
+    let mut sim = MultibodySim::from_loaded(robot.load()?, description.clone(), settings, inputs)?;
     let mut samples = Vec::new();
+    let mut links = LinkTrack {
+        links: sim.links(),
+        poses: Vec::new(),
+    };
     sim.run(
         drive_start + request.duration,
         request.sample_every,
-        |_, s| samples.push(*s),
+        |sim, s| {
+            samples.push(*s);
+            links.poses.push(sim.link_poses());
+        },
     )?;
-    let summary = summarise(&samples, drive_start, &description, request.settings.g);
+    let summary = summarise(&samples, drive_start, description, robot.g);
     Ok(SimRun {
         samples,
+        links,
         summary,
         drive_start,
     })

@@ -23,7 +23,7 @@ pub mod inspect;
 pub mod scene;
 mod write;
 
-pub use write::{log_writer, write_job, write_recording, Recording};
+pub use write::{log_writer, write_job, write_recording, write_sim, Recording};
 
 use crate::scenario::RunId;
 use crate::state::State;
@@ -86,4 +86,3 @@ pub fn state_topic(run: RunId) -> String {
 pub fn error_topic(run: RunId) -> String {
     format!("/compare/{}/error", run.name())
 }
-

@@ -5,9 +5,11 @@
 
 use super::{error_topic, scene, state_topic, Errors, RobotDescription, EPOCH_NS};
 use crate::error::Error;
+use crate::multibody::{SimRequest, SimRun};
+use crate::robot::Robot;
 use crate::scenario::RunId;
 use crate::state::State;
-use crate::validate::runs::{Outcome, Robot, Trajectory};
+use crate::validate::runs::{Outcome, Trajectory};
 use crate::validate::JobOutput;
 use foxglove::messages::{log::Level, FrameTransforms, Log, SceneEntity, SceneUpdate};
 use foxglove::{Channel, Context, McapAttachment, McapCompression, McapWriteOptions};
@@ -104,6 +106,56 @@ pub fn write_job(path: &Path, out: &JobOutput) -> Result<(), Error> {
             "application/toml",
             out.job.source.as_bytes(),
         )],
+    };
+    write_recording(path, &recording)
+}
+
+/// Writes a `monodrive sim` run's log to `path`: the multibody's frames and
+/// state, the request at the start, the summary at the end, and the request
+/// as the `sim` metadata.
+pub fn write_sim(
+    path: &Path,
+    robot: &Robot,
+    request: &SimRequest,
+    run: &SimRun,
+) -> Result<(), Error> {
+    let trajectory = Trajectory {
+        run: RunId::Multibody,
+        samples: run.samples.clone(),
+        links: run.links.clone(),
+        outcome: Outcome::Finished,
+        wall_seconds: 0.0,
+    };
+    let law = serde_json::to_string(&request.law).unwrap_or_default();
+    let drive = format!(
+        "sim of {}: carriage held at d = {} m, α_d = {}·(t − {:.3} s) rad, motor law {law}, dt = {} s",
+        robot.file, request.d, request.alpha_rate, run.drive_start, request.settings.dt
+    );
+    let summary = run.to_string();
+    let metadata = BTreeMap::from([
+        ("urdf".to_string(), robot.file.clone()),
+        ("d".to_string(), request.d.to_string()),
+        ("alpha_rate".to_string(), request.alpha_rate.to_string()),
+        ("drive_start".to_string(), run.drive_start.to_string()),
+        ("duration".to_string(), request.duration.to_string()),
+        ("law".to_string(), law),
+        ("dt".to_string(), request.settings.dt.to_string()),
+        ("g".to_string(), robot.g.to_string()),
+        (
+            "monodrive".to_string(),
+            env!("CARGO_PKG_VERSION").to_string(),
+        ),
+    ]);
+    let recording = Recording {
+        robot,
+        trajectories: std::slice::from_ref(&trajectory),
+        preamble: vec![drive],
+        closing: summary
+            .lines()
+            .map(|l| (Level::Info, l.to_string()))
+            .collect(),
+        metadata: vec![("sim", metadata)],
+        attachments: Vec::new(),
     };
     write_recording(path, &recording)
 }
@@ -205,7 +257,11 @@ pub fn write_recording(path: &Path, recording: &Recording) -> Result<(), Error> 
     for (name, record) in &recording.metadata {
         mcap.write_metadata(name, record.clone()).map_err(fox)?;
     }
-    let urdf = ("robot.urdf".to_string(), "application/xml", robot.urdf.as_bytes());
+    let urdf = (
+        "robot.urdf".to_string(),
+        "application/xml",
+        robot.urdf.as_bytes(),
+    );
     for (name, media_type, data) in std::iter::once(&urdf).chain(&recording.attachments) {
         mcap.attach(&McapAttachment {
             log_time: EPOCH_NS,
@@ -344,16 +400,19 @@ fn write_samples(
             let world = restamped(world_statics, t_k);
             channels.world_scene.log_with_time(&world, at(t_k));
             if multibody.is_some_and(|m| m.samples.get(k).is_some()) {
-                channels.mb_scene.log_with_time(&restamped(links, t_k), at(t_k));
+                channels
+                    .mb_scene
+                    .log_with_time(&restamped(links, t_k), at(t_k));
             }
             next_refresh += REFRESH;
         }
         for (i, tr) in trajectories.iter().enumerate() {
             let Some(s) = tr.samples.get(k) else { continue };
             channels.states[i].log_with_time(s, at(s.t));
-            if let (Some(channel), Some(reference)) =
-                (&channels.errors[i], multibody.and_then(|m| m.samples.get(k)))
-            {
+            if let (Some(channel), Some(reference)) = (
+                &channels.errors[i],
+                multibody.and_then(|m| m.samples.get(k)),
+            ) {
                 if (reference.t - s.t).abs() < 1e-6 {
                     channel.log_with_time(&Errors::new(s, reference), at(s.t));
                 }

@@ -68,6 +68,9 @@ pub struct LoadOptions {
     pub package_path: Vec<PathBuf>,
     /// How `<collision><mesh>` is simulated.
     pub mesh_collision: MeshCollision,
+    /// The directory relative mesh filenames are resolved from
+    /// ([`load_urdf_file`] sets it to the file's).
+    pub urdf_dir: Option<PathBuf>,
 }
 
 impl Default for LoadOptions {
@@ -78,6 +81,7 @@ impl Default for LoadOptions {
             allow_large: false,
             package_path: Vec::new(),
             mesh_collision: MeshCollision::ConvexHull,
+            urdf_dir: None,
         }
     }
 }
@@ -369,21 +373,16 @@ impl LoadedRobot {
 /// Loads a URDF file; relative mesh filenames are relative to its directory.
 pub fn load_urdf_file(path: &Path, options: &LoadOptions) -> Result<LoadedRobot, Error> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let dir = path.parent().unwrap_or(Path::new("."));
-    load(&text, &path.display().to_string(), Some(dir), options)
+    let options = LoadOptions {
+        urdf_dir: path.parent().map(Path::to_path_buf),
+        ..options.clone()
+    };
+    load_urdf_str(&text, &path.display().to_string(), &options)
 }
 
-/// Loads URDF text; `file` names it in errors.
+/// Loads URDF text; `file` names it in errors, and relative mesh filenames
+/// are resolved from `options.urdf_dir`.
 pub fn load_urdf_str(text: &str, file: &str, options: &LoadOptions) -> Result<LoadedRobot, Error> {
-    load(text, file, None, options)
-}
-
-fn load(
-    text: &str,
-    file: &str,
-    urdf_dir: Option<&Path>,
-    options: &LoadOptions,
-) -> Result<LoadedRobot, Error> {
     let xml = UrdfXml::parse(text, file, options.allow_large)?;
     let robot = urdf_rs::read_from_string(text).map_err(|e| Error::Urdf {
         file: file.to_string(),
@@ -392,7 +391,7 @@ fn load(
         message: format!("not a valid URDF: {e}"),
     })?;
     let mut meshes = MeshSource::new(
-        urdf_dir,
+        options.urdf_dir.as_deref(),
         &options.package_path,
         options.mesh_collision,
         options.allow_large,

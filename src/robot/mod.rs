@@ -1,6 +1,7 @@
 //! The robot: URDF generation from parameters, the URDF → Rapier loader, and
 //! the monodrive-specific description both models read from a loaded URDF.
 
+mod built;
 mod check;
 mod description;
 mod generate;
@@ -8,6 +9,7 @@ mod loader;
 mod mesh;
 mod xml;
 
+pub use built::Robot;
 pub use check::{CheckReport, TreeEntry};
 pub use description::Description;
 pub use generate::{foot_joint, foot_link, generate_urdf, leader_joint};

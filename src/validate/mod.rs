@@ -16,10 +16,11 @@ use crate::error::Error;
 use crate::motion::Pose;
 use crate::multibody::EnergyAudit;
 use crate::reduced::kinetostatic::Model as StaticModel;
+use crate::robot::Robot;
 use crate::scenario::{Claim, Job, Metric, RunId, StaticSpec};
 use compare::{diverged, static_metrics, trajectory_metrics, Judgement, RunFigures, Verdict};
 use rayon::prelude::*;
-use runs::{Outcome, Robot, StaticPoint, Trajectory};
+use runs::{Outcome, StaticPoint, Trajectory};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 

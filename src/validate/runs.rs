@@ -4,13 +4,14 @@
 use crate::control::{AlphaProfile, CarriagePlan, Inputs, Push};
 use crate::error::Error;
 use crate::motion::Pose;
+use crate::multibody::LinkTrack;
 use crate::multibody::{MultibodySim, Settings};
 use crate::planning::{carriage_profile, dubins, Transitions};
 use crate::reduced::kinetostatic::{self, Kinetostatic, Model as StaticModel};
 use crate::reduced::run::{run, Drive, DEFAULT_STEPPING};
 use crate::reduced::steering::Steering;
 use crate::reduced::{dynamic::Dynamic, planar::Planar, Variant};
-use crate::robot::{generate_urdf, load_urdf_str, Description, LoadOptions};
+use crate::robot::Robot;
 use crate::scenario::{CarriageSpec, DynamicSpec, ReducedKind, RunId, StaticSpec};
 use crate::state::State;
 use crate::tracking::{Path, Tracker, DEFAULT_LAMBDA};
@@ -33,15 +34,6 @@ pub enum Outcome {
     },
 }
 
-/// The multibody's link frames over a run, for logging.
-#[derive(Debug, Clone, Default)]
-pub struct LinkTrack {
-    /// (URDF link name, parent link index).
-    pub links: Vec<(String, Option<usize>)>,
-    /// Per sample, each link's world pose (x, y, z, qx, qy, qz, qw).
-    pub poses: Vec<Vec<[f64; 7]>>,
-}
-
 /// One model's samples.
 #[derive(Debug, Clone)]
 pub struct Trajectory {
@@ -55,31 +47,6 @@ pub struct Trajectory {
     pub outcome: Outcome,
     /// Wall time \[s\] (reported, never compared).
     pub wall_seconds: f64,
-}
-
-/// The robot of a scenario: its URDF (generated from the scenario's
-/// parameters) and the description both models read from it.
-#[derive(Debug, Clone)]
-pub struct Robot {
-    /// The URDF text.
-    pub urdf: String,
-    /// What it describes.
-    pub description: Description,
-    /// Gravity \[m/s²\].
-    pub g: f64,
-}
-
-impl Robot {
-    /// Generates and loads the robot of `params`.
-    pub fn new(params: &crate::params::Params) -> Result<Self, Error> {
-        let urdf = generate_urdf(params);
-        let description = Description::from_urdf(&urdf, "<generated>")?;
-        Ok(Self {
-            urdf,
-            description,
-            g: params.g,
-        })
-    }
 }
 
 /// The carriage plan of a run: d(t) as the scenario gives it, or as the
@@ -320,7 +287,7 @@ fn run_multibody(
         tracker,
         push,
     } = run;
-    let loaded = load_urdf_str(&robot.urdf, "<generated>", &LoadOptions::default())?;
+    let loaded = robot.load()?;
     let stride = ((every / settings.dt).round() as usize).max(1);
     let mut sim = MultibodySim::from_loaded(loaded, robot.description.clone(), settings, inputs)?;
     if let Some(tracker) = tracker {

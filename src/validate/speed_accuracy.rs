@@ -8,9 +8,10 @@
 
 use super::compare::trajectory_metrics;
 use super::plots;
-use super::runs::{run_dynamic, Outcome, Robot, Trajectory};
+use super::runs::{run_dynamic, Outcome, Trajectory};
 use crate::error::Error;
 use crate::multibody::{EnergyAudit, Settings};
+use crate::robot::Robot;
 use crate::scenario::{DynamicSpec, Job, Metric, RunId};
 use serde::Serialize;
 use std::collections::BTreeMap;

@@ -286,6 +286,13 @@ pub(crate) struct LoadArgs {
     /// (which is then an error).
     #[arg(long)]
     pub(crate) floating_base: bool,
+    #[command(flatten)]
+    pub(crate) meshes: MeshArgs,
+}
+
+/// Where a URDF's meshes are found and how they collide.
+#[derive(Args)]
+pub(crate) struct MeshArgs {
     /// A directory holding ROS packages, for `package://NAME/…` mesh filenames
     /// (DIR/NAME/…); repeat it for more. Searched before ROS_PACKAGE_PATH and
     /// AMENT_PREFIX_PATH's share/.
@@ -370,6 +377,8 @@ pub(crate) struct SimArgs {
     #[arg(long, value_name = "FILE", conflicts_with_all = ["params", "set"])]
     pub(crate) urdf: Option<PathBuf>,
     #[command(flatten)]
+    pub(crate) meshes: MeshArgs,
+    #[command(flatten)]
     pub(crate) robot: RobotArgs,
     /// Print JSON.
     #[arg(long)]
@@ -381,4 +390,8 @@ pub(crate) struct SimArgs {
     /// drive_start, dt, g, carriage_w) and every sample (`State`, every 10 steps).
     #[arg(long, value_name = "FILE")]
     pub(crate) samples: Option<PathBuf>,
+    /// Also log the run to this MCAP file (the robot's link frames and
+    /// geometry, its state, the summary), for Foxglove.
+    #[arg(long, value_name = "FILE.mcap")]
+    pub(crate) log: Option<PathBuf>,
 }

@@ -4,7 +4,7 @@ use super::{params, print_json};
 use crate::cli::CalibrateArgs;
 use monodrive::calibrate::{calibrate, Plan};
 use monodrive::output::write_atomically;
-use monodrive::validate::runs::Robot;
+use monodrive::robot::Robot;
 use monodrive::Error;
 
 /// Runs the calibration, prints the fit beside derived's, and writes `--out`.

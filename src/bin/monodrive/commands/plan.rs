@@ -9,7 +9,7 @@ use monodrive::planning::{carriage_profile, dubins};
 use monodrive::reduced::kinetostatic::Kinetostatic;
 use monodrive::reduced::steering::Steering;
 use monodrive::reduced::Variant;
-use monodrive::validate::runs::Robot;
+use monodrive::robot::Robot;
 use monodrive::Error;
 
 /// Plans from `--from` to `--to` on the variant's minimum turning radius.

@@ -1,7 +1,7 @@
 //! `monodrive urdf` (print the generated URDF) and `urdf check FILE`.
 
 use super::{params, print_json};
-use crate::cli::{LoadArgs, MeshMode, RobotArgs, UrdfCommand};
+use crate::cli::{LoadArgs, MeshArgs, MeshMode, RobotArgs, UrdfCommand};
 use monodrive::robot::{
     generate_urdf, load_urdf_file, package_path_from_env, Base, CheckReport, LoadOptions,
     MeshCollision,
@@ -25,19 +25,26 @@ pub(crate) fn run(check: Option<UrdfCommand>, robot: &RobotArgs) -> Result<(), E
     Ok(())
 }
 
-/// The loader's options from the command line's, with the environment's
-/// package directories after `--package-path`'s.
-pub(crate) fn load_options(a: &LoadArgs) -> LoadOptions {
+/// The loader's options from the command line's.
+fn load_options(a: &LoadArgs) -> LoadOptions {
     let base = match (a.fixed_base, a.floating_base) {
         (true, _) => Base::Fixed,
         (_, true) => Base::Floating,
         _ => Base::Conventional,
     };
-    let mut package_path = a.package_path.clone();
-    package_path.extend(package_path_from_env());
     LoadOptions {
         allow_large: a.allow_large,
         base,
+        ..mesh_options(&a.meshes)
+    }
+}
+
+/// The loader's mesh options from the command line's, with the environment's
+/// package directories after `--package-path`'s.
+pub(crate) fn mesh_options(a: &MeshArgs) -> LoadOptions {
+    let mut package_path = a.package_path.clone();
+    package_path.extend(package_path_from_env());
+    LoadOptions {
         package_path,
         mesh_collision: match a.mesh_collision {
             MeshMode::Hull => MeshCollision::ConvexHull,
