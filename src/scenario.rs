@@ -18,9 +18,11 @@ use crate::params::Params;
 use crate::planning::Transitions;
 use crate::reduced::kinetostatic::Model as StaticModel;
 use crate::reduced::Variant;
+use crate::robot::{package_path_from_env, LoadOptions, Robot};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt;
+use std::path::Path;
 
 mod catalog;
 mod checks;
@@ -43,6 +45,11 @@ pub struct Scenario {
     /// Robot parameters (absent ones keep their defaults).
     #[serde(default)]
     pub robot: Params,
+    /// A URDF file to run instead of the one `[robot]` generates, relative to
+    /// this file and built like `robot/monodrive.urdf`; `[robot]` may then set
+    /// only `g`. Its `package://` meshes are found through
+    /// `ROS_PACKAGE_PATH` / `AMENT_PREFIX_PATH`.
+    pub urdf: Option<String>,
     /// A kinetostatic scenario: static equilibria at (d, γ).
     pub kinetostatic: Option<StaticSpec>,
     /// A dynamic scenario: trajectories under α_d(t) and d(t).
@@ -580,6 +587,21 @@ fn printable_name(field: &str, name: &str) -> Result<(), String> {
 }
 
 impl Scenario {
+    /// The robot the scenario runs: its `urdf` file (found from the scenario's
+    /// `file`), or the one its `[robot]` parameters generate.
+    pub fn robot(&self, file: &str) -> Result<Robot, Error> {
+        let Some(urdf) = &self.urdf else {
+            return Robot::new(&self.robot);
+        };
+        let path = Path::new(file).parent().unwrap_or(Path::new("")).join(urdf);
+        let options = LoadOptions {
+            package_path: package_path_from_env(),
+            allow_large: self.allow_large,
+            ..LoadOptions::default()
+        };
+        Robot::from_file(&path, options, self.robot.g)
+    }
+
     /// Parses a scenario file's text (`file` names it in errors) into its jobs:
     /// one, or one per `[[case]]` or `[grid]` cell.
     pub fn parse(text: &str, file: &str) -> Result<Vec<Job>, Error> {
@@ -609,7 +631,7 @@ impl Scenario {
         };
         let mut base: Scenario = toml::from_str(text).map_err(|e| toml_error(e.to_string()))?;
         base.allow_large |= allow_large;
-        base.check().map_err(|m| toml_error(m.to_string()))?;
+        base.check(file).map_err(|m| toml_error(m.to_string()))?;
         printable_name("name", &base.name).map_err(toml_error)?;
         if base.case.is_empty() && base.grid.is_none() {
             return Ok(vec![Job {
@@ -636,7 +658,7 @@ impl Scenario {
             let scenario: Scenario = merged
                 .try_into()
                 .map_err(|e: toml::de::Error| in_case(e.message().to_string()))?;
-            scenario.check().map_err(|m| in_case(m.to_string()))?;
+            scenario.check(file).map_err(|m| in_case(m.to_string()))?;
             printable_name("case name", &case_name).map_err(toml_error)?;
             let job = Job {
                 name: format!("{}[{case_name}]", base.name),

@@ -3,7 +3,7 @@
 //! divergence, and determinism across runs and thread counts.
 
 use monodrive::metrics::{fit_circle, path_length, rms};
-use monodrive::scenario::{catalog, load_files, Job, Metric, RunId};
+use monodrive::scenario::{catalog, load_files, Job, Metric, RunId, Scenario};
 use monodrive::state::State;
 use monodrive::validate::compare::{trajectory_metrics, RunFigures, Verdict};
 use monodrive::validate::runs::{Outcome, Trajectory};
@@ -227,6 +227,38 @@ fn trajectory_metrics_on_hand_computed_cases() {
     let figures = RunFigures::new(&reference.samples, 10.0, 0.0);
     assert!((figures.turning_radius.unwrap() - 0.5).abs() < 1e-3);
     assert!((figures.fitted_radius.unwrap() - 0.5).abs() < 1e-9);
+}
+
+#[test]
+fn a_scenario_on_a_urdf_file_runs_that_robot() {
+    // own_urdf.toml names feet12_travel025.urdf, which `urdf --set feet=12 --set
+    // carriage_travel=0.25` generates: the same scenario on those parameters
+    // gives the same numbers to the bit, and Table 3.1's 16 feet do not.
+    let file = data("good/own_urdf.toml");
+    let text = std::fs::read_to_string(&file).unwrap();
+    let on_parameters = |robot: &str| {
+        let text = text.replace("urdf = \"../../urdf/feet12_travel025.urdf\"", "");
+        Scenario::parse(&format!("{text}\n[robot]\n{robot}"), "own_urdf.toml").unwrap()
+    };
+    let metrics = |jobs: &[Job]| {
+        let out = run_job(&jobs[0], &|_| {});
+        assert!(out.report.error.is_none(), "{:?}", out.report.error);
+        let bits = |(m, v): (&Metric, &f64)| (*m, v.to_bits());
+        out.report.judgements[0]
+            .metrics
+            .iter()
+            .map(bits)
+            .collect::<Vec<_>>()
+    };
+    let from_file = metrics(&fixture("good/own_urdf.toml"));
+    assert_eq!(
+        from_file,
+        metrics(&on_parameters("feet = 12\ncarriage_travel = 0.25\n"))
+    );
+    assert_ne!(
+        from_file,
+        metrics(&on_parameters("carriage_travel = 0.25\n"))
+    );
 }
 
 #[test]

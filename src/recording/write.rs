@@ -75,9 +75,15 @@ pub fn write_job(path: &Path, out: &JobOutput) -> Result<(), Error> {
         ),
         ("runs".to_string(), runs.join(", ")),
     ]);
-    let parameters: BTreeMap<String, String> = toml::Table::try_from(&s.robot)
-        .map(|t| t.into_iter().map(|(k, v)| (k, v.to_string())).collect())
-        .unwrap_or_default();
+    let parameters: BTreeMap<String, String> = match &s.urdf {
+        Some(_) => BTreeMap::from([
+            ("urdf".to_string(), robot.file.clone()),
+            ("g".to_string(), robot.g.to_string()),
+        ]),
+        None => toml::Table::try_from(&s.robot)
+            .map(|t| t.into_iter().map(|(k, v)| (k, v.to_string())).collect())
+            .unwrap_or_default(),
+    };
     let scenario_file = Path::new(&out.job.file)
         .file_name()
         .and_then(|f| f.to_str())
@@ -87,12 +93,15 @@ pub fn write_job(path: &Path, out: &JobOutput) -> Result<(), Error> {
         trajectories: &out.trajectories,
         preamble: vec![
             format!("{}: {} ({})", out.report.name, s.thesis, out.report.file),
-            format!(
-                "parameters: {}",
-                toml::to_string(&s.robot)
-                    .unwrap_or_default()
-                    .replace('\n', ", ")
-            ),
+            match &s.urdf {
+                Some(_) => format!("robot: {}", robot.file),
+                None => format!(
+                    "parameters: {}",
+                    toml::to_string(&s.robot)
+                        .unwrap_or_default()
+                        .replace('\n', ", ")
+                ),
+            },
             format!("runs: {}", runs.join(", ")),
         ],
         closing,

@@ -10,10 +10,33 @@ use crate::planning::Transitions;
 use std::fmt;
 
 impl Scenario {
+    /// The travel of the robot's carriage: its URDF's `carriage_slide` limit
+    /// when it names one (whose `[robot]` may then set only `g`), else `[robot]`'s.
+    fn carriage_travel(&self, file: &str) -> Result<f64, CheckError> {
+        if self.urdf.is_none() {
+            return Ok(self.robot.carriage_travel);
+        }
+        let defaults = crate::params::Params {
+            g: self.robot.g,
+            ..Default::default()
+        };
+        if self.robot != defaults {
+            return Err(CheckError {
+                field: "robot".into(),
+                expected: "no parameters but g beside `urdf`: the URDF is the robot".into(),
+            });
+        }
+        let robot = self.robot(file).map_err(|e| CheckError {
+            field: "urdf".into(),
+            expected: format!("a monodrive URDF ({e})"),
+        })?;
+        Ok(robot.description.carriage_travel)
+    }
+
     /// Checks what serde cannot: exactly one of `kinetostatic`/`dynamic`,
     /// finite positive times, carriage positions within the travel, known
     /// run names, tolerances that fit the kind, commands that end.
-    pub(super) fn check(&self) -> Result<(), CheckError> {
+    pub(super) fn check(&self, file: &str) -> Result<(), CheckError> {
         let bad = |field: &str, expected: &str| {
             Err(CheckError {
                 field: field.to_string(),
@@ -27,7 +50,7 @@ impl Scenario {
             field: "robot".into(),
             expected: e.to_string(),
         })?;
-        let travel = self.robot.carriage_travel;
+        let travel = self.carriage_travel(file)?;
         let kinetostatic = match (&self.kinetostatic, &self.dynamic) {
             (Some(s), None) => {
                 check_kinetostatic(s, travel, Caps::of(self.allow_large)).map_err(

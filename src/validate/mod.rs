@@ -189,7 +189,9 @@ pub fn run_job(job: &Job, progress: &(dyn Fn(f64) + Sync)) -> JobOutput {
         error: None,
         turn_ratio: None,
     };
-    let robot = Robot::new(&s.robot).and_then(|r| calibrated_if_needed(r, job));
+    let robot = s
+        .robot(&job.file)
+        .and_then(|r| calibrated_if_needed(r, job));
     let result = robot.as_ref().map_err(|e| e.to_string()).and_then(|robot| {
         let (claims, ids) = (s.claims(), s.runs());
         match (&s.kinetostatic, &s.dynamic) {

@@ -209,6 +209,9 @@ fn scenario_section(md: &mut String, o: &JobRecord) {
     if !r.note.is_empty() {
         let _ = writeln!(md, "{}\n", r.note);
     }
+    if let Some(urdf) = &o.job.scenario.urdf {
+        let _ = writeln!(md, "Robot: the URDF file `{urdf}` (relative to the scenario file).\n");
+    }
     if let Some(e) = &r.error {
         let _ = writeln!(md, "**Error:** {e}\n");
         return;

@@ -11,7 +11,6 @@ use super::plots;
 use super::runs::{run_dynamic, Outcome, Trajectory};
 use crate::error::Error;
 use crate::multibody::{EnergyAudit, Settings};
-use crate::robot::Robot;
 use crate::scenario::{DynamicSpec, Job, Metric, RunId};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -174,7 +173,7 @@ pub fn run_study(
             ),
         });
     };
-    let robot = Robot::new(&job.scenario.robot)?;
+    let robot = job.scenario.robot(&job.file)?;
     let run = |point: SolverPoint| -> Result<Trajectory, Error> {
         let spec = DynamicSpec {
             dt: point.dt,
