@@ -65,6 +65,31 @@ fn urdf_check_finds_package_meshes_on_the_command_line_or_in_the_environment() {
 }
 
 #[test]
+fn sim_runs_a_urdf_that_is_not_a_monodrive_passively_and_logs_it() {
+    // The tetrahedron starts with a vertex 70.7 mm below its centroid: it is
+    // raised onto the ground and rests there, losing no energy it had.
+    let log = std::env::temp_dir().join(format!("monodrive-passive-{}.mcap", std::process::id()));
+    let log_arg = log.to_str().unwrap();
+    let (ok, stdout, stderr) = monodrive(&[
+        "sim",
+        "--urdf",
+        "tests/data/meshes/tetrahedron.urdf",
+        "--duration",
+        "1",
+        "--log",
+        log_arg,
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(
+        stdout.contains("runs passively") && stdout.contains("root raised 0.0707 m"),
+        "{stdout}"
+    );
+    let (ok, stdout, _) = monodrive(&["inspect", log_arg, "--check"]);
+    assert!(ok && stdout.contains("valid"), "{stdout}");
+    std::fs::remove_file(&log).unwrap();
+}
+
+#[test]
 fn urdf_check_reports_the_default_robot() {
     let (ok, stdout, _) = monodrive(&["urdf", "check", "robot/monodrive.urdf", "--json"]);
     assert!(ok);
@@ -182,8 +207,9 @@ fn bad_input_exits_non_zero_with_a_message() {
                 "tests/data/bad/good.urdf",
                 "--duration",
                 "0.1",
+                "--json",
             ],
-            "not a monodrive robot",
+            "--samples and --json need a monodrive robot (no joint named \"motor\")",
         ),
     ];
     for (args, expected) in cases {

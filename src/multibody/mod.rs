@@ -2,10 +2,12 @@
 //! ground, driven by the shared controllers, sensed into [`State`] records.
 
 mod energy;
+mod passive;
 mod simulate;
 mod summary;
 
 pub use energy::{EnergyAudit, EnergyGuard};
+pub use passive::{simulate_passive, PassiveRun};
 pub use simulate::{simulate, SimRequest, SimRun};
 pub use summary::{summarise, Summary};
 
@@ -182,8 +184,67 @@ impl Actuated {
 pub struct LinkTrack {
     /// (URDF link name, parent link index).
     pub links: Vec<(String, Option<usize>)>,
+    /// Simulated time of each sample \[s\].
+    pub times: Vec<f64>,
     /// Per sample, each link's world pose (x, y, z, qx, qy, qz, qw).
     pub poses: Vec<Vec<[f64; 7]>>,
+}
+
+impl LinkTrack {
+    /// An empty track of `robot`'s links.
+    pub fn of(robot: &LoadedRobot) -> Self {
+        Self {
+            links: robot
+                .links
+                .iter()
+                .map(|l| (l.name.clone(), l.parent))
+                .collect(),
+            times: Vec::new(),
+            poses: Vec::new(),
+        }
+    }
+
+    /// Appends the robot's link poses at time `t`.
+    pub fn record(&mut self, t: f64, robot: &LoadedRobot) {
+        self.times.push(t);
+        self.poses.push(robot.link_poses());
+    }
+}
+
+/// Lays flat ground under `robot` (its top face at z = 0) and sets gravity, the
+/// step, the solver and the contact and limit softness of `settings`;
+/// returns the ground's collider.
+fn put_on_ground(robot: &mut LoadedRobot, settings: &Settings) -> ColliderHandle {
+    let ground_body = robot.world.insert_body(RigidBodyBuilder::fixed());
+    let ground = robot.world.insert_collider(
+        ColliderBuilder::cuboid(1000.0, 1000.0, 0.5)
+            .translation(Vector::new(0.0, 0.0, -0.5))
+            // The ground adopts each foot's friction (URDF `<mu1>`) through the Min rule.
+            .friction(f64::MAX)
+            .friction_combine_rule(CoefficientCombineRule::Min)
+            .restitution(0.0),
+        Some(ground_body),
+    );
+
+    let w = &mut robot.world;
+    w.gravity = Vector::new(0.0, 0.0, -settings.g);
+    let p = &mut w.integration_parameters;
+    p.dt = settings.dt;
+    p.num_solver_iterations = settings.solver_iterations;
+    p.num_internal_pgs_iterations = settings.pgs_iterations();
+    p.static_contact_softness.natural_frequency = settings.contact_frequency;
+    p.contact_softness.natural_frequency = settings.contact_frequency;
+    p.normalized_allowed_linear_error = settings.allowed_penetration;
+    p.contact_recycling = false;
+
+    let limit_softness = SpringCoefficients::new(settings.limit_frequency, 1.0);
+    for joint in &robot.joints {
+        if let Some((mb, link)) = robot.world.multibody_joints.get_mut(joint.handle) {
+            let data = &mut mb.link_mut(link).expect("joint's link").joint.data;
+            data.softness = limit_softness;
+        }
+    }
+    ground
 }
 
 /// The robot simulated as a Rapier multibody on flat ground.
@@ -274,35 +335,7 @@ impl MultibodySim {
         }
         robot.displace(&disp);
 
-        let ground_body = robot.world.insert_body(RigidBodyBuilder::fixed());
-        let ground = robot.world.insert_collider(
-            ColliderBuilder::cuboid(1000.0, 1000.0, 0.5)
-                .translation(Vector::new(0.0, 0.0, -0.5))
-                // The ground adopts each foot's friction (URDF `<mu1>`) through the Min rule.
-                .friction(f64::MAX)
-                .friction_combine_rule(CoefficientCombineRule::Min)
-                .restitution(0.0),
-            Some(ground_body),
-        );
-
-        let w = &mut robot.world;
-        w.gravity = Vector::new(0.0, 0.0, -settings.g);
-        let p = &mut w.integration_parameters;
-        p.dt = settings.dt;
-        p.num_solver_iterations = settings.solver_iterations;
-        p.num_internal_pgs_iterations = settings.pgs_iterations();
-        p.static_contact_softness.natural_frequency = settings.contact_frequency;
-        p.contact_softness.natural_frequency = settings.contact_frequency;
-        p.normalized_allowed_linear_error = settings.allowed_penetration;
-        p.contact_recycling = false;
-
-        let limit_softness = SpringCoefficients::new(settings.limit_frequency, 1.0);
-        for joint in &robot.joints {
-            if let Some((mb, link)) = robot.world.multibody_joints.get_mut(joint.handle) {
-                let data = &mut mb.link_mut(link).expect("joint's link").joint.data;
-                data.softness = limit_softness;
-            }
-        }
+        let ground = put_on_ground(&mut robot, &settings);
 
         let actuated = |robot: &mut LoadedRobot, name: &str, axis: JointAxis| {
             let index = joint_index(robot, name);
@@ -533,27 +566,9 @@ impl MultibodySim {
         }
     }
 
-    /// The URDF links: (name, index of the parent link), in URDF order.
-    pub fn links(&self) -> Vec<(String, Option<usize>)> {
-        self.robot
-            .links
-            .iter()
-            .map(|l| (l.name.clone(), l.parent))
-            .collect()
-    }
-
-    /// Each link frame's world pose as (x, y, z, qx, qy, qz, qw), in URDF order
-    /// (a link's rigid body is placed at its link frame).
-    pub fn link_poses(&self) -> Vec<[f64; 7]> {
-        self.robot
-            .links
-            .iter()
-            .map(|l| {
-                let b = &self.robot.world.bodies[l.body];
-                let (p, q) = (b.translation(), b.rotation());
-                [p.x, p.y, p.z, q.x, q.y, q.z, q.w]
-            })
-            .collect()
+    /// The loaded robot (its link poses, for a [`LinkTrack`]).
+    pub fn robot(&self) -> &LoadedRobot {
+        &self.robot
     }
 
     /// Senses the current state.

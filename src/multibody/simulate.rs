@@ -46,6 +46,13 @@ impl Default for SimRequest {
 impl SimRequest {
     /// Checks the request against the robot it will run on.
     pub fn validate(&self, robot: &Description) -> Result<(), Error> {
+        robot.check_carriage_position(self.d)?;
+        self.validate_run()
+    }
+
+    /// Checks what any run needs: a duration, a time step, a step count
+    /// within the cap, solver iterations, and the drive's numbers.
+    pub fn validate_run(&self) -> Result<(), Error> {
         let bad = |name: &'static str, value: f64, expected: String| {
             Err(Error::Param {
                 name,
@@ -53,7 +60,6 @@ impl SimRequest {
                 expected,
             })
         };
-        robot.check_carriage_position(self.d)?;
         if !(self.duration.is_finite() && self.duration > 0.0) {
             return bad("duration", self.duration, "a finite number > 0 [s]".into());
         }
@@ -206,16 +212,13 @@ pub fn simulate(robot: &Robot, request: &SimRequest) -> Result<SimRun, Error> {
     settings.g = robot.g;
     let mut sim = MultibodySim::from_loaded(robot.load()?, description.clone(), settings, inputs)?;
     let mut samples = Vec::new();
-    let mut links = LinkTrack {
-        links: sim.links(),
-        poses: Vec::new(),
-    };
+    let mut links = LinkTrack::of(sim.robot());
     sim.run(
         drive_start + request.duration,
         request.sample_every,
         |sim, s| {
             samples.push(*s);
-            links.poses.push(sim.link_poses());
+            links.record(s.t, sim.robot());
         },
     )?;
     let summary = summarise(&samples, drive_start, description, robot.g);

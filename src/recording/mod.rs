@@ -11,7 +11,8 @@
 //! | `/multibody/tf` | `foxglove.FrameTransforms` | world → root link, parent → child for every URDF link |
 //! | `/multibody/scene` | `foxglove.SceneUpdate` | the links' URDF visuals, locked to their frames (1 Hz) |
 //! | `/reduced/tf` | `foxglove.FrameTransforms` | world → `reduced/<run>` per reduced run |
-//! | `/scene` | `foxglove.SceneUpdate` | ghosts of the reduced runs, every path, the ground |
+//! | `/scene` | `foxglove.SceneUpdate` | ghosts of the reduced runs |
+//! | `/paths` | `foxglove.SceneUpdate` | the ground, and every run's path with a marker where it ends (every 5 s) |
 //! | `/multibody/state`, `/reduced/<run>/state` | `State` | every field of [`State`] |
 //! | `/compare/<run>/error` | `Errors` | the run's errors against the multibody per sample |
 //! | `/log` | `foxglove.Log` | start, parameters, divergences, verdicts |
@@ -20,10 +21,11 @@
 
 pub mod framing;
 pub mod inspect;
+pub mod links;
 pub mod scene;
 mod write;
 
-pub use write::{log_writer, write_job, write_recording, write_sim, Recording};
+pub use write::{log_writer, write_job, write_passive, write_recording, write_sim, Recording};
 
 use crate::scenario::RunId;
 use crate::state::State;

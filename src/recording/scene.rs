@@ -1,8 +1,6 @@
-//! What the logs draw: the multibody's links from the URDF's own visual
-//! geometry, the reduced model as a translucent ghost (wheels of radius
+//! What the logs draw (the links: [`super::links`]): the reduced model as a translucent ghost (wheels of radius
 //! r1, r2, shaft, pendulum rod and bob, a radius label), paths, the ground.
 
-use crate::error::Error;
 use crate::state::State;
 use foxglove::messages::{
     Color, CubePrimitive, CylinderPrimitive, FrameTransform, LinePrimitive, Point3, Pose,
@@ -12,6 +10,25 @@ use nalgebra::{UnitQuaternion, Vector3 as V3};
 
 /// The world frame every other frame hangs from.
 pub const WORLD: &str = "world";
+
+/// The multibody's footprint: on the ground under its root, turned by its
+/// heading only, so a view that follows it stays level (ROS's `base_footprint`).
+pub const FOOTPRINT: &str = "multibody/footprint";
+
+/// The footprint's pose (x, y, z, qx, qy, qz, qw): under the shaft centre at
+/// heading θ when the run has a [`State`], else under the root link at its yaw.
+pub fn footprint(state: Option<&State>, root: &[f64; 7]) -> [f64; 7] {
+    let (x, y, yaw) = match state {
+        Some(s) => (s.x, s.y, s.theta),
+        None => {
+            let [_, _, _, qx, qy, qz, qw] = *root;
+            let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(qw, qx, qy, qz));
+            (root[0], root[1], q.euler_angles().2)
+        }
+    };
+    let (s, c) = (yaw / 2.0).sin_cos();
+    [x, y, 0.0, 0.0, 0.0, s, c]
+}
 
 /// A run's colour ([`crate::scenario::run_colour`]) at opacity `alpha`.
 pub fn run_colour(run: &str, alpha: f64) -> Color {
@@ -25,7 +42,7 @@ pub fn stamp(epoch_ns: u64, t: f64) -> Timestamp {
     Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
 }
 
-fn vector(v: V3<f64>) -> Vector3 {
+pub(super) fn vector(v: V3<f64>) -> Vector3 {
     Vector3 {
         x: v.x,
         y: v.y,
@@ -42,7 +59,7 @@ fn quaternion(q: UnitQuaternion<f64>) -> Quaternion {
     }
 }
 
-fn pose(p: V3<f64>, q: UnitQuaternion<f64>) -> Pose {
+pub(super) fn pose(p: V3<f64>, q: UnitQuaternion<f64>) -> Pose {
     Pose {
         position: Some(vector(p)),
         orientation: Some(quaternion(q)),
@@ -87,98 +104,6 @@ pub fn relative(parent: &[f64; 7], child: &[f64; 7]) -> [f64; 7] {
         * (V3::new(child[0], child[1], child[2]) - V3::new(parent[0], parent[1], parent[2]));
     let r = qp.inverse() * qc;
     [t.x, t.y, t.z, r.i, r.j, r.k, r.w]
-}
-
-/// Each URDF link's visuals as an entity locked to the link's frame, so the
-/// robot is drawn from its own description in any viewer.
-pub fn robot_entities(urdf: &str, time: Timestamp) -> Result<Vec<SceneEntity>, Error> {
-    let robot = urdf_rs::read_from_string(urdf).map_err(|e| Error::Urdf {
-        file: "<generated>".into(),
-        line: None,
-        element: "robot".into(),
-        message: e.to_string(),
-    })?;
-    let colour_of = |m: &Option<urdf_rs::Material>| {
-        let named = m.as_ref().and_then(|m| {
-            m.color.clone().or_else(|| {
-                robot
-                    .materials
-                    .iter()
-                    .find(|x| x.name == m.name)
-                    .and_then(|x| x.color.clone())
-            })
-        });
-        named.map_or(
-            Color {
-                r: 0.6,
-                g: 0.6,
-                b: 0.6,
-                a: 1.0,
-            },
-            |c| Color {
-                r: c.rgba.0[0],
-                g: c.rgba.0[1],
-                b: c.rgba.0[2],
-                a: c.rgba.0[3],
-            },
-        )
-    };
-    let mut entities = Vec::new();
-    for link in &robot.links {
-        let mut e = SceneEntity {
-            timestamp: Some(time),
-            frame_id: link.name.clone(),
-            id: format!("link/{}", link.name),
-            frame_locked: true,
-            ..SceneEntity::default()
-        };
-        for v in &link.visual {
-            let [x, y, z] = v.origin.xyz.0;
-            let [roll, pitch, yaw] = v.origin.rpy.0;
-            let at = pose(
-                V3::new(x, y, z),
-                UnitQuaternion::from_euler_angles(roll, pitch, yaw),
-            );
-            let color = Some(colour_of(&v.material));
-            match &v.geometry {
-                urdf_rs::Geometry::Box { size } => e.cubes.push(CubePrimitive {
-                    pose: Some(at),
-                    size: Some(Vector3 {
-                        x: size.0[0],
-                        y: size.0[1],
-                        z: size.0[2],
-                    }),
-                    color,
-                }),
-                urdf_rs::Geometry::Cylinder { radius, length } => {
-                    e.cylinders.push(CylinderPrimitive {
-                        pose: Some(at),
-                        size: Some(Vector3 {
-                            x: 2.0 * radius,
-                            y: 2.0 * radius,
-                            z: *length,
-                        }),
-                        bottom_scale: 1.0,
-                        top_scale: 1.0,
-                        color,
-                    })
-                }
-                urdf_rs::Geometry::Sphere { radius } => e.spheres.push(SpherePrimitive {
-                    pose: Some(at),
-                    size: Some(Vector3 {
-                        x: 2.0 * radius,
-                        y: 2.0 * radius,
-                        z: 2.0 * radius,
-                    }),
-                    color,
-                }),
-                // Meshes and capsules are not in the generated robot.
-                _ => {}
-            }
-        }
-        entities.push(e);
-    }
-    Ok(entities)
 }
 
 /// The reduced model's frame at a sample: at the shaft centre, heading θ,
@@ -253,33 +178,60 @@ pub fn ghost(run: &str, frame: &str, s: &State, ls: f64, lp: f64, time: Timestam
     e
 }
 
-/// A run's whole path as a line strip in the world, at the shaft centres' height 0.
+/// A run's whole path as a line strip in the world, just above the ground
+/// (a multibody's above the reduced runs', and thicker, so it is never
+/// hidden under theirs), with a dot and a label where the run ends.
 pub fn path(run: &str, samples: &[State], time: Timestamp) -> SceneEntity {
     let stride = (samples.len() / 500).max(1);
+    let reference = run.starts_with("multibody");
+    let (z, thickness) = if reference {
+        (0.003, 4.0)
+    } else {
+        (0.001, 3.0)
+    };
     let points = samples
         .iter()
         .step_by(stride)
         .chain(samples.last())
-        .map(|s| point(V3::new(s.x, s.y, 0.001)))
+        .map(|s| point(V3::new(s.x, s.y, z)))
         .collect();
-    SceneEntity {
+    let colour = run_colour(run, 1.0);
+    let mut e = SceneEntity {
         timestamp: Some(time),
         frame_id: WORLD.into(),
         id: format!("path/{run}"),
         lines: vec![LinePrimitive {
             r#type: foxglove::messages::line_primitive::Type::LineStrip as i32,
             pose: Some(pose(V3::zeros(), UnitQuaternion::identity())),
-            thickness: 3.0,
+            thickness,
             scale_invariant: true,
             points,
-            color: Some(run_colour(run, 1.0)),
+            color: Some(colour),
             ..LinePrimitive::default()
         }],
         ..SceneEntity::default()
+    };
+    if let Some(end) = samples.last() {
+        let at = |z: f64| Some(pose(V3::new(end.x, end.y, z), UnitQuaternion::identity()));
+        e.spheres.push(SpherePrimitive {
+            pose: at(0.002),
+            size: Some(vector(V3::new(0.03, 0.03, 0.004))),
+            color: Some(colour),
+        });
+        e.texts.push(TextPrimitive {
+            pose: at(0.05),
+            billboard: true,
+            font_size: 12.0,
+            scale_invariant: true,
+            color: Some(colour),
+            text: format!("{run} ends, t = {:.1} s", end.t),
+        });
     }
+    e
 }
 
-/// The ground: a thin grey slab centred under the paths.
+/// The ground: a thin dark slab centred under the paths, translucent so the
+/// viewer's grid shows through.
 pub fn ground(centre: (f64, f64), half: f64, time: Timestamp) -> SceneEntity {
     SceneEntity {
         timestamp: Some(time),
@@ -296,10 +248,10 @@ pub fn ground(centre: (f64, f64), half: f64, time: Timestamp) -> SceneEntity {
                 z: 0.002,
             }),
             color: Some(Color {
-                r: 0.82,
-                g: 0.82,
-                b: 0.8,
-                a: 1.0,
+                r: 0.35,
+                g: 0.36,
+                b: 0.38,
+                a: 0.6,
             }),
         }],
         ..SceneEntity::default()

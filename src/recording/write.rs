@@ -5,8 +5,8 @@
 
 use super::{error_topic, scene, state_topic, Errors, RobotDescription, EPOCH_NS};
 use crate::error::Error;
-use crate::multibody::{SimRequest, SimRun};
-use crate::robot::Robot;
+use crate::multibody::{PassiveRun, Settings, SimRequest, SimRun};
+use crate::robot::{Description, LoadOptions, Robot};
 use crate::scenario::RunId;
 use crate::state::State;
 use crate::validate::runs::{Outcome, Trajectory};
@@ -23,8 +23,12 @@ const REFRESH: f64 = 5.0;
 
 /// What one log holds, whatever run made it.
 pub struct Recording<'a> {
-    /// The robot (its URDF is logged and attached).
-    pub robot: &'a Robot,
+    /// The robot's URDF (logged and attached).
+    pub urdf: &'a str,
+    /// How the URDF was loaded: its visual meshes are found the same way.
+    pub options: &'a LoadOptions,
+    /// What the reduced runs' ghosts are drawn from (None when there are none).
+    pub description: Option<&'a Description>,
     /// The runs, the multibody's (if any) among them.
     pub trajectories: &'a [Trajectory],
     /// `/log` lines at t = 0: what ran, with what.
@@ -89,7 +93,9 @@ pub fn write_job(path: &Path, out: &JobOutput) -> Result<(), Error> {
         .and_then(|f| f.to_str())
         .unwrap_or("scenario.toml");
     let recording = Recording {
-        robot,
+        urdf: &robot.urdf,
+        options: &robot.options,
+        description: Some(&robot.description),
         trajectories: &out.trajectories,
         preamble: vec![
             format!("{}: {} ({})", out.report.name, s.thesis, out.report.file),
@@ -156,9 +162,59 @@ pub fn write_sim(
         ),
     ]);
     let recording = Recording {
-        robot,
+        urdf: &robot.urdf,
+        options: &robot.options,
+        description: Some(&robot.description),
         trajectories: std::slice::from_ref(&trajectory),
         preamble: vec![drive],
+        closing: summary
+            .lines()
+            .map(|l| (Level::Info, l.to_string()))
+            .collect(),
+        metadata: vec![("sim", metadata)],
+        attachments: Vec::new(),
+    };
+    write_recording(path, &recording)
+}
+
+/// Writes a passive run of any URDF (`urdf`, loaded from `file` with
+/// `options`) to `path`: its link frames and geometry, what ran at the start
+/// and its summary at the end.
+pub fn write_passive(
+    path: &Path,
+    urdf: &str,
+    file: &str,
+    options: &LoadOptions,
+    settings: &Settings,
+    run: &PassiveRun,
+) -> Result<(), Error> {
+    let trajectory = Trajectory {
+        run: RunId::Multibody,
+        samples: Vec::new(),
+        links: run.links.clone(),
+        outcome: Outcome::Finished,
+        wall_seconds: 0.0,
+    };
+    let summary = run.to_string();
+    let metadata = BTreeMap::from([
+        ("urdf".to_string(), file.to_string()),
+        ("mode".to_string(), "passive".to_string()),
+        ("dt".to_string(), settings.dt.to_string()),
+        ("g".to_string(), settings.g.to_string()),
+        (
+            "monodrive".to_string(),
+            env!("CARGO_PKG_VERSION").to_string(),
+        ),
+    ]);
+    let recording = Recording {
+        urdf,
+        options,
+        description: None,
+        trajectories: std::slice::from_ref(&trajectory),
+        preamble: vec![format!(
+            "passive run of {file} ({:?}): joints free, gravity {} m/s², on the ground",
+            run.name, settings.g
+        )],
         closing: summary
             .lines()
             .map(|l| (Level::Info, l.to_string()))
@@ -232,23 +288,34 @@ pub fn write_recording(path: &Path, recording: &Recording) -> Result<(), Error> 
         .create(file)
         .map_err(fox)?;
     let channels = Channels::new(&ctx, recording.trajectories);
-    let robot = recording.robot;
     channels.description.log_with_time(
         &RobotDescription {
-            data: robot.urdf.clone(),
+            data: recording.urdf.to_string(),
         },
         at(0.0),
     );
     for line in &recording.preamble {
         channels.log(0.0, Level::Info, line.clone());
     }
-    let links = scene::robot_entities(&robot.urdf, scene::stamp(EPOCH_NS, 0.0))?;
+    let (links, notes) = super::links::link_entities(
+        recording.urdf,
+        recording.options,
+        scene::stamp(EPOCH_NS, 0.0),
+    )?;
+    for note in notes {
+        channels.log(0.0, Level::Warning, note);
+    }
     let world_statics = world_statics(recording.trajectories);
     write_samples(&channels, recording, &links, &world_statics);
     let end = recording
         .trajectories
         .iter()
-        .filter_map(|t| t.samples.last().map(|s| s.t))
+        .filter_map(|t| {
+            t.samples
+                .last()
+                .map(|s| s.t)
+                .or(t.links.times.last().copied())
+        })
         .fold(0.0, f64::max);
     for t in recording.trajectories {
         if let Outcome::Diverged {
@@ -269,7 +336,7 @@ pub fn write_recording(path: &Path, recording: &Recording) -> Result<(), Error> 
     let urdf = (
         "robot.urdf".to_string(),
         "application/xml",
-        robot.urdf.as_bytes(),
+        recording.urdf.as_bytes(),
     );
     for (name, media_type, data) in std::iter::once(&urdf).chain(&recording.attachments) {
         mcap.attach(&McapAttachment {
@@ -316,6 +383,9 @@ struct Channels {
     description: Channel<RobotDescription>,
     logs: Channel<Log>,
     world_scene: Channel<SceneUpdate>,
+    /// The ground and the paths, on their own topic: a viewer that seeks
+    /// shows each topic's last message, which on `/scene` is a ghost.
+    paths: Channel<SceneUpdate>,
     mb_tf: Channel<FrameTransforms>,
     mb_scene: Channel<SceneUpdate>,
     reduced_tf: Channel<FrameTransforms>,
@@ -332,6 +402,7 @@ impl Channels {
             description: ctx.channel_builder("/robot_description").build(),
             logs: ctx.channel_builder("/log").build(),
             world_scene: ctx.channel_builder("/scene").build(),
+            paths: ctx.channel_builder("/paths").build(),
             mb_tf: ctx.channel_builder("/multibody/tf").build(),
             mb_scene: ctx.channel_builder("/multibody/scene").build(),
             reduced_tf: ctx.channel_builder("/reduced/tf").build(),
@@ -396,19 +467,24 @@ fn write_samples(
         .collect();
     let samples = trajectories
         .iter()
-        .map(|t| t.samples.len())
+        .map(|t| t.samples.len().max(t.links.poses.len()))
         .max()
         .unwrap_or(0);
     let mut next_refresh = 0.0;
     for k in 0..samples {
         let t_k = trajectories
             .iter()
-            .filter_map(|t| t.samples.get(k).map(|s| s.t))
+            .filter_map(|t| {
+                t.samples
+                    .get(k)
+                    .map(|s| s.t)
+                    .or(t.links.times.get(k).copied())
+            })
             .fold(f64::INFINITY, f64::min);
         if t_k >= next_refresh - 1e-9 {
             let world = restamped(world_statics, t_k);
-            channels.world_scene.log_with_time(&world, at(t_k));
-            if multibody.is_some_and(|m| m.samples.get(k).is_some()) {
+            channels.paths.log_with_time(&world, at(t_k));
+            if multibody.is_some_and(|m| m.links.poses.get(k).is_some()) {
                 channels
                     .mb_scene
                     .log_with_time(&restamped(links, t_k), at(t_k));
@@ -430,16 +506,21 @@ fn write_samples(
         if let Some(m) = multibody {
             write_link_frames(&channels.mb_tf, m, k);
         }
-        write_ghosts(channels, recording.robot, &reduced, k);
+        if let Some(description) = recording.description {
+            write_ghosts(channels, description, &reduced, k);
+        }
     }
 }
 
-/// The multibody's link frames at its sample `k`: world → root, parent → child.
+/// The multibody's link frames at its sample `k`: world → root, parent → child,
+/// and world → [`scene::FOOTPRINT`].
 fn write_link_frames(channel: &Channel<FrameTransforms>, m: &Trajectory, k: usize) {
-    let (Some(s), Some(poses)) = (m.samples.get(k), m.links.poses.get(k)) else {
+    let (Some(&t), Some(poses)) = (m.links.times.get(k), m.links.poses.get(k)) else {
         return;
     };
-    let stamp = scene::stamp(EPOCH_NS, s.t);
+    let stamp = scene::stamp(EPOCH_NS, t);
+    let footprint = scene::footprint(m.samples.get(k), &poses[0]);
+    let footprint = scene::transform(stamp, scene::WORLD, scene::FOOTPRINT, &footprint);
     let transforms = m
         .links
         .links
@@ -454,12 +535,13 @@ fn write_link_frames(channel: &Channel<FrameTransforms>, m: &Trajectory, k: usiz
                 &scene::relative(&poses[*p], pose),
             ),
         })
+        .chain(std::iter::once(footprint))
         .collect();
-    channel.log_with_time(&FrameTransforms { transforms }, at(s.t));
+    channel.log_with_time(&FrameTransforms { transforms }, at(t));
 }
 
 /// The reduced runs' frames and ghosts at their sample `k`.
-fn write_ghosts(channels: &Channels, robot: &Robot, reduced: &[&Trajectory], k: usize) {
+fn write_ghosts(channels: &Channels, d: &Description, reduced: &[&Trajectory], k: usize) {
     let present: Vec<(&Trajectory, &State)> = reduced
         .iter()
         .filter_map(|t| t.samples.get(k).map(|s| (*t, s)))
@@ -476,7 +558,6 @@ fn write_ghosts(channels: &Channels, robot: &Robot, reduced: &[&Trajectory], k: 
     channels
         .reduced_tf
         .log_with_time(&FrameTransforms { transforms }, at(first.t));
-    let d = &robot.description;
     let entities = present
         .iter()
         .map(|(t, s)| scene::ghost(&t.run.name(), &frame(t), s, d.ls, d.lp, stamp))

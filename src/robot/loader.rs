@@ -324,6 +324,19 @@ impl LoadedRobot {
         self.refresh_kinematics();
     }
 
+    /// Each link frame's world pose as (x, y, z, qx, qy, qz, qw), in URDF order
+    /// (a link's rigid body is placed at its link frame).
+    pub fn link_poses(&self) -> Vec<[f64; 7]> {
+        self.links
+            .iter()
+            .map(|l| {
+                let b = &self.world.bodies[l.body];
+                let (p, q) = (b.translation(), b.rotation());
+                [p.x, p.y, p.z, q.x, q.y, q.z, q.w]
+            })
+            .collect()
+    }
+
     /// Places the root link at `pose`, carrying the whole robot with it.
     pub fn set_root_pose(&mut self, pose: Pose) {
         let root = self.links[self.root].body;

@@ -42,6 +42,18 @@ pub fn package_path_from_env() -> Vec<PathBuf> {
     dirs
 }
 
+/// The file a URDF mesh filename names when loaded with `options`
+/// ([`MeshSource`]'s rules), for what draws it.
+pub fn resolve_mesh(filename: &str, options: &super::LoadOptions) -> Result<PathBuf, String> {
+    let source = MeshSource::new(
+        options.urdf_dir.as_deref(),
+        &options.package_path,
+        options.mesh_collision,
+        options.allow_large,
+    );
+    source.resolve(filename)
+}
+
 /// Where a URDF's meshes are found and how they are made shapes.
 pub(super) struct MeshSource<'a> {
     /// The URDF's directory, for relative filenames (None for URDF text).

@@ -210,7 +210,10 @@ fn scenario_section(md: &mut String, o: &JobRecord) {
         let _ = writeln!(md, "{}\n", r.note);
     }
     if let Some(urdf) = &o.job.scenario.urdf {
-        let _ = writeln!(md, "Robot: the URDF file `{urdf}` (relative to the scenario file).\n");
+        let _ = writeln!(
+            md,
+            "Robot: the URDF file `{urdf}` (relative to the scenario file).\n"
+        );
     }
     if let Some(e) = &r.error {
         let _ = writeln!(md, "**Error:** {e}\n");

@@ -297,13 +297,10 @@ fn run_multibody(
         sim.push(push);
     }
     let mut samples = Vec::new();
-    let mut links = LinkTrack {
-        links: sim.links(),
-        poses: Vec::new(),
-    };
+    let mut links = LinkTrack::of(sim.robot());
     let run = sim.run(duration, stride, |sim, s| {
         samples.push(*s);
-        links.poses.push(sim.link_poses());
+        links.record(s.t, sim.robot());
         if samples.len() % 100 == 0 {
             progress(s.t / duration);
         }

@@ -277,6 +277,15 @@ pub(crate) struct LoadArgs {
     /// Load a URDF beyond the size caps (64 MiB of URDF, 64 MiB per mesh, 1000 links).
     #[arg(long)]
     pub(crate) allow_large: bool,
+    #[command(flatten)]
+    pub(crate) base: BaseArgs,
+    #[command(flatten)]
+    pub(crate) meshes: MeshArgs,
+}
+
+/// Whether a URDF's root link floats.
+#[derive(Args)]
+pub(crate) struct BaseArgs {
     /// Attach the root link to the world. By default it is fixed when it is
     /// named `world` or has no mass (the ROS and PyBullet convention), and
     /// floats otherwise.
@@ -286,8 +295,6 @@ pub(crate) struct LoadArgs {
     /// (which is then an error).
     #[arg(long)]
     pub(crate) floating_base: bool,
-    #[command(flatten)]
-    pub(crate) meshes: MeshArgs,
 }
 
 /// Where a URDF's meshes are found and how they collide.
@@ -373,11 +380,15 @@ pub(crate) struct SimArgs {
     /// default: 4).
     #[arg(long)]
     pub(crate) pgs: Option<usize>,
-    /// Simulate this URDF instead of the one generated from the parameters.
+    /// Simulate this URDF instead of the one generated from the parameters. A
+    /// URDF that is not a monodrive robot runs passively: joints free, under
+    /// gravity, on the ground.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["params", "set"])]
     pub(crate) urdf: Option<PathBuf>,
     #[command(flatten)]
     pub(crate) meshes: MeshArgs,
+    #[command(flatten)]
+    pub(crate) base: BaseArgs,
     #[command(flatten)]
     pub(crate) robot: RobotArgs,
     /// Print JSON.

@@ -1,23 +1,31 @@
 //! `monodrive sim`: one multibody run on a ramped motor and a held carriage.
 
-use super::urdf::mesh_options;
+use super::urdf::{base, mesh_options};
 use super::{params, print_json};
 use crate::cli::{Law, SimArgs};
 use monodrive::control::MotorLaw;
-use monodrive::multibody::{simulate, SimRequest};
+use monodrive::multibody::{simulate, simulate_passive, Settings, SimRequest};
 use monodrive::params::Params;
-use monodrive::robot::{LoadOptions, Robot};
+use monodrive::robot::{load_urdf_str, LoadOptions, Robot};
 use monodrive::Error;
+use std::path::Path;
 
-/// Simulates, writes `--samples` and `--log` if asked, and prints the run's summary.
+/// Simulates, writes `--samples` and `--log` if asked, and prints the run's
+/// summary; a URDF that is not a monodrive robot runs passively.
 pub(crate) fn run(a: &SimArgs) -> Result<(), Error> {
     let robot = match &a.urdf {
         Some(path) => {
             let options = LoadOptions {
                 allow_large: a.allow_large,
+                base: base(&a.base),
                 ..mesh_options(&a.meshes)
             };
-            Robot::from_file(path, options, Params::default().g)?
+            match Robot::from_file(path, options.clone(), Params::default().g) {
+                Err(Error::NotMonodrive { message, .. }) => {
+                    return passive(a, path, options, &message)
+                }
+                robot => robot?,
+            }
         }
         None => Robot::new(&params(&a.robot)?)?,
     };
@@ -33,10 +41,7 @@ pub(crate) fn run(a: &SimArgs) -> Result<(), Error> {
         allow_large: a.allow_large,
         ..SimRequest::default()
     };
-    request.settings.dt = a.dt;
-    request.settings.solver_iterations = a.substeps;
-    request.settings.internal_pgs_iterations = a.pgs;
-    request.settings.g = robot.g;
+    request.settings = settings(a, robot.g);
     let run = simulate(&robot, &request)?;
     if let Some(path) = &a.samples {
         let json = run.samples_json(&request).to_string();
@@ -50,5 +55,46 @@ pub(crate) fn run(a: &SimArgs) -> Result<(), Error> {
     } else {
         print!("{run}");
     }
+    Ok(())
+}
+
+/// The solver settings of the command line, under gravity `g`.
+fn settings(a: &SimArgs, g: f64) -> Settings {
+    Settings {
+        dt: a.dt,
+        solver_iterations: a.substeps,
+        internal_pgs_iterations: a.pgs,
+        g,
+        ..Settings::default()
+    }
+}
+
+/// Runs a URDF that is not a monodrive robot (`why`) passively, logs it if
+/// asked, and prints what happened.
+fn passive(a: &SimArgs, path: &Path, mut options: LoadOptions, why: &str) -> Result<(), Error> {
+    if a.samples.is_some() || a.json {
+        return Err(Error::Argument {
+            flag: "--urdf",
+            value: path.display().to_string(),
+            message: format!("--samples and --json need a monodrive robot ({why})"),
+        });
+    }
+    let request = SimRequest {
+        duration: a.duration,
+        allow_large: a.allow_large,
+        settings: settings(a, Params::default().g),
+        ..SimRequest::default()
+    };
+    request.validate_run()?;
+    let urdf = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let file = path.display().to_string();
+    options.urdf_dir = path.parent().map(Path::to_path_buf);
+    let loaded = load_urdf_str(&urdf, &file, &options)?;
+    println!("{file} is not a monodrive robot ({why}): it runs passively");
+    let run = simulate_passive(loaded, a.duration, &request.settings, request.sample_every)?;
+    if let Some(log) = &a.log {
+        monodrive::recording::write_passive(log, &urdf, &file, &options, &request.settings, &run)?;
+    }
+    print!("{run}");
     Ok(())
 }

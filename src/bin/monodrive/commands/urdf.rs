@@ -1,7 +1,7 @@
 //! `monodrive urdf` (print the generated URDF) and `urdf check FILE`.
 
 use super::{params, print_json};
-use crate::cli::{LoadArgs, MeshArgs, MeshMode, RobotArgs, UrdfCommand};
+use crate::cli::{BaseArgs, LoadArgs, MeshArgs, MeshMode, RobotArgs, UrdfCommand};
 use monodrive::robot::{
     generate_urdf, load_urdf_file, package_path_from_env, Base, CheckReport, LoadOptions,
     MeshCollision,
@@ -27,15 +27,19 @@ pub(crate) fn run(check: Option<UrdfCommand>, robot: &RobotArgs) -> Result<(), E
 
 /// The loader's options from the command line's.
 fn load_options(a: &LoadArgs) -> LoadOptions {
-    let base = match (a.fixed_base, a.floating_base) {
+    LoadOptions {
+        allow_large: a.allow_large,
+        base: base(&a.base),
+        ..mesh_options(&a.meshes)
+    }
+}
+
+/// `--fixed-base` / `--floating-base`.
+pub(crate) fn base(a: &BaseArgs) -> Base {
+    match (a.fixed_base, a.floating_base) {
         (true, _) => Base::Fixed,
         (_, true) => Base::Floating,
         _ => Base::Conventional,
-    };
-    LoadOptions {
-        allow_large: a.allow_large,
-        base,
-        ..mesh_options(&a.meshes)
     }
 }
 
