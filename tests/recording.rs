@@ -104,10 +104,21 @@ fn a_log_reads_back_with_every_sample_metadata_and_attachment() {
     let (a, b) = (&derived.samples[100], &mb.samples[100]);
     assert_eq!(field(e, "position"), (a.x - b.x).hypot(a.y - b.y));
     assert_eq!(field(e, "heading"), a.theta - b.theta);
-    // One transform per URDF link, whose names the frames carry.
-    let (_, tf) = &by_topic["/multibody/tf"][0];
+    // One transform per URDF link, whose names the frames carry, and the
+    // footprint: under the shaft centre, turned by the heading only.
+    let (_, tf) = &by_topic["/multibody/tf"][100];
     let transforms = tf.get_field_by_name("transforms").unwrap();
-    assert_eq!(transforms.as_list().unwrap().len(), mb.links.links.len());
+    let transforms = transforms.as_list().unwrap();
+    assert_eq!(transforms.len(), mb.links.links.len() + 1);
+    let footprint = transforms.last().unwrap().as_message().unwrap();
+    let child = footprint.get_field_by_name("child_frame_id").unwrap();
+    assert_eq!(child.as_str(), Some("multibody/footprint"));
+    let part = |name: &str, axis: &str| {
+        let v = footprint.get_field_by_name(name).unwrap();
+        field(v.as_message().unwrap(), axis)
+    };
+    assert_eq!((part("translation", "x"), part("translation", "z")), (b.x, 0.0));
+    assert!((2.0 * part("rotation", "z").atan2(part("rotation", "w")) - b.theta).abs() < 1e-12);
 
     let summary = inspect::summarise(&path).unwrap();
     assert_eq!(summary.time_range, (EPOCH_NS, EPOCH_NS + 1_500_000_000));

@@ -23,11 +23,34 @@ pub fn percent(x: f64) -> String {
     }
 }
 
-/// A metric's value in the unit a reader expects of it: mm for the static
-/// lengths, % for the relative errors, [`number`] otherwise.
+/// A metric's value with its unit: mm for the static lengths, mm (or m from
+/// 1 m) for the other lengths, mrad (or rad from 1 rad) for angles, % for the
+/// relative errors; a thesis range's distance in its quantity's unit, bare.
 pub fn value(metric: Metric, x: f64) -> String {
+    let scaled = |small: &str, large: &str| {
+        if x.is_nan() {
+            "–".into()
+        } else if x.abs() < 1.0 {
+            format!("{:.2} {small}", 1000.0 * x)
+        } else {
+            format!("{x:.3} {large}")
+        }
+    };
     match metric {
         Metric::R1Max | Metric::R2Max | Metric::HeightMax => format!("{:.2} mm", 1000.0 * x),
+        Metric::PositionRms
+        | Metric::PositionMax
+        | Metric::PositionFinal
+        | Metric::R1Rms
+        | Metric::R2Rms
+        | Metric::GoalMiss => scaled("mm", "m"),
+        Metric::HeadingRms
+        | Metric::HeadingMax
+        | Metric::HeadingFinal
+        | Metric::PhiRms
+        | Metric::GammaRms
+        | Metric::GoalHeading
+        | Metric::BetaMax => scaled("mrad", "rad"),
         Metric::HeadingChangeRelative
         | Metric::HeadingRateRelative
         | Metric::SpeedRelative
@@ -35,7 +58,7 @@ pub fn value(metric: Metric, x: f64) -> String {
         | Metric::PathLengthRelative
         | Metric::TurningRadiusRelative
         | Metric::LoadRelativeMax => percent(x),
-        _ => number(x),
+        Metric::ThesisRangeMax => number(x),
     }
 }
 

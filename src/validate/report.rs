@@ -3,7 +3,7 @@
 //! its plots).
 
 use super::findings::{self, Findings};
-use super::format::number;
+use super::format::{number, value};
 use super::{plots, JobOutput, JobRecord};
 use crate::error::Error;
 use crate::output::{write_atomically, Manifest};
@@ -35,7 +35,7 @@ pub fn summary_table(outputs: &[JobRecord]) -> String {
                 .iter()
                 .map(|(m, b)| (m, j.metrics.get(m).copied().unwrap_or(f64::NAN), b))
                 .max_by(|a, b| (a.1 / a.2).total_cmp(&(b.1 / b.2)))
-                .map(|(m, v, b)| format!("{} {} / {}", m.name(), number(v), number(*b)))
+                .map(|(m, v, b)| format!("{} {} / {}", m.name(), value(*m, v), value(*m, *b)))
                 .unwrap_or_default();
             let _ = writeln!(
                 out,
@@ -166,7 +166,7 @@ fn markdown(outputs: &[JobRecord], findings: &Findings, wall: f64) -> String {
             let _ = writeln!(md, "| {} | – | – | – | ERROR | {e} |", o.report.name);
         }
         for j in &o.report.judgements {
-            let beyond = j.beyond(|_, v| number(v));
+            let beyond = j.beyond(value);
             let reading = if j.verdict.is_expected(j.expected) {
                 j.reading()
             } else {
@@ -286,17 +286,18 @@ fn scenario_section(md: &mut String, o: &JobRecord) {
         }
         let _ = writeln!(md, "| metric | value | bound |\n|---|---|---|");
         for (m, v) in &j.metrics {
-            let bound = j.tolerances.get(m).map_or(String::new(), |b| number(*b));
-            let value = j.spread.get(m).map_or(number(*v), |s| {
+            let show = |x: f64| value(*m, x);
+            let bound = j.tolerances.get(m).map_or(String::new(), |b| show(*b));
+            let shown = j.spread.get(m).map_or(show(*v), |s| {
                 format!(
                     "{} ± {} [{} … {}]",
-                    number(s.mean),
-                    number(s.standard_error),
-                    number(s.min),
-                    number(s.max)
+                    show(s.mean),
+                    show(s.standard_error),
+                    show(s.min),
+                    show(s.max)
                 )
             });
-            let _ = writeln!(md, "| {} | {value} | {bound} |", m.name());
+            let _ = writeln!(md, "| {} | {shown} | {bound} |", m.name());
         }
         md.push('\n');
     }
