@@ -117,7 +117,10 @@ fn a_log_reads_back_with_every_sample_metadata_and_attachment() {
         let v = footprint.get_field_by_name(name).unwrap();
         field(v.as_message().unwrap(), axis)
     };
-    assert_eq!((part("translation", "x"), part("translation", "z")), (b.x, 0.0));
+    assert_eq!(
+        (part("translation", "x"), part("translation", "z")),
+        (b.x, 0.0)
+    );
     assert!((2.0 * part("rotation", "z").atan2(part("rotation", "w")) - b.theta).abs() < 1e-12);
 
     let summary = inspect::summarise(&path).unwrap();

@@ -10,6 +10,8 @@ use crate::scenario::Metric;
 use serde::Serialize;
 use std::fmt::Write as _;
 
+/// The file of the turning chart ([`super::plots::turning_chart`]) in `plots/`.
+pub const TURNING_CHART: &str = "turning.svg";
 /// One row: a model's error against the multibody next to the other's.
 #[derive(Debug, Clone, Serialize)]
 pub struct Finding {
@@ -394,6 +396,7 @@ pub fn markdown(f: &Findings) -> String {
             f.turn_ratios.len(),
             list.join(", ")
         );
+        let _ = writeln!(md, "![turning](plots/{TURNING_CHART})\n");
     }
     if !f.derived_failures.is_empty() {
         let _ = writeln!(md, "**Where `derived` leaves its tolerance against the multibody** (each expected, a finding):\n");

@@ -6,6 +6,7 @@
 use super::JobOutput;
 use crate::error::Error;
 use crate::state::State;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::{CoordTranslate, Shift};
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -115,6 +116,13 @@ fn tick(v: &f64) -> String {
     format!("{}", if rounded == 0.0 { 0.0 } else { rounded })
 }
 
+/// Width of the legend column right of a chart's axes \[px\].
+const LEGEND_WIDTH: u32 = 230;
+
+/// Markers along a multibody line, so that it reads as the reference even
+/// where a reduced model's line lies on it.
+const MARKERS: usize = 24;
+
 fn draw_chart(
     path: &Path,
     title: &str,
@@ -123,12 +131,19 @@ fn draw_chart(
     equal: bool,
 ) -> Result<(), Error> {
     let err = plot_error(path);
-    let size = if equal { (720, 720) } else { (900, 520) };
+    let size = if equal {
+        (720 + LEGEND_WIDTH, 720)
+    } else {
+        (900 + LEGEND_WIDTH, 520)
+    };
     let root = SVGBackend::new(path, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let root = root
+        .titled(title, ("sans-serif", 18))
+        .map_err(|e| err(e.to_string()))?;
+    let (plot, legend) = root.split_horizontally(root.dim_in_pixel().0 - LEGEND_WIDTH);
     let ((x0, x1), (y0, y1)) = bounds(lines, equal);
-    let mut c = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 18))
+    let mut c = ChartBuilder::on(&plot)
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(70)
@@ -144,38 +159,66 @@ fn draw_chart(
     // The multibody last, so that no reduced model's line hides it.
     let mut ordered: Vec<&Line> = lines.iter().collect();
     ordered.sort_by_key(|l| l.label.starts_with("multibody"));
-    for l in ordered {
-        let style = ShapeStyle::from(l.colour).stroke_width(2);
-        let pts = l
-            .points
-            .iter()
-            .copied()
-            .filter(|p| p.0.is_finite() && p.1.is_finite());
-        let colour = l.colour;
-        let series = match l.stroke {
-            Stroke::Markers => c
-                .draw_series(pts.map(|p| Circle::new(p, 4, style)))
-                .map_err(|e| err(e.to_string()))?,
-            Stroke::Solid => c
-                .draw_series(LineSeries::new(pts, style))
-                .map_err(|e| err(e.to_string()))?,
-            Stroke::Dashed => c
-                .draw_series(DashedLineSeries::new(pts, 8, 5, style))
-                .map_err(|e| err(e.to_string()))?,
-        };
-        let stroke = l.stroke;
-        series.label(l.label.clone()).legend(move |(x, y)| {
-            let line = colour.stroke_width(2);
-            match stroke {
-                Stroke::Markers => Circle::new((x + 10, y), 4, line).into_dyn(),
-                Stroke::Solid => PathElement::new(vec![(x, y), (x + 20, y)], line).into_dyn(),
-                Stroke::Dashed => {
-                    DashedPathElement::new(vec![(x, y), (x + 20, y)], 8, 4, line).into_dyn()
-                }
-            }
-        });
+    for l in &ordered {
+        draw_line(&mut c, l).map_err(&err)?;
     }
-    legend_and_write(&mut c, &root, SeriesLabelPosition::UpperLeft, &err)
+    draw_legend(&legend, &ordered).map_err(&err)?;
+    root.present().map_err(|e| err(e.to_string()))
+}
+
+/// One line in its stroke; a multibody's also with [`MARKERS`] markers.
+fn draw_line<'a>(
+    c: &mut ChartContext<'a, SVGBackend<'a>, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    l: &Line,
+) -> Result<(), String> {
+    let style = ShapeStyle::from(l.colour).stroke_width(2);
+    let finite: Vec<(f64, f64)> = l
+        .points
+        .iter()
+        .copied()
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+        .collect();
+    let e = |e: DrawingAreaErrorKind<_>| e.to_string();
+    match l.stroke {
+        Stroke::Markers => c.draw_series(finite.iter().map(|&p| Circle::new(p, 4, style))),
+        Stroke::Solid => c.draw_series(LineSeries::new(finite.iter().copied(), style)),
+        Stroke::Dashed => c.draw_series(DashedLineSeries::new(finite.iter().copied(), 8, 5, style)),
+    }
+    .map_err(e)?;
+    if l.label.starts_with("multibody") && l.stroke != Stroke::Markers {
+        let every = (finite.len() / MARKERS).max(1);
+        let marks = finite
+            .iter()
+            .step_by(every)
+            .map(|&p| Circle::new(p, 3, style.filled()));
+        c.draw_series(marks).map_err(e)?;
+    }
+    Ok(())
+}
+
+/// The legend, in its own column beside the axes: each line's stroke (and a
+/// multibody's marker) and its label.
+fn draw_legend(area: &DrawingArea<SVGBackend, Shift>, lines: &[&Line]) -> Result<(), String> {
+    let e = |e: DrawingAreaErrorKind<_>| e.to_string();
+    let font = ("sans-serif", 14).into_font().color(&BLACK);
+    for (k, l) in lines.iter().rev().enumerate() {
+        let y = 50 + 22 * k as i32;
+        let line = ShapeStyle::from(l.colour).stroke_width(2);
+        let sample = vec![(8, y), (36, y)];
+        match l.stroke {
+            Stroke::Markers => area.draw(&Circle::new((22, y), 4, line)),
+            Stroke::Solid => area.draw(&PathElement::new(sample, line)),
+            Stroke::Dashed => area.draw(&DashedPathElement::new(sample, 8, 4, line)),
+        }
+        .map_err(e)?;
+        if l.label.starts_with("multibody") && l.stroke != Stroke::Markers {
+            area.draw(&Circle::new((22, y), 3, line.filled()))
+                .map_err(e)?;
+        }
+        area.draw(&Text::new(l.label.clone(), (44, y - 7), font.clone()))
+            .map_err(e)?;
+    }
+    Ok(())
 }
 
 /// One labelled set of points of a scatter plot, each point with its own tag.
@@ -285,6 +328,16 @@ fn draw_log_x_scatter(
     legend_and_write(&mut c, &root, SeriesLabelPosition::LowerRight, &err)
 }
 
+/// A time-series view of a dynamic job: file suffix, title, axes, equal
+/// scales, and the point of a sample.
+type View<'a> = (
+    &'a str,
+    &'a str,
+    (&'a str, &'a str),
+    bool,
+    &'a dyn Fn(&State) -> (f64, f64),
+);
+
 fn series(samples: &[State], f: impl Fn(&State) -> (f64, f64)) -> Vec<(f64, f64)> {
     samples.iter().map(f).collect()
 }
@@ -304,184 +357,263 @@ pub fn scenario_plots(dir: &Path, o: &JobOutput) -> Result<Vec<String>, Error> {
             Ok(())
         };
     if o.report.kind == super::Kind::Dynamic {
-        let line = |t: &super::Trajectory, f: &dyn Fn(&State) -> (f64, f64)| Line {
-            label: t.run.name(),
-            colour: colour(&t.run.name()),
-            points: series(&t.samples, f),
-            stroke: Stroke::Solid,
-        };
-        let paths = o
-            .trajectories
+        dynamic_plots(o, &mut emit)?;
+    } else {
+        static_plots(o, &mut emit)?;
+    }
+    Ok(files)
+}
+
+/// What draws one chart of a job: file suffix, title, axes, lines, equal scales.
+type Emit<'a> = dyn FnMut(&str, String, (&str, &str), Vec<Line>, bool) -> Result<(), Error> + 'a;
+
+/// A dynamic job's charts: paths and headings (and the multibody's window of
+/// them), chapter 5's plan, errors against the multibody, the wheel radii.
+fn dynamic_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
+    let line = |t: &super::Trajectory, f: &dyn Fn(&State) -> (f64, f64)| Line {
+        label: t.run.name(),
+        colour: colour(&t.run.name()),
+        points: series(&t.samples, f),
+        stroke: Stroke::Solid,
+    };
+    // The multibody's window, when it is much shorter than the reduced runs.
+    let end = |t: &super::Trajectory| t.samples.last().map_or(0.0, |s| s.t);
+    let longest = o.trajectories.iter().map(end).fold(0.0, f64::max);
+    let window = o
+        .trajectories
+        .iter()
+        .find(|t| t.run.name() == "multibody")
+        .map(end)
+        .filter(|&t| t < 0.8 * longest);
+    let until = |t: &super::Trajectory, f: &dyn Fn(&State) -> (f64, f64), t_end: f64| Line {
+        points: t
+            .samples
             .iter()
-            .map(|t| line(t, &|s| (s.x, s.y)))
-            .collect();
-        emit(
+            .filter(|s| s.t <= t_end + 1e-9)
+            .map(f)
+            .collect(),
+        ..line(t, f)
+    };
+    let views: [View; 2] = [
+        (
             "path",
-            format!("{}: paths of the shaft centre", o.report.name),
+            "paths of the shaft centre",
             ("x [m]", "y [m]"),
-            paths,
+            true,
+            &|s| (s.x, s.y),
+        ),
+        (
+            "heading",
+            "heading θ",
+            ("t [s]", "θ [rad]"),
+            false,
+            &|s| (s.t, s.theta),
+        ),
+    ];
+    for (suffix, what, axes, equal, f) in views {
+        let lines = o.trajectories.iter().map(|t| line(t, f)).collect();
+        emit(
+            suffix,
+            format!("{}: {what}", o.report.name),
+            axes,
+            lines,
+            equal,
+        )?;
+        if let Some(t_end) = window {
+            let lines = o.trajectories.iter().map(|t| until(t, f, t_end)).collect();
+            let title = format!("{}: {what}, the multibody's {t_end:.0} s", o.report.name);
+            emit(&format!("{suffix}-window"), title, axes, lines, equal)?;
+        }
+    }
+    let run = |name: &str| o.trajectories.iter().find(|t| t.run.name() == name);
+    if let (Some(plan), Some(reduced), Some(mb)) =
+        (run("derived/perfect"), run("derived"), run("multibody"))
+    {
+        // Chapter 5: the plan, the reduced model driving it, the multibody driving it.
+        let lines = [
+            (plan, "plan (derived on perfect steps)"),
+            (reduced, "derived"),
+            (mb, "multibody"),
+        ]
+        .into_iter()
+        .map(|(t, label)| Line {
+            label: label.into(),
+            colour: colour(&t.run.name()),
+            points: series(&t.samples, |s| (s.x, s.y)),
+            stroke: Stroke::Solid,
+        })
+        .collect();
+        emit(
+            "plan",
+            format!(
+                "{}: the plan, and derived and the multibody driving it open loop",
+                o.report.name
+            ),
+            ("x [m]", "y [m]"),
+            lines,
             true,
         )?;
-        let headings = o
+    }
+    if let Some(mb) = o.trajectories.iter().find(|t| t.run.name() == "multibody") {
+        let errors = o
             .trajectories
             .iter()
-            .map(|t| line(t, &|s| (s.t, s.theta)))
-            .collect();
-        emit(
-            "heading",
-            format!("{}: heading θ", o.report.name),
-            ("t [s]", "θ [rad]"),
-            headings,
-            false,
-        )?;
-        let run = |name: &str| o.trajectories.iter().find(|t| t.run.name() == name);
-        if let (Some(plan), Some(reduced), Some(mb)) =
-            (run("derived/perfect"), run("derived"), run("multibody"))
-        {
-            // Chapter 5: the plan, the reduced model driving it, the multibody driving it.
-            let lines = [
-                (plan, "plan (derived on perfect steps)"),
-                (reduced, "derived"),
-                (mb, "multibody"),
-            ]
-            .into_iter()
-            .map(|(t, label)| Line {
-                label: label.into(),
+            .filter(|t| t.run.name() != "multibody")
+            .map(|t| Line {
+                label: format!("{} − multibody", t.run.name()),
                 colour: colour(&t.run.name()),
-                points: series(&t.samples, |s| (s.x, s.y)),
+                points: t
+                    .samples
+                    .iter()
+                    .zip(&mb.samples)
+                    .map(|(a, b)| (b.t, (a.x - b.x).hypot(a.y - b.y)))
+                    .collect(),
                 stroke: Stroke::Solid,
             })
             .collect();
-            emit(
-                "plan",
-                format!(
-                    "{}: the plan, and derived and the multibody driving it open loop",
-                    o.report.name
-                ),
-                ("x [m]", "y [m]"),
-                lines,
-                true,
-            )?;
-        }
-        if let Some(mb) = o.trajectories.iter().find(|t| t.run.name() == "multibody") {
-            let errors = o
-                .trajectories
-                .iter()
-                .filter(|t| t.run.name() != "multibody")
-                .map(|t| Line {
-                    label: format!("{} − multibody", t.run.name()),
+        emit(
+            "error",
+            format!("{}: position error against the multibody", o.report.name),
+            ("t [s]", "|Δp| [m]"),
+            errors,
+            false,
+        )?;
+        let mut radii = Vec::new();
+        for t in &o.trajectories {
+            for (wheel, f) in [
+                ("r1", (|s: &State| s.r1) as fn(&State) -> f64),
+                ("r2", |s: &State| s.r2),
+            ] {
+                radii.push(Line {
+                    label: format!("{} {wheel}", t.run.name()),
                     colour: colour(&t.run.name()),
-                    points: t
-                        .samples
-                        .iter()
-                        .zip(&mb.samples)
-                        .map(|(a, b)| (b.t, (a.x - b.x).hypot(a.y - b.y)))
-                        .collect(),
-                    stroke: Stroke::Solid,
-                })
-                .collect();
-            emit(
-                "error",
-                format!("{}: position error against the multibody", o.report.name),
-                ("t [s]", "|Δp| [m]"),
-                errors,
-                false,
-            )?;
-            let mut radii = Vec::new();
-            for t in &o.trajectories {
-                for (wheel, f) in [
-                    ("r1", (|s: &State| s.r1) as fn(&State) -> f64),
-                    ("r2", |s: &State| s.r2),
-                ] {
-                    radii.push(Line {
-                        label: format!("{} {wheel}", t.run.name()),
-                        colour: colour(&t.run.name()),
-                        points: series(&t.samples, |s| (s.t, f(s))),
-                        stroke: if wheel == "r1" {
-                            Stroke::Solid
-                        } else {
-                            Stroke::Dashed
-                        },
-                    });
-                }
-            }
-            emit(
-                "radii",
-                format!("{}: wheel radii", o.report.name),
-                ("t [s]", "r [m]"),
-                radii,
-                false,
-            )?;
-        }
-    } else {
-        let measured = o.report.points.get("multibody");
-        let multibody = |points: Vec<(f64, f64)>| Line {
-            label: "multibody".into(),
-            colour: colour("multibody"),
-            points,
-            stroke: Stroke::Markers,
-        };
-        // Over γ (Figs. 3.3–3.12): the exact solution at every d of the
-        // scenario, the other models at its first d.
-        let mut ds: Vec<f64> = o.curves.over_gamma.iter().map(|c| c.0).collect();
-        ds.dedup();
-        type Of = fn(&super::StaticPoint) -> f64;
-        let quantities: [(&str, Of); 3] =
-            [("r1", |p| p.r1), ("r2", |p| p.r2), ("height", |p| p.height)];
-        for (quantity, f) in quantities {
-            let axis = format!("{quantity} [m]");
-            let mut over_d: Vec<Line> = o
-                .curves
-                .over_d
-                .iter()
-                .map(|(model, pts)| Line {
-                    label: model.clone(),
-                    colour: colour(model),
-                    points: pts.iter().map(|p| (p.d, f(p))).collect(),
-                    stroke: Stroke::Solid,
-                })
-                .collect();
-            let mut over_gamma = Vec::new();
-            for (k, (d, model, pts)) in o.curves.over_gamma.iter().enumerate() {
-                let exact = model == "exact";
-                if !exact && *d != ds[0] {
-                    continue;
-                }
-                let (r, g, b) = Palette99::pick(k).to_rgba().rgb();
-                over_gamma.push(Line {
-                    label: format!("{model}, d = {d}"),
-                    colour: if exact && ds.len() > 1 {
-                        RGBColor(r, g, b)
+                    points: series(&t.samples, |s| (s.t, f(s))),
+                    stroke: if wheel == "r1" {
+                        Stroke::Solid
                     } else {
-                        colour(model)
+                        Stroke::Dashed
                     },
-                    points: pts.iter().map(|p| (p.gamma, f(p))).collect(),
-                    stroke: Stroke::Solid,
                 });
             }
-            if let Some(m) = measured {
-                let at_rest = m.iter().filter(|p| p.gamma.abs() < 0.02);
-                over_d.push(multibody(at_rest.map(|p| (p.d, f(p))).collect()));
-                over_gamma.push(multibody(m.iter().map(|p| (p.gamma, f(p))).collect()));
+        }
+        emit(
+            "radii",
+            format!("{}: wheel radii", o.report.name),
+            ("t [s]", "r [m]"),
+            radii,
+            false,
+        )?;
+    }
+    Ok(())
+}
+
+/// A kinetostatic job's charts: r1, r2 and the height against d and against
+/// γ, each model's curve with the multibody's measured points.
+fn static_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
+    let measured = o.report.points.get("multibody");
+    let multibody = |points: Vec<(f64, f64)>| Line {
+        label: "multibody".into(),
+        colour: colour("multibody"),
+        points,
+        stroke: Stroke::Markers,
+    };
+    // Over γ (Figs. 3.3–3.12): the exact solution at every d of the
+    // scenario, the other models at its first d.
+    let mut ds: Vec<f64> = o.curves.over_gamma.iter().map(|c| c.0).collect();
+    ds.dedup();
+    type Of = fn(&super::StaticPoint) -> f64;
+    let quantities: [(&str, Of); 3] =
+        [("r1", |p| p.r1), ("r2", |p| p.r2), ("height", |p| p.height)];
+    for (quantity, f) in quantities {
+        let axis = format!("{quantity} [m]");
+        let mut over_d: Vec<Line> = o
+            .curves
+            .over_d
+            .iter()
+            .map(|(model, pts)| Line {
+                label: model.clone(),
+                colour: colour(model),
+                points: pts.iter().map(|p| (p.d, f(p))).collect(),
+                stroke: Stroke::Solid,
+            })
+            .collect();
+        let mut over_gamma = Vec::new();
+        for (k, (d, model, pts)) in o.curves.over_gamma.iter().enumerate() {
+            let exact = model == "exact";
+            if !exact && *d != ds[0] {
+                continue;
             }
-            let title = |against: &str| format!("{}: {quantity} against {against}", o.report.name);
+            let (r, g, b) = Palette99::pick(k).to_rgba().rgb();
+            over_gamma.push(Line {
+                label: format!("{model}, d = {d}"),
+                colour: if exact && ds.len() > 1 {
+                    RGBColor(r, g, b)
+                } else {
+                    colour(model)
+                },
+                points: pts.iter().map(|p| (p.gamma, f(p))).collect(),
+                stroke: Stroke::Solid,
+            });
+        }
+        if ds.len() > 1 && quantity != "height" {
+            // Fig. 3.3: the γ effect, invisible on an axis spanning every d,
+            // as each d's change from its value at γ = 0.
+            let change = gamma_change(o, f);
             emit(
-                &format!("{quantity}-d"),
-                title("d at γ = 0"),
-                ("d [m]", &axis),
-                over_d,
-                false,
-            )?;
-            emit(
-                &format!("{quantity}-gamma"),
-                title("γ"),
-                ("γ [rad]", &axis),
-                over_gamma,
+                &format!("{quantity}-change-gamma"),
+                format!("{}: {quantity}(γ) − {quantity}(0) at each d", o.report.name),
+                ("γ [rad]", &format!("Δ{quantity} [mm]")),
+                change,
                 false,
             )?;
         }
+        if let Some(m) = measured {
+            let at_rest = m.iter().filter(|p| p.gamma.abs() < 0.02);
+            over_d.push(multibody(at_rest.map(|p| (p.d, f(p))).collect()));
+            over_gamma.push(multibody(m.iter().map(|p| (p.gamma, f(p))).collect()));
+        }
+        let title = |against: &str| format!("{}: {quantity} against {against}", o.report.name);
+        emit(
+            &format!("{quantity}-d"),
+            title("d at γ = 0"),
+            ("d [m]", &axis),
+            over_d,
+            false,
+        )?;
+        emit(
+            &format!("{quantity}-gamma"),
+            title("γ"),
+            ("γ [rad]", &axis),
+            over_gamma,
+            false,
+        )?;
     }
-    Ok(files)
+    Ok(())
+}
+
+/// The exact model's curves over γ, each as its change from its value at the
+/// γ nearest 0 \[mm\], one line per d.
+fn gamma_change(o: &JobOutput, f: fn(&super::StaticPoint) -> f64) -> Vec<Line> {
+    let exact = o.curves.over_gamma.iter().filter(|c| c.1 == "exact");
+    exact
+        .enumerate()
+        .map(|(k, (d, _, pts))| {
+            let rest = pts
+                .iter()
+                .min_by(|a, b| a.gamma.abs().total_cmp(&b.gamma.abs()));
+            let at_rest = rest.map_or(f64::NAN, f);
+            let (r, g, b) = Palette99::pick(k).to_rgba().rgb();
+            Line {
+                label: format!("exact, d = {d}"),
+                colour: RGBColor(r, g, b),
+                points: pts
+                    .iter()
+                    .map(|p| (p.gamma, 1000.0 * (f(p) - at_rest)))
+                    .collect(),
+                stroke: Stroke::Solid,
+            }
+        })
+        .collect()
 }
 
 /// Draws a validity map as a heatmap into `dir/<map stem>.svg`: one cell per
@@ -578,6 +710,68 @@ fn draw_validity_map(path: &Path, m: &super::findings::ValidityMap) -> Result<()
         }
     }
     root.present().map_err(|e| err(e.to_string()))
+}
+
+/// Draws the multibody's heading change as a share of derived's, one bar per
+/// constant-d run, beside a line at 100 %, into `dir/turning.svg`.
+pub fn turning_chart(dir: &Path, ratios: &[(String, f64)]) -> Result<String, Error> {
+    let file = super::findings::TURNING_CHART;
+    crate::output::write_through(&dir.join(file), |temp| draw_turning(temp, ratios))?;
+    Ok(file.into())
+}
+
+fn draw_turning(path: &Path, ratios: &[(String, f64)]) -> Result<(), Error> {
+    let err = plot_error(path);
+    let e = |x: DrawingAreaErrorKind<_>| err(x.to_string());
+    let n = ratios.len();
+    let root = SVGBackend::new(path, (900, 80 + 22 * n as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(e)?;
+    let top = ratios.iter().map(|r| r.1).fold(1.2, f64::max) * 105.0;
+    let label = |y: &f64| {
+        let k = y.round() as usize;
+        let at_centre = (y - y.round()).abs() < 1e-6 && *y >= 0.0;
+        at_centre
+            .then(|| ratios.get(k).map(|r| r.0.clone()))
+            .flatten()
+            .unwrap_or_default()
+    };
+    let mut c = ChartBuilder::on(&root)
+        .caption(
+            "the multibody's heading change as a share of derived's, per constant-d run",
+            ("sans-serif", 16),
+        )
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(340)
+        .build_cartesian_2d(0.0..top, -0.5..n as f64 - 0.5)
+        .map_err(e)?;
+    c.configure_mesh()
+        .x_desc("share [%]")
+        .y_labels(2 * n + 1)
+        .y_label_formatter(&label)
+        .disable_y_mesh()
+        .draw()
+        .map_err(e)?;
+    let bar = |(k, r): (usize, &(String, f64))| {
+        let fill = if r.1 < 1.0 {
+            colour("multibody")
+        } else {
+            colour("derived")
+        };
+        let y = k as f64;
+        Rectangle::new([(0.0, y - 0.35), (100.0 * r.1, y + 0.35)], fill.filled())
+    };
+    c.draw_series(ratios.iter().enumerate().map(bar))
+        .map_err(e)?;
+    let reference = [(100.0, -0.5), (100.0, n as f64 - 0.5)];
+    c.draw_series(DashedLineSeries::new(
+        reference,
+        6,
+        4,
+        BLACK.stroke_width(1),
+    ))
+    .map_err(e)?;
+    root.present().map_err(e)
 }
 
 #[cfg(test)]

@@ -108,6 +108,10 @@ pub fn write(
     for m in &findings.maps {
         manifest.add(Path::new("plots").join(plots::validity_map(&plot_dir, m)?));
     }
+    if !findings.turn_ratios.is_empty() {
+        let chart = plots::turning_chart(&plot_dir, &findings.turn_ratios)?;
+        manifest.add(Path::new("plots").join(chart));
+    }
     let json = ReportJson {
         schema_version: REPORT_SCHEMA_VERSION,
         version: env!("CARGO_PKG_VERSION"),
