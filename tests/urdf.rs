@@ -133,6 +133,20 @@ fn urdfs_written_by_others_load() {
 }
 
 #[test]
+fn bullet3s_massless_and_world_rooted_urdfs_load_on_a_fixed_base() {
+    // pybullet_data 3.2.7's cartpole.urdf (a massless `slideBar` root) and
+    // pendulum5.urdf (a root named `world`); masses summed from their files.
+    for (file, dofs, mass) in [("cartpole.urdf", 2, 1.1), ("pendulum5.urdf", 5, 9.64)] {
+        let robot = load_urdf_file(&data("others/bullet3").join(file), &LoadOptions::default())
+            .unwrap_or_else(|e| panic!("{file}: {e}"));
+        let report = CheckReport::new(&robot);
+        assert!(report.fixed_base, "{file}");
+        assert_eq!(report.dofs, dofs, "{file}");
+        assert!((report.total_mass - mass).abs() < 1e-9, "{file}: {}", report.total_mass);
+    }
+}
+
+#[test]
 fn a_loaded_spring_obeys_hookes_law() {
     // good.urdf: a 0.1 kg finger on a slide with k = 100 N/m, rest 0.02, on a
     // fixed base, pulled along the slide by gravity turned onto its axis:
