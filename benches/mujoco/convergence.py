@@ -1,0 +1,198 @@
+"""Convergence of Rapier and MuJoCo on the same URDF and drive (issue 14).
+
+Each engine drives the robot as `monodrive sim` does (carriage held at d,
+alpha_d = rate * (t - t_drive), the thesis' law), at a ladder of settings:
+MuJoCo's time step with its equality and contact time constants, Rapier's
+time step with its substeps. The same numbers come out of every run, measured
+the same way over the same window (from 1 s after the drive starts to the end):
+
+- R_fit: the radius of the circle fitted to the shaft centre's path;
+- r1, r2: the wheels' mean radii (hub height / cos beta), and R_cone, the cone
+  formula ls/2 (r1 + r2)/(r1 - r2) of those radii;
+- q1, q2: the leader feet's mean spring lengths;
+- R1, R2: the mean ground reactions on each wheel;
+- the largest <mimic> residual |q_follower - q_leader| and, for MuJoCo, the
+  deepest contact penetration.
+
+Run it through `benches/mujoco/convergence.sh`, which runs the Rapier side.
+"""
+
+import argparse
+import json
+import math
+
+import mujoco
+import numpy as np
+
+import side_by_side as sbs
+
+WINDOW_AFTER_DRIVE = 1.0  # s
+
+
+def fit_circle(points):
+    """Kasa's algebraic circle fit: the radius of the circle through (x, y)."""
+    p = np.asarray(points)
+    x, y = p[:, 0], p[:, 1]
+    a = np.column_stack([x, y, np.ones_like(x)])
+    b = x * x + y * y
+    (cx2, cy2, c), *_ = np.linalg.lstsq(a, b, rcond=None)
+    cx, cy = cx2 / 2.0, cy2 / 2.0
+    return math.sqrt(c + cx * cx + cy * cy)
+
+
+def summarise(samples, t_drive, ls):
+    """The module docstring's numbers of one run's samples."""
+    window = [s for s in samples if s["t"] >= t_drive + WINDOW_AFTER_DRIVE]
+    mean = lambda k: float(np.mean([s[k] for s in window]))
+    r1, r2 = mean("r1"), mean("r2")
+    moved = math.hypot(window[-1]["x"] - window[0]["x"], window[-1]["y"] - window[0]["y"]) > 1e-3
+    out = {
+        "R_fit": fit_circle([(s["x"], s["y"]) for s in window]) if moved else math.nan,
+        "r1": r1,
+        "r2": r2,
+        "R_cone": ls / 2.0 * (r1 + r2) / abs(r1 - r2),
+        "q1": mean("q1"),
+        "q2": mean("q2"),
+        "load1": mean("load1"),
+        "load2": mean("load2"),
+        "coupling": max(s["coupling_error"] for s in window),
+    }
+    if "penetration" in window[0]:
+        out["penetration"] = max(s["penetration"] for s in window)
+    return out
+
+
+def foot_joints(model):
+    """Per wheel, the qpos addresses of its feet's slides, the leader first."""
+    wheels = {1: [], 2: []}
+    for j in range(model.njnt):
+        name = model.joint(j).name
+        if name.startswith("foot_") and name.endswith("_slide"):
+            _, w, i, _ = name.split("_")
+            wheels[int(w)].append((int(i), model.jnt_qposadr[j]))
+    return {w: [a for _, a in sorted(v)] for w, v in wheels.items()}
+
+
+def wheel_of_geoms(model):
+    """Each geom's wheel (1, 2), or 0 when it is not on a wheel's foot."""
+    out = []
+    for g in range(model.ngeom):
+        name = model.body(model.geom_bodyid[g]).name
+        out.append(int(name.split("_")[1]) if name.startswith("foot_") else 0)
+    return out
+
+
+def sense_more(model, data, feet, wheel_of):
+    """Spring lengths, mimic residual, ground loads and penetration of a MuJoCo state."""
+    q = {w: [data.qpos[a] for a in adr] for w, adr in feet.items()}
+    residual = max(abs(x - v[0]) for v in q.values() for x in v[1:])
+    loads, deepest = [0.0, 0.0], 0.0
+    force = np.zeros(6)
+    for k in range(data.ncon):
+        contact = data.contact[k]
+        wheel = max(wheel_of[contact.geom1], wheel_of[contact.geom2])
+        if wheel:
+            mujoco.mj_contactForce(model, data, k, force)
+            loads[wheel - 1] += force[0]
+        deepest = max(deepest, -contact.dist)
+    return {
+        "q1": q[1][0],
+        "q2": q[2][0],
+        "coupling_error": residual,
+        "load1": loads[0],
+        "load2": loads[1],
+        "penetration": deepest,
+    }
+
+
+def run_mujoco(text, extras, drive, rest, dt, eq_tc, contact_tc, duration, noslip=0):
+    """One MuJoCo run at step dt with equality and contact time constants [s],
+    and `noslip` iterations of MuJoCo's no-slip friction solver."""
+    drive = dict(drive, dt=dt)
+    model, data = sbs.build(text, extras, drive, rest)
+    model.opt.noslip_iterations = noslip
+    model.eq_solref[:, 0] = eq_tc
+    model.geom_solref[:, 0] = contact_tc
+    ids = {
+        "shaft": model.body("shaft").id,
+        "hubs": extras["hubs"],
+        "carriage": model.jnt_qposadr[model.joint("carriage_slide").id],
+        "motor": model.jnt_qposadr[model.joint("motor").id],
+    }
+    motor, slide = model.actuator("motor").id, model.actuator("carriage_slide").id
+    kv_kp = {motor: 2.0 / drive["law"]["w"], slide: 2.0 / drive["carriage_w"]}
+    feet, wheel_of = foot_joints(model), wheel_of_geoms(model)
+    t_drive, rate = drive["drive_start"], drive["alpha_rate"]
+    every = max(1, round(0.01 / dt))
+    track = {"last": None, "theta": 0.0}
+    samples = []
+    for k in range(round(duration / dt) + 1):
+        if k % every == 0:
+            s = sbs.sense(model, data, ids, track)
+            s.update(sense_more(model, data, feet, wheel_of))
+            samples.append(s)
+        t = data.time
+        d, d_rate = sbs.carriage(t, drive["d"], extras["d_dot"])
+        a, a_rate = (rate * (t - t_drive), rate) if t >= t_drive else (0.0, 0.0)
+        data.ctrl[slide] = d + kv_kp[slide] * d_rate
+        data.ctrl[motor] = a + kv_kp[motor] * a_rate
+        mujoco.mj_step(model, data)
+    return samples
+
+
+def table(rows):
+    """The study as a markdown table."""
+    head = "| engine | settings | R_fit [m] | R_cone [m] | r1 [mm] | r2 [mm] | q1 [mm] | q2 [mm] | R1 [N] | R2 [N] | mimic residual [mm] | penetration [mm] |"
+    lines = [head, "|" + "---|" * 12]
+    for engine, settings, s in rows:
+        pen = f"{1000 * s['penetration']:.2f}" if "penetration" in s else "–"
+        lines.append(
+            f"| {engine} | {settings} | {s['R_fit']:.4f} | {s['R_cone']:.4f} | {1000 * s['r1']:.2f} | {1000 * s['r2']:.2f} "
+            f"| {1000 * s['q1']:.2f} | {1000 * s['q2']:.2f} | {s['load1']:.3f} | {s['load2']:.3f} "
+            f"| {1000 * s['coupling']:.3f} | {pen} |"
+        )
+    return "\n".join(lines)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--urdf", required=True)
+    p.add_argument("--rest", required=True)
+    p.add_argument("--rapier", nargs="+", required=True, help="LABEL=FILE of `monodrive sim --samples` runs")
+    p.add_argument("--json", required=True)
+    p.add_argument("--markdown", required=True)
+    p.add_argument("--one", action="store_true", help="MuJoCo at dt 0.25 ms, τ 0.5 ms only")
+    p.add_argument("--noslip", type=int, default=0, help="MuJoCo's noslip_iterations (with --one)")
+    args = p.parse_args()
+    text = open(args.urdf).read()
+    extras = sbs.urdf_extras(text)
+    rest = json.load(open(args.rest))[0]
+    ls = abs(extras["hubs"][1] - extras["hubs"][0])
+    rows = []
+    drive = None
+    for item in args.rapier:
+        label, path = item.split("=", 1)
+        run = json.load(open(path))
+        drive = drive or run
+        rows.append(("Rapier", label, summarise(run["samples"], run["drive_start"], ls)))
+        print(rows[-1][1], {k: round(v, 5) for k, v in rows[-1][2].items()}, flush=True)
+    duration = drive["samples"][-1]["t"]
+    ladder = [(dt, 2 * dt, 2 * dt) for dt in (1e-3, 5e-4, 2.5e-4, 1.25e-4)]
+    ladder += [(2.5e-4, 2e-3, 5e-4), (2.5e-4, 5e-4, 2e-3)]
+    if args.one:
+        ladder = [(2.5e-4, 5e-4, 5e-4)]
+    noslip = args.noslip if args.one else 0
+    for dt, eq_tc, contact_tc in ladder:
+        samples = run_mujoco(text, extras, drive, rest, dt, eq_tc, contact_tc, duration, noslip)
+        settings = f"dt {1e3 * dt:g} ms, equality τ {1e3 * eq_tc:g} ms, contact τ {1e3 * contact_tc:g} ms"
+        if noslip:
+            settings += f", {noslip} no-slip iterations"
+        rows.append(("MuJoCo", settings, summarise(samples, drive["drive_start"], ls)))
+        print(settings, {k: round(v, 5) for k, v in rows[-1][2].items()}, flush=True)
+    json.dump([{"engine": e, "settings": s, **v} for e, s, v in rows], open(args.json, "w"), indent=1)
+    with open(args.markdown, "w") as out:
+        out.write(table(rows) + "\n")
+
+
+if __name__ == "__main__":
+    main()

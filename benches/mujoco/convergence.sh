@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# The convergence study of issue 14: Rapier and MuJoCo on the same URDF and
+# drive (d = 0.3 m, alpha_d = 0.5 t, 30 s), each at a ladder of settings; writes
+# target/mujoco/convergence.{json,md}, the table docs/convergence.md quotes.
+# Installs the PyPI `mujoco` into a virtual environment under target/ (as run.sh).
+#
+#   benches/mujoco/convergence.sh [--d D] [--alpha-rate W] [--duration S]
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+D=0.3 RATE=0.5 DURATION=30
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --d) D=$2; shift 2 ;;
+    --alpha-rate) RATE=$2; shift 2 ;;
+    --duration) DURATION=$2; shift 2 ;;
+    *) echo "unknown argument $1 (expected --d, --alpha-rate, --duration)" >&2; exit 2 ;;
+  esac
+done
+VENV=target/mujoco-venv
+OUT=target/mujoco
+MUJOCO_VERSION=4.0.1
+if ! "$VENV/bin/python" -c "import mujoco" 2>/dev/null; then
+  python3 -m venv "$VENV"
+  "$VENV/bin/pip" install --quiet "mujoco==$MUJOCO_VERSION"
+fi
+cargo build --release --quiet
+mkdir -p "$OUT"
+BIN=target/release/monodrive
+"$BIN" urdf > "$OUT/monodrive.urdf"
+"$BIN" kinetostatic --d 0 --variant two-feet --json > "$OUT/rest.json"
+RUNS=()
+for setting in "1e-3 2" "5e-4 2" "2.5e-4 2" "2.5e-4 4" "1.25e-4 4"; do
+  read -r dt substeps <<< "$setting"
+  label="dt $(awk "BEGIN { print $dt * 1000 }") ms, $substeps substeps"
+  file="$OUT/rapier-$dt-$substeps.json"
+  "$BIN" sim --urdf "$OUT/monodrive.urdf" --d "$D" --alpha-rate "$RATE" --duration "$DURATION" \
+    --dt "$dt" --substeps "$substeps" --samples "$file" --json > /dev/null
+  RUNS+=("$label=$file")
+done
+"$VENV/bin/python" benches/mujoco/convergence.py --urdf "$OUT/monodrive.urdf" --rest "$OUT/rest.json" \
+  --rapier "${RUNS[@]}" --json "$OUT/convergence.json" --markdown "$OUT/convergence.md"
+# MuJoCo's no-slip friction solver on the finest rolling run's settings.
+"$VENV/bin/python" benches/mujoco/convergence.py --urdf "$OUT/monodrive.urdf" --rest "$OUT/rest.json" \
+  --rapier "dt 0.25 ms, 2 substeps=$OUT/rapier-2.5e-4-2.json" --one --noslip 10 \
+  --json "$OUT/roll-noslip.json" --markdown "$OUT/roll-noslip.md"
+echo "table: $OUT/convergence.md"
+
+# The stance at rest (the motor holding alpha = 0, the carriage at d), with
+# friction and without: which engine's feet the friction props.
+for mu in 1 0; do
+  "$BIN" urdf --set "friction=$mu" > "$OUT/monodrive-mu$mu.urdf"
+  file="$OUT/rapier-rest-mu$mu.json"
+  "$BIN" sim --urdf "$OUT/monodrive-mu$mu.urdf" --d "$D" --alpha-rate 0 --duration 3 \
+    --dt 2.5e-4 --substeps 2 --samples "$file" --json > /dev/null
+  "$VENV/bin/python" benches/mujoco/convergence.py --urdf "$OUT/monodrive-mu$mu.urdf" --rest "$OUT/rest.json" \
+    --rapier "dt 0.25 ms, 2 substeps, friction $mu=$file" --one \
+    --json "$OUT/rest-mu$mu.json" --markdown "$OUT/rest-mu$mu.md"
+done
+"$VENV/bin/python" benches/mujoco/convergence.py --urdf "$OUT/monodrive-mu1.urdf" --rest "$OUT/rest.json" \
+  --rapier "dt 0.25 ms, 2 substeps, friction 1=$OUT/rapier-rest-mu1.json" --one --noslip 10 \
+  --json "$OUT/rest-mu1-noslip.json" --markdown "$OUT/rest-mu1-noslip.md"
+cat "$OUT"/roll-noslip.md "$OUT"/rest-mu*.md
