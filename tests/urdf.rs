@@ -142,7 +142,11 @@ fn bullet3s_massless_and_world_rooted_urdfs_load_on_a_fixed_base() {
         let report = CheckReport::new(&robot);
         assert!(report.fixed_base, "{file}");
         assert_eq!(report.dofs, dofs, "{file}");
-        assert!((report.total_mass - mass).abs() < 1e-9, "{file}: {}", report.total_mass);
+        assert!(
+            (report.total_mass - mass).abs() < 1e-9,
+            "{file}: {}",
+            report.total_mass
+        );
     }
 }
 

@@ -745,7 +745,7 @@ fn phases_from_the_command_line_reach_every_ramped_dynamic_job() {
             assert_eq!(d.phases, if ramped(j) { 3 } else { 1 }, "{}", j.name);
         }
     }
-    // Without it, the files say: fig-4.2a runs 8.
+    // Without it, the files say: fig-4.2a and fig-4.2b run 8, the maps one.
     let files = catalog_with(None, Options::default()).unwrap();
     let phases = |name: &str| {
         files
@@ -758,7 +758,8 @@ fn phases_from_the_command_line_reach_every_ramped_dynamic_job() {
             .unwrap()
             .phases
     };
-    assert_eq!((phases("fig-4.2a"), phases("fig-4.2b")), (8, 1));
+    assert_eq!((phases("fig-4.2a"), phases("fig-4.2b")), (8, 8));
+    assert_eq!(phases("validity-speed[alpha_rate-1-d-0.3]"), 1);
 }
 
 /// Cycle-averaged metrics (issue 14): a walk whose heading wobbles once per
