@@ -344,7 +344,13 @@ fn scenario_section(md: &mut String, o: &JobRecord) {
         }
         md.push('\n');
     }
-    for p in &o.plots {
-        let _ = writeln!(md, "![{p}](plots/{p})\n");
+    // Folded: the report reads as its findings and tables, and each
+    // scenario's plots open where a reader wants them.
+    if !o.plots.is_empty() {
+        let _ = writeln!(md, "<details><summary>{} plots</summary>\n", o.plots.len());
+        for p in &o.plots {
+            let _ = writeln!(md, "![{p}](plots/{p})\n");
+        }
+        let _ = writeln!(md, "</details>\n");
     }
 }
