@@ -42,6 +42,22 @@ fn messages(path: &Path) -> BTreeMap<String, Vec<(u64, prost_reflect::DynamicMes
     out
 }
 
+/// The messages of a file's `/log` lines.
+fn log_lines(
+    by_topic: &BTreeMap<String, Vec<(u64, prost_reflect::DynamicMessage)>>,
+) -> Vec<String> {
+    by_topic["/log"]
+        .iter()
+        .map(|(_, m)| {
+            m.get_field_by_name("message")
+                .unwrap()
+                .as_str()
+                .unwrap()
+                .to_string()
+        })
+        .collect()
+}
+
 fn field(m: &prost_reflect::DynamicMessage, name: &str) -> f64 {
     m.get_field_by_name(name)
         .and_then(|v| v.as_f64())
@@ -192,16 +208,7 @@ fn a_sim_of_a_urdf_file_logs_its_frames_states_and_summary() {
     let summary = inspect::summarise(&path).unwrap();
     assert_eq!(summary.metadata["sim"]["d"], "0.2");
     assert_eq!(summary.metadata["sim"]["urdf"], file.display().to_string());
-    let logs: Vec<String> = by_topic["/log"]
-        .iter()
-        .map(|(_, m)| {
-            m.get_field_by_name("message")
-                .unwrap()
-                .as_str()
-                .unwrap()
-                .to_string()
-        })
-        .collect();
+    let logs = log_lines(&by_topic);
     assert!(
         logs.iter().any(|l| l.starts_with("r1, r2")),
         "the summary is logged: {logs:?}"
@@ -222,16 +229,7 @@ fn a_diverged_run_leaves_a_valid_file_with_what_it_logged() {
         .unwrap();
     assert!(mb.samples.len() < 50, "the multibody was stopped early");
     assert_eq!(by_topic["/multibody/state"].len(), mb.samples.len());
-    let logs: Vec<String> = by_topic["/log"]
-        .iter()
-        .map(|(_, m)| {
-            m.get_field_by_name("message")
-                .unwrap()
-                .as_str()
-                .unwrap()
-                .to_string()
-        })
-        .collect();
+    let logs = log_lines(&by_topic);
     assert!(
         logs.iter().any(|l| l.contains("multibody DIVERGED")),
         "{logs:?}"

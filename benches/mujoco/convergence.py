@@ -113,16 +113,9 @@ def run_mujoco(text, extras, drive, rest, dt, eq_tc, contact_tc, duration, nosli
     model.opt.noslip_iterations = noslip
     model.eq_solref[:, 0] = eq_tc
     model.geom_solref[:, 0] = contact_tc
-    ids = {
-        "shaft": model.body("shaft").id,
-        "hubs": extras["hubs"],
-        "carriage": model.jnt_qposadr[model.joint("carriage_slide").id],
-        "motor": model.jnt_qposadr[model.joint("motor").id],
-    }
-    motor, slide = model.actuator("motor").id, model.actuator("carriage_slide").id
-    kv_kp = {motor: 2.0 / drive["law"]["w"], slide: 2.0 / drive["carriage_w"]}
+    ids = sbs.sensors(model, extras)
+    control = sbs.controller(model, drive, extras)
     feet, wheel_of = foot_joints(model), wheel_of_geoms(model)
-    t_drive, rate = drive["drive_start"], drive["alpha_rate"]
     every = max(1, round(0.01 / dt))
     track = {"last": None, "theta": 0.0}
     samples = []
@@ -131,11 +124,7 @@ def run_mujoco(text, extras, drive, rest, dt, eq_tc, contact_tc, duration, nosli
             s = sbs.sense(model, data, ids, track)
             s.update(sense_more(model, data, feet, wheel_of))
             samples.append(s)
-        t = data.time
-        d, d_rate = sbs.carriage(t, drive["d"], extras["d_dot"])
-        a, a_rate = (rate * (t - t_drive), rate) if t >= t_drive else (0.0, 0.0)
-        data.ctrl[slide] = d + kv_kp[slide] * d_rate
-        data.ctrl[motor] = a + kv_kp[motor] * a_rate
+        control(data)
         mujoco.mj_step(model, data)
     return samples
 

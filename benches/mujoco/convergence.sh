@@ -16,18 +16,8 @@ while [ $# -gt 0 ]; do
     *) echo "unknown argument $1 (expected --d, --alpha-rate, --duration)" >&2; exit 2 ;;
   esac
 done
-VENV=target/mujoco-venv
-OUT=target/mujoco
-MUJOCO_VERSION=4.0.1
-if ! "$VENV/bin/python" -c "import mujoco" 2>/dev/null; then
-  python3 -m venv "$VENV"
-  "$VENV/bin/pip" install --quiet "mujoco==$MUJOCO_VERSION"
-fi
-cargo build --release --quiet
-mkdir -p "$OUT"
-BIN=target/release/monodrive
-"$BIN" urdf > "$OUT/monodrive.urdf"
-"$BIN" kinetostatic --d 0 --variant two-feet --json > "$OUT/rest.json"
+# shellcheck source=benches/mujoco/setup.sh
+source benches/mujoco/setup.sh
 RUNS=()
 for setting in "1e-3 2" "5e-4 2" "2.5e-4 2" "2.5e-4 4" "1.25e-4 4"; do
   read -r dt substeps <<< "$setting"

@@ -150,29 +150,42 @@ def sense(model, data, ids, track):
     return {k: float(v) for k, v in sample.items()}
 
 
-def run(model, data, drive, extras, sample_every):
-    ids = {
+def sensors(model, extras):
+    """The body, hub offsets and qpos addresses `sense` reads."""
+    return {
         "shaft": model.body("shaft").id,
         "hubs": extras["hubs"],
         "carriage": model.jnt_qposadr[model.joint("carriage_slide").id],
         "motor": model.jnt_qposadr[model.joint("motor").id],
     }
+
+
+def controller(model, drive, extras):
+    """Sets the two servos' controls for the drive at the data's time."""
     motor, slide = model.actuator("motor").id, model.actuator("carriage_slide").id
-    kv_kp = {
-        motor: 2.0 / drive["law"]["w"],
-        slide: 2.0 / drive["carriage_w"],
-    }
+    kv_kp = {motor: 2.0 / drive["law"]["w"], slide: 2.0 / drive["carriage_w"]}
     t_drive, rate = drive["drive_start"], drive["alpha_rate"]
-    steps = round(drive["samples"][-1]["t"] / drive["dt"])
-    track = {"last": None, "theta": 0.0}
-    samples = [sense(model, data, ids, track)]
-    clock = time.perf_counter()
-    for k in range(1, steps + 1):
+
+    def control(data):
         t = data.time
         d, d_rate = carriage(t, drive["d"], extras["d_dot"])
         a, a_rate = (rate * (t - t_drive), rate) if t >= t_drive else (0.0, 0.0)
         data.ctrl[slide] = d + kv_kp[slide] * d_rate
         data.ctrl[motor] = a + kv_kp[motor] * a_rate
+
+    return control
+
+
+def run(model, data, drive, extras, sample_every):
+    ids = sensors(model, extras)
+    control = controller(model, drive, extras)
+    t_drive = drive["drive_start"]
+    steps = round(drive["samples"][-1]["t"] / drive["dt"])
+    track = {"last": None, "theta": 0.0}
+    samples = [sense(model, data, ids, track)]
+    clock = time.perf_counter()
+    for k in range(1, steps + 1):
+        control(data)
         mujoco.mj_step(model, data)
         if k % sample_every == 0:
             samples.append(sense(model, data, ids, track))

@@ -147,19 +147,15 @@ pub fn write_sim(
         robot.file, request.d, request.alpha_rate, run.drive_start, request.settings.dt
     );
     let summary = run.to_string();
-    let metadata = BTreeMap::from([
-        ("urdf".to_string(), robot.file.clone()),
-        ("d".to_string(), request.d.to_string()),
-        ("alpha_rate".to_string(), request.alpha_rate.to_string()),
-        ("drive_start".to_string(), run.drive_start.to_string()),
-        ("duration".to_string(), request.duration.to_string()),
-        ("law".to_string(), law),
-        ("dt".to_string(), request.settings.dt.to_string()),
-        ("g".to_string(), robot.g.to_string()),
-        (
-            "monodrive".to_string(),
-            env!("CARGO_PKG_VERSION").to_string(),
-        ),
+    let metadata = sim_metadata([
+        ("urdf", robot.file.clone()),
+        ("d", request.d.to_string()),
+        ("alpha_rate", request.alpha_rate.to_string()),
+        ("drive_start", run.drive_start.to_string()),
+        ("duration", request.duration.to_string()),
+        ("law", law),
+        ("dt", request.settings.dt.to_string()),
+        ("g", robot.g.to_string()),
     ]);
     let recording = Recording {
         urdf: &robot.urdf,
@@ -167,10 +163,7 @@ pub fn write_sim(
         description: Some(&robot.description),
         trajectories: std::slice::from_ref(&trajectory),
         preamble: vec![drive],
-        closing: summary
-            .lines()
-            .map(|l| (Level::Info, l.to_string()))
-            .collect(),
+        closing: closing(&summary),
         metadata: vec![("sim", metadata)],
         attachments: Vec::new(),
     };
@@ -196,15 +189,11 @@ pub fn write_passive(
         wall_seconds: 0.0,
     };
     let summary = run.to_string();
-    let metadata = BTreeMap::from([
-        ("urdf".to_string(), file.to_string()),
-        ("mode".to_string(), "passive".to_string()),
-        ("dt".to_string(), settings.dt.to_string()),
-        ("g".to_string(), settings.g.to_string()),
-        (
-            "monodrive".to_string(),
-            env!("CARGO_PKG_VERSION").to_string(),
-        ),
+    let metadata = sim_metadata([
+        ("urdf", file.to_string()),
+        ("mode", "passive".to_string()),
+        ("dt", settings.dt.to_string()),
+        ("g", settings.g.to_string()),
     ]);
     let recording = Recording {
         urdf,
@@ -215,14 +204,29 @@ pub fn write_passive(
             "passive run of {file} ({:?}): joints free, gravity {} m/s², on the ground",
             run.name, settings.g
         )],
-        closing: summary
-            .lines()
-            .map(|l| (Level::Info, l.to_string()))
-            .collect(),
+        closing: closing(&summary),
         metadata: vec![("sim", metadata)],
         attachments: Vec::new(),
     };
     write_recording(path, &recording)
+}
+
+/// A run summary's lines, each an info line for the end of the log.
+fn closing(summary: &str) -> Vec<(Level, String)> {
+    summary
+        .lines()
+        .map(|l| (Level::Info, l.to_string()))
+        .collect()
+}
+
+/// The `sim` metadata record: `pairs`, and the crate's version.
+fn sim_metadata<const N: usize>(pairs: [(&str, String); N]) -> BTreeMap<String, String> {
+    let version = ("monodrive", env!("CARGO_PKG_VERSION").to_string());
+    pairs
+        .into_iter()
+        .chain(std::iter::once(version))
+        .map(|(k, v)| (k.to_string(), v))
+        .collect()
 }
 
 /// A job's verdicts as `/log` lines (a warning when not as expected) and as
