@@ -102,7 +102,7 @@ fn urdf_check_reports_the_default_robot() {
 
 #[test]
 fn bad_input_exits_non_zero_with_a_message() {
-    let cases: [(&[&str], &str); 23] = [
+    let cases: [(&[&str], &str); 24] = [
         (
             &["sim", "--set", "k=10", "--duration", "0.1"],
             "the robot cannot stand: at d = 0 m",
@@ -210,6 +210,10 @@ fn bad_input_exits_non_zero_with_a_message() {
                 "--json",
             ],
             "--samples and --json need a monodrive robot (no joint named \"motor\")",
+        ),
+        (
+            &["urdf", "check", "tests/data/meshes/bad_accessor.urdf"],
+            "bad_accessor.urdf:5: <link> \"body\": mesh \"bad_accessor.dae\"",
         ),
     ];
     for (args, expected) in cases {

@@ -209,6 +209,7 @@ fn read_mesh(path: &Path, max_bytes: u64) -> Result<mesh_loader::Mesh, String> {
     }
     // mesh-loader asserts on some malformed COLLADA (an accessor longer than
     // its array): its panic is this file's error, not the harness's.
+    quiet_mesh_loader_panics();
     let read =
         std::panic::catch_unwind(|| mesh_loader::Loader::default().merge_meshes(true).load(path));
     let unreadable = |why: String| format!("not a readable STL, OBJ or COLLADA mesh: {why}");
@@ -236,4 +237,22 @@ fn has_volume(hull: &SharedShape) -> bool {
     let extents = hull.compute_local_aabb().extents();
     let volume = hull.mass_properties(1.0).mass();
     volume > 1e-9 * extents.x * extents.y * extents.z && volume > 0.0
+}
+
+/// Installs, once, a panic hook that keeps mesh-loader's own panics quiet
+/// (they become the mesh's error, so the default hook's "thread panicked"
+/// message would be noise) and hands every other panic to the hook before it.
+fn quiet_mesh_loader_panics() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            let in_mesh_loader = info
+                .location()
+                .is_some_and(|l| l.file().contains("mesh-loader"));
+            if !in_mesh_loader {
+                previous(info);
+            }
+        }));
+    });
 }
