@@ -18,6 +18,7 @@ use crate::multibody::EnergyAudit;
 use crate::reduced::kinetostatic::Model as StaticModel;
 use crate::robot::Robot;
 use crate::scenario::{Claim, Job, Metric, RunId, StaticSpec};
+use crate::state::State;
 use compare::{diverged, static_metrics, trajectory_metrics, Judgement, RunFigures, Verdict};
 use rayon::prelude::*;
 use runs::{Outcome, StaticPoint, Trajectory};
@@ -148,6 +149,9 @@ pub struct JobOutput {
     pub trajectories: Vec<Trajectory>,
     /// Kinetostatic curves.
     pub curves: Curves,
+    /// The multibody's samples in start phases 1 … K−1 of an ensemble
+    /// (phase 0's are in `trajectories`), for the plots' bands.
+    pub ensemble: Vec<Vec<State>>,
     /// The robot the job ran (None when its parameters did not make one).
     pub robot: Option<Robot>,
 }
@@ -195,13 +199,14 @@ pub fn run_job(job: &Job, progress: &(dyn Fn(f64) + Sync)) -> JobOutput {
     let result = robot.as_ref().map_err(|e| e.to_string()).and_then(|robot| {
         let (claims, ids) = (s.claims(), s.runs());
         match (&s.kinetostatic, &s.dynamic) {
-            (Some(spec), _) => run_static_job(robot, spec, &claims, &ids, &mut report, progress),
+            (Some(spec), _) => run_static_job(robot, spec, &claims, &ids, &mut report, progress)
+                .map(|(trajectories, curves)| (trajectories, curves, Vec::new())),
             (_, Some(spec)) => run_dynamic_job(robot, spec, &claims, &ids, &mut report, progress),
             _ => unreachable!("checked: one kind"),
         }
         .map_err(|e| e.to_string())
     });
-    let (trajectories, curves) = result.unwrap_or_else(|e| {
+    let (trajectories, curves, ensemble) = result.unwrap_or_else(|e| {
         report.error = Some(format!("{}: {e}", job.file));
         Default::default()
     });
@@ -216,6 +221,7 @@ pub fn run_job(job: &Job, progress: &(dyn Fn(f64) + Sync)) -> JobOutput {
         report,
         trajectories,
         curves,
+        ensemble,
         robot: robot.ok(),
     }
 }
@@ -288,6 +294,10 @@ fn run_report(t: &Trajectory, figures: Option<RunFigures>) -> RunReport {
     }
 }
 
+/// What a job's runs give: the trajectories, the kinetostatic curves, and an
+/// ensemble's other phases of the multibody ([`JobOutput::ensemble`]).
+type JobRuns = (Vec<Trajectory>, Curves, Vec<Vec<State>>);
+
 fn run_dynamic_job(
     robot: &Robot,
     spec: &crate::scenario::DynamicSpec,
@@ -295,7 +305,7 @@ fn run_dynamic_job(
     ids: &[RunId],
     report: &mut JobReport,
     progress: &(dyn Fn(f64) + Sync),
-) -> Result<(Vec<Trajectory>, Curves), Error> {
+) -> Result<JobRuns, Error> {
     // Every (phase, run) in parallel; phase 0 is the scenario as written.
     let feet = robot.description.feet;
     let jobs: Vec<(usize, RunId)> = (0..spec.phases)
@@ -339,6 +349,11 @@ fn run_dynamic_job(
             Judgement::new(claim, metrics.remove(0), any_diverged)
         });
     }
+    let ensemble = members[1..]
+        .iter_mut()
+        .filter_map(|m| m.iter_mut().find(|t| t.run == RunId::Multibody))
+        .map(|t| std::mem::take(&mut t.samples))
+        .collect();
     let trajectories = members.swap_remove(0);
     for t in &trajectories {
         let end = t.samples.last().map_or(0.0, |s| s.t);
@@ -347,7 +362,7 @@ fn run_dynamic_job(
             Some(RunFigures::new(&t.samples, end, turn_from)),
         ));
     }
-    Ok((trajectories, Curves::default()))
+    Ok((trajectories, Curves::default(), ensemble))
 }
 
 /// Points on a dense grid for curves and thesis ranges.

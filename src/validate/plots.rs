@@ -20,6 +20,7 @@ fn colour(run: &str) -> RGBColor {
 }
 
 /// One line of a chart.
+#[derive(Clone)]
 struct Line {
     label: String,
     colour: RGBColor,
@@ -37,6 +38,9 @@ enum Stroke {
     Dashed,
     /// Markers at the points (measured equilibria).
     Markers,
+    /// A translucent band: the points run along its upper edge and back
+    /// along its lower one (a spread over start phases).
+    Band,
 }
 
 fn bounds(lines: &[Line], equal: bool) -> ((f64, f64), (f64, f64)) {
@@ -157,8 +161,9 @@ fn draw_chart(
         .draw()
         .map_err(|e| err(e.to_string()))?;
     // The multibody last, so that no reduced model's line hides it.
+    // Bands first, under every line.
     let mut ordered: Vec<&Line> = lines.iter().collect();
-    ordered.sort_by_key(|l| l.label.starts_with("multibody"));
+    ordered.sort_by_key(|l| (l.stroke != Stroke::Band, l.label.starts_with("multibody")));
     for l in &ordered {
         draw_line(&mut c, l).map_err(&err)?;
     }
@@ -183,9 +188,13 @@ fn draw_line<'a>(
         Stroke::Markers => c.draw_series(finite.iter().map(|&p| Circle::new(p, 4, style))),
         Stroke::Solid => c.draw_series(LineSeries::new(finite.iter().copied(), style)),
         Stroke::Dashed => c.draw_series(DashedLineSeries::new(finite.iter().copied(), 8, 5, style)),
+        Stroke::Band => c.draw_series(std::iter::once(Polygon::new(
+            finite.clone(),
+            l.colour.mix(0.25).filled(),
+        ))),
     }
     .map_err(e)?;
-    if l.label.starts_with("multibody") && l.stroke != Stroke::Markers {
+    if l.label.starts_with("multibody") && matches!(l.stroke, Stroke::Solid | Stroke::Dashed) {
         let every = (finite.len() / MARKERS).max(1);
         let marks = finite
             .iter()
@@ -209,9 +218,13 @@ fn draw_legend(area: &DrawingArea<SVGBackend, Shift>, lines: &[&Line]) -> Result
             Stroke::Markers => area.draw(&Circle::new((22, y), 4, line)),
             Stroke::Solid => area.draw(&PathElement::new(sample, line)),
             Stroke::Dashed => area.draw(&DashedPathElement::new(sample, 8, 4, line)),
+            Stroke::Band => area.draw(&Rectangle::new(
+                [(8, y - 6), (36, y + 6)],
+                l.colour.mix(0.25).filled(),
+            )),
         }
         .map_err(e)?;
-        if l.label.starts_with("multibody") && l.stroke != Stroke::Markers {
+        if l.label.starts_with("multibody") && matches!(l.stroke, Stroke::Solid | Stroke::Dashed) {
             area.draw(&Circle::new((22, y), 3, line.filled()))
                 .map_err(e)?;
         }
@@ -410,8 +423,13 @@ fn dynamic_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
             &|s| (s.t, s.theta),
         ),
     ];
+    let band = phase_band(o);
     for (suffix, what, axes, equal, f) in views {
-        let lines = o.trajectories.iter().map(|t| line(t, f)).collect();
+        let with_band = |mut lines: Vec<Line>| {
+            lines.extend(band.iter().filter(|_| suffix == "heading").cloned());
+            lines
+        };
+        let lines = with_band(o.trajectories.iter().map(|t| line(t, f)).collect());
         emit(
             suffix,
             format!("{}: {what}", o.report.name),
@@ -420,7 +438,7 @@ fn dynamic_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
             equal,
         )?;
         if let Some(t_end) = window {
-            let lines = o.trajectories.iter().map(|t| until(t, f, t_end)).collect();
+            let lines = with_band(o.trajectories.iter().map(|t| until(t, f, t_end)).collect());
             let title = format!("{}: {what}, the multibody's {t_end:.0} s", o.report.name);
             emit(&format!("{suffix}-window"), title, axes, lines, equal)?;
         }
@@ -589,6 +607,33 @@ fn static_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
         )?;
     }
     Ok(())
+}
+
+/// The multibody's heading over an ensemble's start phases as a band, min to
+/// max at each sample time (None without an ensemble).
+fn phase_band(o: &JobOutput) -> Option<Line> {
+    let first = o
+        .trajectories
+        .iter()
+        .find(|t| t.run.name() == "multibody")?;
+    let members: Vec<&[State]> = std::iter::once(first.samples.as_slice())
+        .chain(o.ensemble.iter().map(Vec::as_slice))
+        .collect();
+    if members.len() < 2 {
+        return None;
+    }
+    let n = members.iter().map(|m| m.len()).min().unwrap_or(0);
+    let at = |k: usize| members.iter().map(move |m| m[k].theta);
+    let upper = (0..n).map(|k| (members[0][k].t, at(k).fold(f64::NEG_INFINITY, f64::max)));
+    let lower = (0..n)
+        .rev()
+        .map(|k| (members[0][k].t, at(k).fold(f64::INFINITY, f64::min)));
+    Some(Line {
+        label: format!("multibody, {} phases' range", members.len()),
+        colour: colour("multibody"),
+        points: upper.chain(lower).collect(),
+        stroke: Stroke::Band,
+    })
 }
 
 /// The exact model's curves over γ, each as its change from its value at the
