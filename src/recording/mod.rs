@@ -9,10 +9,10 @@
 //! |---|---|---|
 //! | `/robot_description` | `RobotDescription` | the URDF text, once |
 //! | `/multibody/tf` | `foxglove.FrameTransforms` | world → root link, parent → child for every URDF link |
-//! | `/multibody/scene` | `foxglove.SceneUpdate` | the links' URDF visuals, locked to their frames (1 Hz) |
+//! | `/multibody/scene` | `foxglove.SceneUpdate` | the links' URDF visuals, locked to their frames (once) |
 //! | `/reduced/tf` | `foxglove.FrameTransforms` | world → `reduced/<run>` per reduced run |
 //! | `/scene` | `foxglove.SceneUpdate` | ghosts of the reduced runs |
-//! | `/paths` | `foxglove.SceneUpdate` | the ground, and every run's path with a marker where it ends (every 5 s) |
+//! | `/paths` | `foxglove.SceneUpdate` | the ground, and every run's path with a marker where it ends (once) |
 //! | `/multibody/state`, `/reduced/<run>/state` | `State` | every field of [`State`] |
 //! | `/compare/<run>/error` | `Errors` | the run's errors against the multibody per sample |
 //! | `/log` | `foxglove.Log` | start, parameters, divergences, verdicts |

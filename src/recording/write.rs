@@ -17,10 +17,6 @@ use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// How often the static entities (links, paths, ground) are re-sent, so a
-/// viewer that seeks finds them \[s\].
-const REFRESH: f64 = 5.0;
-
 /// What one log holds, whatever run made it.
 pub struct Recording<'a> {
     /// The robot's URDF (logged and attached).
@@ -309,8 +305,22 @@ pub fn write_recording(path: &Path, recording: &Recording) -> Result<(), Error> 
     for note in notes {
         channels.log(0.0, Level::Warning, note);
     }
-    let world_statics = world_statics(recording.trajectories);
-    write_samples(&channels, recording, &links, &world_statics);
+    // The static entities once, at the start, each kind on its own topic: a
+    // viewer that seeks shows every topic's last message before the playhead.
+    let update = |entities: Vec<SceneEntity>| SceneUpdate {
+        deletions: Vec::new(),
+        entities,
+    };
+    let statics = update(world_statics(recording.trajectories));
+    channels.paths.log_with_time(&statics, at(0.0));
+    if recording
+        .trajectories
+        .iter()
+        .any(|t| t.run == RunId::Multibody)
+    {
+        channels.mb_scene.log_with_time(&update(links), at(0.0));
+    }
+    write_samples(&channels, recording);
     let end = recording
         .trajectories
         .iter()
@@ -439,30 +449,9 @@ impl Channels {
     }
 }
 
-/// The same entities, stamped with the time `t` they are re-sent at.
-fn restamped(entities: &[SceneEntity], t: f64) -> SceneUpdate {
-    SceneUpdate {
-        deletions: Vec::new(),
-        entities: entities
-            .iter()
-            .cloned()
-            .map(|mut e| {
-                e.timestamp = Some(scene::stamp(EPOCH_NS, t));
-                e
-            })
-            .collect(),
-    }
-}
-
 /// Every sample of every run, in time order: states, errors against the
-/// multibody, the multibody's link frames, the reduced runs' ghosts, and the
-/// static entities every [`REFRESH`] seconds.
-fn write_samples(
-    channels: &Channels,
-    recording: &Recording,
-    links: &[SceneEntity],
-    world_statics: &[SceneEntity],
-) {
+/// multibody, the multibody's link frames and the reduced runs' ghosts.
+fn write_samples(channels: &Channels, recording: &Recording) {
     let trajectories = recording.trajectories;
     let multibody = trajectories.iter().find(|t| t.run == RunId::Multibody);
     let reduced: Vec<&Trajectory> = trajectories
@@ -474,27 +463,7 @@ fn write_samples(
         .map(|t| t.samples.len().max(t.links.poses.len()))
         .max()
         .unwrap_or(0);
-    let mut next_refresh = 0.0;
     for k in 0..samples {
-        let t_k = trajectories
-            .iter()
-            .filter_map(|t| {
-                t.samples
-                    .get(k)
-                    .map(|s| s.t)
-                    .or(t.links.times.get(k).copied())
-            })
-            .fold(f64::INFINITY, f64::min);
-        if t_k >= next_refresh - 1e-9 {
-            let world = restamped(world_statics, t_k);
-            channels.paths.log_with_time(&world, at(t_k));
-            if multibody.is_some_and(|m| m.links.poses.get(k).is_some()) {
-                channels
-                    .mb_scene
-                    .log_with_time(&restamped(links, t_k), at(t_k));
-            }
-            next_refresh += REFRESH;
-        }
         for (i, tr) in trajectories.iter().enumerate() {
             let Some(s) = tr.samples.get(k) else { continue };
             channels.states[i].log_with_time(s, at(s.t));
