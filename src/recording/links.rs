@@ -5,15 +5,12 @@
 
 use super::scene::{pose, vector};
 use crate::error::Error;
-use crate::robot::{resolve_mesh, LoadOptions};
+use crate::robot::{resolve_mesh, LoadOptions, MAX_MESH_BYTES};
 use foxglove::messages::{
     Color, CubePrimitive, CylinderPrimitive, ModelPrimitive, SceneEntity, SpherePrimitive,
     Timestamp, Vector3,
 };
 use nalgebra::{UnitQuaternion, Vector3 as V3};
-
-/// The largest mesh file embedded in a log \[bytes\].
-const MAX_MODEL_BYTES: u64 = 64 << 20;
 
 /// Grey, for links without a colour and for collision geometry.
 const GREY: Color = Color {
@@ -151,9 +148,10 @@ fn draw(
             let media_type = media_type(&path)
                 .ok_or_else(|| format!("mesh {filename:?}: not STL, OBJ, COLLADA or glTF"))?;
             let bytes = std::fs::metadata(&path).map_err(|e| e.to_string())?.len();
-            if bytes > MAX_MODEL_BYTES {
+            let max = MAX_MESH_BYTES * if options.allow_large { 16 } else { 1 };
+            if bytes > max {
                 return Err(format!(
-                    "mesh {filename:?}: {bytes} bytes, more than a log embeds ({MAX_MODEL_BYTES})"
+                    "mesh {filename:?}: {bytes} bytes, more than a log embeds ({max})"
                 ));
             }
             let data = std::fs::read(&path).map_err(|e| format!("mesh {filename:?}: {e}"))?;

@@ -403,13 +403,7 @@ pub fn load_urdf_str(text: &str, file: &str, options: &LoadOptions) -> Result<Lo
         element: "robot".into(),
         message: format!("not a valid URDF: {e}"),
     })?;
-    let mut meshes = MeshSource::new(
-        options.urdf_dir.as_deref(),
-        &options.package_path,
-        options.mesh_collision,
-        options.allow_large,
-    );
-    build(&robot, &xml, options, &mut meshes)
+    build(&robot, &xml, options, &mut MeshSource::new(options))
 }
 
 /// A URDF's checked topology: links and joints by name, each link's parent joint,
@@ -623,8 +617,7 @@ fn build(
     let gazebo = xml.gazebo()?;
     check_references(robot, xml, &tree, &gazebo)?;
     let shapes = collision_shapes(robot, xml, meshes)?;
-    let bodies = insert_bodies(robot, &tree, &gazebo, options, fixed_base, shapes);
-    let (mut world, links) = bodies;
+    let (mut world, links) = insert_bodies(robot, &tree, &gazebo, options, fixed_base, shapes);
     let mut ignored = Vec::new();
     let handles = insert_joints(robot, xml, &tree, &mut world, &links, &mut ignored)?;
     let root = tree.root;

@@ -4,13 +4,15 @@
 //! shape — its convex hull, as MuJoCo, PyBullet and Drake's point contact
 //! treat a moving body's mesh, or the triangle mesh itself.
 
+use super::LoadOptions;
 use rapier3d_f64::math::Vector;
 use rapier3d_f64::prelude::SharedShape;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-/// The largest mesh file read \[bytes\]; 16 times that with `--allow-large`.
-const MAX_MESH_BYTES: u64 = 64 << 20;
+/// The largest mesh file read \[bytes\] (for collisions, and embedded in a
+/// log); 16 times that with `--allow-large`.
+pub const MAX_MESH_BYTES: u64 = 64 << 20;
 
 /// How a `<collision><mesh>` is simulated.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -44,43 +46,23 @@ pub fn package_path_from_env() -> Vec<PathBuf> {
 
 /// The file a URDF mesh filename names when loaded with `options`
 /// ([`MeshSource`]'s rules), for what draws it.
-pub fn resolve_mesh(filename: &str, options: &super::LoadOptions) -> Result<PathBuf, String> {
-    let source = MeshSource::new(
-        options.urdf_dir.as_deref(),
-        &options.package_path,
-        options.mesh_collision,
-        options.allow_large,
-    );
-    source.resolve(filename)
+pub fn resolve_mesh(filename: &str, options: &LoadOptions) -> Result<PathBuf, String> {
+    MeshSource::new(options).resolve(filename)
 }
 
-/// Where a URDF's meshes are found and how they are made shapes.
+/// Where a URDF's meshes are found (the load options' URDF directory and
+/// package path) and how they are made shapes (their mesh collision).
 pub(super) struct MeshSource<'a> {
-    /// The URDF's directory, for relative filenames (None for URDF text).
-    pub urdf_dir: Option<&'a Path>,
-    /// The `package://` search path, in order.
-    pub packages: &'a [PathBuf],
-    /// Hull or triangles.
-    pub mode: MeshCollision,
-    /// Lift the file-size cap 16-fold.
-    pub allow_large: bool,
+    options: &'a LoadOptions,
     /// Shapes already made, by resolved file and scale.
     made: HashMap<(PathBuf, [u64; 3]), SharedShape>,
 }
 
 impl<'a> MeshSource<'a> {
     /// A source with nothing made yet.
-    pub fn new(
-        urdf_dir: Option<&'a Path>,
-        packages: &'a [PathBuf],
-        mode: MeshCollision,
-        allow_large: bool,
-    ) -> Self {
+    pub fn new(options: &'a LoadOptions) -> Self {
         Self {
-            urdf_dir,
-            packages,
-            mode,
-            allow_large,
+            options,
             made: HashMap::new(),
         }
     }
@@ -93,8 +75,9 @@ impl<'a> MeshSource<'a> {
         if let Some(shape) = self.made.get(&key) {
             return Ok(shape.clone());
         }
-        let max = MAX_MESH_BYTES * if self.allow_large { 16 } else { 1 };
-        let shape = read_shape(&path, scale, self.mode, max).map_err(|e| {
+        let max = MAX_MESH_BYTES * if self.options.allow_large { 16 } else { 1 };
+        let mode = self.options.mesh_collision;
+        let shape = read_shape(&path, scale, mode, max).map_err(|e| {
             if path == Path::new(filename) {
                 format!("mesh {filename:?}: {e}")
             } else {
@@ -114,7 +97,7 @@ impl<'a> MeshSource<'a> {
             self.find_in_packages(filename, rest)?
         } else {
             let plain = Path::new(filename.strip_prefix("file://").unwrap_or(filename));
-            match self.urdf_dir {
+            match self.options.urdf_dir.as_deref() {
                 _ if plain.is_absolute() => plain.to_path_buf(),
                 Some(dir) => dir.join(plain),
                 None => {
@@ -140,7 +123,8 @@ impl<'a> MeshSource<'a> {
         if package.is_empty() || inner.is_empty() {
             return Err(format!("mesh {filename:?}: expected package://NAME/PATH"));
         }
-        for dir in self.packages {
+        let packages = &self.options.package_path;
+        for dir in packages {
             if dir.file_name().is_some_and(|n| n == package) {
                 return Ok(dir.join(inner));
             }
@@ -148,14 +132,10 @@ impl<'a> MeshSource<'a> {
                 return Ok(dir.join(package).join(inner));
             }
         }
-        let searched = if self.packages.is_empty() {
+        let searched = if packages.is_empty() {
             "no package directories are set".to_string()
         } else {
-            let dirs: Vec<String> = self
-                .packages
-                .iter()
-                .map(|d| d.display().to_string())
-                .collect();
+            let dirs: Vec<String> = packages.iter().map(|d| d.display().to_string()).collect();
             format!("searched {}", dirs.join(", "))
         };
         Err(format!(
@@ -236,7 +216,7 @@ fn read_mesh(path: &Path, max_bytes: u64) -> Result<mesh_loader::Mesh, String> {
 fn has_volume(hull: &SharedShape) -> bool {
     let extents = hull.compute_local_aabb().extents();
     let volume = hull.mass_properties(1.0).mass();
-    volume > 1e-9 * extents.x * extents.y * extents.z && volume > 0.0
+    volume > 1e-9 * extents.x * extents.y * extents.z
 }
 
 /// Installs, once, a panic hook that keeps mesh-loader's own panics quiet

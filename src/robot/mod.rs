@@ -17,4 +17,4 @@ pub use loader::{
     load_urdf_file, load_urdf_str, Base, Coupling, JointKind, LoadOptions, LoadedJoint, LoadedLink,
     LoadedRobot, Spring,
 };
-pub use mesh::{package_path_from_env, resolve_mesh, MeshCollision};
+pub use mesh::{package_path_from_env, resolve_mesh, MeshCollision, MAX_MESH_BYTES};
