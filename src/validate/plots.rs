@@ -341,15 +341,20 @@ fn draw_log_x_scatter(
     legend_and_write(&mut c, &root, SeriesLabelPosition::LowerRight, &err)
 }
 
-/// A time-series view of a dynamic job: file suffix, title, axes, equal
-/// scales, and the point of a sample.
-type View<'a> = (
-    &'a str,
-    &'a str,
-    (&'a str, &'a str),
-    bool,
-    &'a dyn Fn(&State) -> (f64, f64),
-);
+/// A view of a dynamic job's runs, drawn whole and over the multibody's window.
+struct View<'a> {
+    /// File suffix.
+    suffix: &'a str,
+    /// What the title says it shows.
+    what: &'a str,
+    axes: (&'a str, &'a str),
+    /// Equal scales on both axes.
+    equal: bool,
+    /// The point of a sample.
+    point: &'a dyn Fn(&State) -> (f64, f64),
+    /// With the multibody's spread over its start phases ([`phase_band`]).
+    band: bool,
+}
 
 fn series(samples: &[State], f: impl Fn(&State) -> (f64, f64)) -> Vec<(f64, f64)> {
     samples.iter().map(f).collect()
@@ -407,40 +412,47 @@ fn dynamic_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
             .collect(),
         ..line(t, f)
     };
-    let views: [View; 2] = [
-        (
-            "path",
-            "paths of the shaft centre",
-            ("x [m]", "y [m]"),
-            true,
-            &|s| (s.x, s.y),
-        ),
-        (
-            "heading",
-            "heading θ",
-            ("t [s]", "θ [rad]"),
-            false,
-            &|s| (s.t, s.theta),
-        ),
+    let views = [
+        View {
+            suffix: "path",
+            what: "paths of the shaft centre",
+            axes: ("x [m]", "y [m]"),
+            equal: true,
+            point: &|s| (s.x, s.y),
+            band: false,
+        },
+        View {
+            suffix: "heading",
+            what: "heading θ",
+            axes: ("t [s]", "θ [rad]"),
+            equal: false,
+            point: &|s| (s.t, s.theta),
+            band: true,
+        },
     ];
     let band = phase_band(o);
-    for (suffix, what, axes, equal, f) in views {
+    for v in views {
         let with_band = |mut lines: Vec<Line>| {
-            lines.extend(band.iter().filter(|_| suffix == "heading").cloned());
+            lines.extend(band.iter().filter(|_| v.band).cloned());
             lines
         };
+        let f = v.point;
         let lines = with_band(o.trajectories.iter().map(|t| line(t, f)).collect());
-        emit(
-            suffix,
-            format!("{}: {what}", o.report.name),
-            axes,
-            lines,
-            equal,
-        )?;
+        let title = format!("{}: {}", o.report.name, v.what);
+        emit(v.suffix, title, v.axes, lines, v.equal)?;
         if let Some(t_end) = window {
             let lines = with_band(o.trajectories.iter().map(|t| until(t, f, t_end)).collect());
-            let title = format!("{}: {what}, the multibody's {t_end:.0} s", o.report.name);
-            emit(&format!("{suffix}-window"), title, axes, lines, equal)?;
+            let title = format!(
+                "{}: {}, the multibody's {t_end:.0} s",
+                o.report.name, v.what
+            );
+            emit(
+                &format!("{}-window", v.suffix),
+                title,
+                v.axes,
+                lines,
+                v.equal,
+            )?;
         }
     }
     let run = |name: &str| o.trajectories.iter().find(|t| t.run.name() == name);
