@@ -64,16 +64,12 @@ pub fn write_job(path: &Path, out: &JobOutput) -> Result<(), Error> {
     let s = &out.job.scenario;
     let runs: Vec<String> = out.trajectories.iter().map(|t| t.run.name()).collect();
     let (closing, verdicts) = verdict_lines(out);
-    let scenario = BTreeMap::from([
-        ("name".to_string(), out.report.name.clone()),
-        ("file".to_string(), out.report.file.clone()),
-        ("thesis".to_string(), s.thesis.clone()),
-        ("note".to_string(), s.note.clone()),
-        (
-            "monodrive".to_string(),
-            env!("CARGO_PKG_VERSION").to_string(),
-        ),
-        ("runs".to_string(), runs.join(", ")),
+    let scenario = with_version([
+        ("name", out.report.name.clone()),
+        ("file", out.report.file.clone()),
+        ("thesis", s.thesis.clone()),
+        ("note", s.note.clone()),
+        ("runs", runs.join(", ")),
     ]);
     let parameters: BTreeMap<String, String> = match &s.urdf {
         Some(_) => BTreeMap::from([
@@ -95,15 +91,7 @@ pub fn write_job(path: &Path, out: &JobOutput) -> Result<(), Error> {
         trajectories: &out.trajectories,
         preamble: vec![
             format!("{}: {} ({})", out.report.name, s.thesis, out.report.file),
-            match &s.urdf {
-                Some(_) => format!("robot: {}", robot.file),
-                None => format!(
-                    "parameters: {}",
-                    toml::to_string(&s.robot)
-                        .unwrap_or_default()
-                        .replace('\n', ", ")
-                ),
-            },
+            format!("parameters: {}", listed(&parameters)),
             format!("runs: {}", runs.join(", ")),
         ],
         closing,
@@ -143,7 +131,7 @@ pub fn write_sim(
         robot.file, request.d, request.alpha_rate, run.drive_start, request.settings.dt
     );
     let summary = run.to_string();
-    let metadata = sim_metadata([
+    let metadata = with_version([
         ("urdf", robot.file.clone()),
         ("d", request.d.to_string()),
         ("alpha_rate", request.alpha_rate.to_string()),
@@ -185,7 +173,7 @@ pub fn write_passive(
         wall_seconds: 0.0,
     };
     let summary = run.to_string();
-    let metadata = sim_metadata([
+    let metadata = with_version([
         ("urdf", file.to_string()),
         ("mode", "passive".to_string()),
         ("dt", settings.dt.to_string()),
@@ -215,14 +203,20 @@ fn closing(summary: &str) -> Vec<(Level, String)> {
         .collect()
 }
 
-/// The `sim` metadata record: `pairs`, and the crate's version.
-fn sim_metadata<const N: usize>(pairs: [(&str, String); N]) -> BTreeMap<String, String> {
+/// A metadata record: `pairs`, and the crate's version.
+fn with_version<const N: usize>(pairs: [(&str, String); N]) -> BTreeMap<String, String> {
     let version = ("monodrive", env!("CARGO_PKG_VERSION").to_string());
     pairs
         .into_iter()
         .chain(std::iter::once(version))
         .map(|(k, v)| (k.to_string(), v))
         .collect()
+}
+
+/// A record as one line: "key = value, …".
+fn listed(record: &BTreeMap<String, String>) -> String {
+    let pairs: Vec<String> = record.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+    pairs.join(", ")
 }
 
 /// A job's verdicts as `/log` lines (a warning when not as expected) and as
