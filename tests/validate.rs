@@ -745,7 +745,7 @@ fn phases_from_the_command_line_reach_every_ramped_dynamic_job() {
             assert_eq!(d.phases, if ramped(j) { 3 } else { 1 }, "{}", j.name);
         }
     }
-    // Without it, the files say: fig-4.2a and fig-4.2b run 8, the maps one.
+    // Without it, the files say: fig-4.2a, fig-4.2b and every map cell run 8.
     let files = catalog_with(None, Options::default()).unwrap();
     let phases = |name: &str| {
         files
@@ -759,7 +759,14 @@ fn phases_from_the_command_line_reach_every_ramped_dynamic_job() {
             .phases
     };
     assert_eq!((phases("fig-4.2a"), phases("fig-4.2b")), (8, 8));
-    assert_eq!(phases("validity-speed[alpha_rate-1-d-0.3]"), 1);
+    let cells: Vec<&Job> = files
+        .iter()
+        .filter(|j| j.name.starts_with("validity-"))
+        .collect();
+    assert_eq!(cells.len(), 29);
+    for j in cells {
+        assert_eq!(phases(&j.name), 8, "{}", j.name);
+    }
 }
 
 /// Cycle-averaged metrics (issue 14): a walk whose heading wobbles once per
