@@ -42,6 +42,13 @@ pub fn angle_about_shaft(a: Vector, v: Vector) -> f64 {
     v.dot(forward).atan2(v.dot(up))
 }
 
+/// γ of a pendulum whose COM is at `angle` about the shaft
+/// ([`angle_about_shaft`]: from up, about +y). γ is measured from down about
+/// −y (forward positive), the opposite sense, so γ = π − angle, in (−π, π].
+pub fn pendulum_angle(angle: f64) -> f64 {
+    wrap(std::f64::consts::PI - angle)
+}
+
 /// `angle` moved by whole turns into [−π, π] (an angle already there is
 /// returned unchanged, to the bit).
 pub fn wrap(angle: f64) -> f64 {

@@ -72,3 +72,38 @@ fn steers_towards_the_smaller_wheel_on_the_cone_radius() {
         "fitted radius {fit} vs (ls/2)(r1+r2)/(r1−r2) = {cone}"
     );
 }
+
+/// frames.rs: γ, the pendulum's COM angle from straight down (about −y), is
+/// α − φ, the motor angle less the wheels' roll, the angle the reduced models
+/// integrate. The multibody measures it from the COM's position, so this holds
+/// the two conventions together; while it drives forward the pendulum leads
+/// the shaft on average (γ > 0), its weight's torque rolling the wheels.
+#[test]
+fn the_pendulum_angle_it_senses_is_the_motor_angle_less_the_roll() {
+    let robot = Robot::new(&Params::default()).unwrap();
+    let request = SimRequest {
+        duration: 3.0,
+        d: 0.0,
+        alpha_rate: 1.0,
+        ..SimRequest::default()
+    };
+    let run = simulate(&robot, &request).unwrap();
+    // The frame's COM sits on the frame's axis below the shaft, so the identity is exact
+    // up to the shaft's tilt (none at d = 0).
+    for s in &run.samples {
+        assert!(
+            (s.gamma - (s.alpha - s.phi)).abs() < 1e-6,
+            "t = {}: γ {} against α − φ {}",
+            s.t,
+            s.gamma,
+            s.alpha - s.phi
+        );
+    }
+    let driving: Vec<_> = run
+        .samples
+        .iter()
+        .filter(|s| s.t > run.drive_start + 0.2)
+        .collect();
+    let mean = driving.iter().map(|s| s.gamma).sum::<f64>() / driving.len() as f64;
+    assert!(mean > 0.05, "mean γ {mean} rad while driving forward");
+}

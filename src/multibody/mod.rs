@@ -556,14 +556,7 @@ impl MultibodySim {
             c += b.mass() * b.center_of_mass();
         }
         let v = c / m - bodies[self.shaft].translation();
-        let angle = frames::angle_about_shaft(self.shaft_axis(), v);
-        // angle is measured from up; γ from down, same sense (forward positive).
-        let g = angle - std::f64::consts::PI;
-        if g < -std::f64::consts::PI {
-            g + 2.0 * std::f64::consts::PI
-        } else {
-            g
-        }
+        frames::pendulum_angle(frames::angle_about_shaft(self.shaft_axis(), v))
     }
 
     /// The loaded robot (its link poses, for a [`LinkTrack`]).
