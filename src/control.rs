@@ -134,6 +134,23 @@ pub struct ServoGains {
 }
 
 impl ServoGains {
+    /// The carriage servo: critically damped at natural frequency `w` on the
+    /// carriage's mass, K = m·w², D = 2·m·w, heading for (d, ḋ) of its plan.
+    pub fn carriage(mass: f64, w: f64, (d, d_rate): (f64, f64)) -> Self {
+        Self {
+            stiffness: mass * w * w,
+            damping: 2.0 * mass * w,
+            target: d,
+            target_rate: d_rate,
+        }
+    }
+
+    /// The control of a PD position actuator (MuJoCo's: K·(u − q) − D·q̇) that
+    /// applies these gains: u = target + (D/K)·target_rate.
+    pub fn position_control(&self) -> f64 {
+        self.target + self.damping / self.stiffness * self.target_rate
+    }
+
     /// The torque these gains apply at (α, α̇).
     pub fn torque(&self, alpha: f64, alpha_rate: f64) -> f64 {
         self.stiffness * (self.target - alpha) + self.damping * (self.target_rate - alpha_rate)

@@ -97,6 +97,14 @@ pub enum Error {
     /// No Dubins path exists for the request.
     #[error(transparent)]
     NoPath(#[from] crate::planning::dubins::NoPath),
+    /// An external engine (MuJoCo's Python) could not run or answer.
+    #[error("{engine}: {message}")]
+    Engine {
+        /// Which engine, and the program run.
+        engine: String,
+        /// What went wrong.
+        message: String,
+    },
     /// A reduced model's integration failed.
     #[error("reduced model: {0}")]
     Integration(#[from] crate::reduced::ode::OdeError),

@@ -12,6 +12,7 @@ pub mod error;
 pub mod frames;
 pub mod metrics;
 pub mod motion;
+pub mod mujoco;
 pub mod multibody;
 pub mod output;
 pub mod params;

@@ -245,6 +245,9 @@ pub enum CarriageSpec {
     },
 }
 
+/// The second engine's run name.
+pub const MUJOCO: &str = "mujoco";
+
 /// A run in a scenario: the multibody, a reduced variant (with `/perfect`,
 /// the same variant on perfect carriage steps), or a kinetostatic solution.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -266,6 +269,9 @@ pub enum RunId {
     },
     /// A kinetostatic solution (eq. 3.1–3.5 or a linearisation).
     Static(StaticModel),
+    /// The second multibody engine: MuJoCo on the same URDF and drive
+    /// ([`crate::mujoco`], `validate --engines rapier,mujoco`).
+    MuJoCo,
 }
 
 impl RunId {
@@ -285,6 +291,7 @@ impl RunId {
                 )
             }
             RunId::Static(m) => m.as_str().into(),
+            RunId::MuJoCo => MUJOCO.into(),
         }
     }
 
@@ -293,6 +300,9 @@ impl RunId {
         let variant = |v: &str| Variant::ALL.into_iter().find(|x| x.as_str() == v);
         if s == "multibody" {
             return Some(RunId::Multibody);
+        }
+        if s == MUJOCO && !kinetostatic {
+            return Some(RunId::MuJoCo);
         }
         if kinetostatic {
             return StaticModel::ALL
@@ -344,6 +354,7 @@ pub fn run_colour(run: &str) -> [u8; 3] {
         "as_printed/perfect" => [0xd4, 0xb0, 0x00],
         "exact" => [0x94, 0x67, 0xbd],
         "two_feet" => [0x8c, 0x56, 0x4b],
+        MUJOCO => [0x6a, 0x3d, 0x9a],
         _ => [0x7f, 0x7f, 0x7f],
     }
 }
@@ -388,6 +399,9 @@ pub struct Options {
     /// Run every dynamic job whose motor ramps over this many start phases,
     /// in place of its file's `phases` (`--phases K`).
     pub phases: Option<usize>,
+    /// Add MuJoCo as a second multibody ([`Scenario::add_second_engine`];
+    /// `--engines rapier,mujoco`).
+    pub mujoco: bool,
 }
 
 /// An expected verdict.
@@ -403,6 +417,9 @@ pub enum Expected {
     /// Over a start-phase ensemble, the tolerance is known to lie inside the
     /// metric's spread.
     Inconclusive,
+    /// Judged and reported, not held to a verdict: the claims against the
+    /// second engine that `--engines rapier,mujoco` adds.
+    Report,
 }
 
 /// A metric a tolerance can bound. Errors are absolute unless named relative.
@@ -618,6 +635,9 @@ impl Scenario {
                     d.phases = k;
                 }
             }
+            if options.mujoco {
+                job.scenario.add_second_engine();
+            }
         }
         Ok(jobs)
     }
@@ -735,6 +755,39 @@ impl Scenario {
                 }
             })
             .collect()
+    }
+
+    /// With MuJoCo as a second multibody: beside each dynamic claim against
+    /// the multibody, the same claim against MuJoCo, and MuJoCo against the
+    /// multibody by the same bounds (the cross-engine difference), all
+    /// reported and not held to a verdict ([`Expected::Report`]). Only where
+    /// MuJoCo can run the drive ([`crate::mujoco::unsupported`]).
+    pub fn add_second_engine(&mut self) {
+        let Some(spec) = &self.dynamic else { return };
+        if crate::mujoco::unsupported(spec).is_some() {
+            return;
+        }
+        let report = |c: &Comparison, model: &str, against: &str, why: String| Comparison {
+            model: model.into(),
+            against: against.into(),
+            expect: Expected::Report,
+            why,
+            ..c.clone()
+        };
+        let on_multibody: Vec<Comparison> = self
+            .compare
+            .iter()
+            .filter(|c| c.against == "multibody" && c.model != MUJOCO)
+            .cloned()
+            .collect();
+        for c in &on_multibody {
+            let why = format!("against the second engine, MuJoCo: {}", c.why);
+            self.compare.push(report(c, &c.model, MUJOCO, why));
+        }
+        if let Some(c) = on_multibody.first() {
+            let why = "the cross-engine difference: MuJoCo against Rapier on the same URDF and drive, by the bounds of the first claim".into();
+            self.compare.push(report(c, MUJOCO, "multibody", why));
+        }
     }
 
     /// Every run the comparisons need, in a fixed order.

@@ -1,11 +1,13 @@
 //! The one record both models produce per logged sample; comparison and
 //! logging only ever see this. Angles follow [`crate::frames`].
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The robot's state at one instant; logged as is (its Foxglove schema,
-/// `State`, is derived from this struct).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, foxglove::Encode)]
+/// `State`, is derived from this struct). Read back (the second engine's
+/// samples, [`crate::mujoco`]) with the fields it lacks at zero.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, foxglove::Encode)]
+#[serde(default, deny_unknown_fields)]
 pub struct State {
     /// Simulated time \[s\].
     pub t: f64,
@@ -59,7 +61,6 @@ pub struct State {
     /// models, whose d(t) is prescribed.
     pub carriage_work: f64,
     /// Work done by a push on the multibody since t = 0 \[J\] (0 without one).
-    #[serde(default)]
     pub push_work: f64,
     /// Multibody: largest |q_foot − q_leader| over all feet \[m\]; 0 for the reduced models.
     pub coupling_error: f64,

@@ -25,6 +25,7 @@ import mujoco
 import numpy as np
 
 import side_by_side as sbs
+from engine import build, sense, sensors, urdf_extras  # side_by_side put it on the path
 
 WINDOW_AFTER_DRIVE = 1.0  # s
 
@@ -62,67 +63,28 @@ def summarise(samples, t_drive, ls):
     return out
 
 
-def foot_joints(model):
-    """Per wheel, the qpos addresses of its feet's slides, the leader first."""
-    wheels = {1: [], 2: []}
-    for j in range(model.njnt):
-        name = model.joint(j).name
-        if name.startswith("foot_") and name.endswith("_slide"):
-            _, w, i, _ = name.split("_")
-            wheels[int(w)].append((int(i), model.jnt_qposadr[j]))
-    return {w: [a for _, a in sorted(v)] for w, v in wheels.items()}
-
-
-def wheel_of_geoms(model):
-    """Each geom's wheel (1, 2), or 0 when it is not on a wheel's foot."""
-    out = []
-    for g in range(model.ngeom):
-        name = model.body(model.geom_bodyid[g]).name
-        out.append(int(name.split("_")[1]) if name.startswith("foot_") else 0)
-    return out
-
-
-def sense_more(model, data, feet, wheel_of):
-    """Spring lengths, mimic residual, ground loads and penetration of a MuJoCo state."""
-    q = {w: [data.qpos[a] for a in adr] for w, adr in feet.items()}
-    residual = max(abs(x - v[0]) for v in q.values() for x in v[1:])
-    loads, deepest = [0.0, 0.0], 0.0
-    force = np.zeros(6)
-    for k in range(data.ncon):
-        contact = data.contact[k]
-        wheel = max(wheel_of[contact.geom1], wheel_of[contact.geom2])
-        if wheel:
-            mujoco.mj_contactForce(model, data, k, force)
-            loads[wheel - 1] += force[0]
-        deepest = max(deepest, -contact.dist)
-    return {
-        "q1": q[1][0],
-        "q2": q[2][0],
-        "coupling_error": residual,
-        "load1": loads[0],
-        "load2": loads[1],
-        "penetration": deepest,
-    }
+def penetration(data):
+    """The deepest contact penetration of a MuJoCo state [m]."""
+    return max([-data.contact[k].dist for k in range(data.ncon)] + [0.0])
 
 
 def run_mujoco(text, extras, drive, rest, dt, eq_tc, contact_tc, duration, noslip=0):
     """One MuJoCo run at step dt with equality and contact time constants [s],
     and `noslip` iterations of MuJoCo's no-slip friction solver."""
     drive = dict(drive, dt=dt)
-    model, data = sbs.build(text, extras, drive, rest)
+    model, data = build(text, extras, drive, rest)
     model.opt.noslip_iterations = noslip
     model.eq_solref[:, 0] = eq_tc
     model.geom_solref[:, 0] = contact_tc
-    ids = sbs.sensors(model, extras)
+    ids = sensors(model, extras)
     control = sbs.controller(model, drive, extras)
-    feet, wheel_of = foot_joints(model), wheel_of_geoms(model)
     every = max(1, round(0.01 / dt))
-    track = {"last": None, "theta": 0.0}
+    track = {}
     samples = []
     for k in range(round(duration / dt) + 1):
         if k % every == 0:
-            s = sbs.sense(model, data, ids, track)
-            s.update(sense_more(model, data, feet, wheel_of))
+            s = sense(model, data, ids, track)
+            s["penetration"] = penetration(data)
             samples.append(s)
         control(data)
         mujoco.mj_step(model, data)
@@ -154,7 +116,7 @@ def main():
     p.add_argument("--noslip", type=int, default=0, help="MuJoCo's noslip_iterations (with --one)")
     args = p.parse_args()
     text = open(args.urdf).read()
-    extras = sbs.urdf_extras(text)
+    extras = urdf_extras(text)
     rest = json.load(open(args.rest))[0]
     ls = abs(extras["hubs"][1] - extras["hubs"][0])
     rows = []

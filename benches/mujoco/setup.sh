@@ -1,6 +1,11 @@
-# Sourced by run.sh and convergence.sh: installs the PyPI `mujoco` into a
-# virtual environment under target/ on first use, builds monodrive, and writes
-# the generated URDF and its two-feet rest pose to $OUT. Sets VENV, OUT, BIN.
+#!/usr/bin/env bash
+# Installs the PyPI `mujoco` into a virtual environment under target/ on first
+# use (the second engine of `validate --engines rapier,mujoco` finds it there),
+# builds monodrive, and writes the generated URDF and its two-feet rest pose to
+# $OUT. Run it once, or source it (run.sh and convergence.sh do): sets VENV,
+# OUT, BIN.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/../.."
 VENV=target/mujoco-venv
 OUT=target/mujoco
 MUJOCO_VERSION=4.0.1

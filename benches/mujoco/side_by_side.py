@@ -1,11 +1,8 @@
 """Rapier (monodrive's multibody) and MuJoCo side by side on the same URDF.
 
-Loads the URDF that `monodrive urdf` generated into MuJoCo (its URDF import
-keeps each `<mimic>` as a joint equality constraint), adds what that import
-does not read -- a free joint on the root link, the wheel springs of the
-Gazebo extension (`springStiffness`, `springReference`), the feet's friction
-(`mu1`), the ground -- and drives it exactly as `monodrive sim` drives the
-Rapier model: the carriage heads for d at its velocity limit, settles, then the
+Loads the URDF that `monodrive urdf` generated into MuJoCo as monodrive's
+second engine does (`src/mujoco/engine.py`) and drives it exactly as
+`monodrive sim` drives the Rapier model: the carriage heads for d at its velocity limit, settles, then the
 motor follows alpha_d = rate * (t - t_drive) with the thesis' law
 tau = 2w(alpha_d' - alpha') + w^2(alpha_d - alpha) (unit inertia; the ramp has
 alpha_d'' = 0). Both laws are the same PD as position actuators.
@@ -19,145 +16,20 @@ import json
 import math
 import statistics
 import sys
+import os
 import time
-import xml.etree.ElementTree as ET
 
 import mujoco
-import numpy as np
 
-
-def urdf_extras(text):
-    """Springs, friction, carriage mass and speed, efforts, hub offsets from the URDF."""
-    root = ET.fromstring(text)
-    springs, friction = {}, {}
-    for g in root.findall("gazebo"):
-        ref = g.get("reference")
-        if g.find("springStiffness") is not None:
-            springs[ref] = (
-                float(g.find("springStiffness").text),
-                float(g.find("springReference").text),
-            )
-        if g.find("mu1") is not None:
-            friction[ref] = float(g.find("mu1").text)
-    carriage = root.find("link[@name='carriage']/inertial/mass")
-    slide = root.find("joint[@name='carriage_slide']/limit")
-    motor = root.find("joint[@name='motor']/limit")
-    hubs = [
-        float(root.find(f"joint[@name='hub_{w}_mount']/origin").get("xyz").split()[1])
-        for w in (1, 2)
-    ]
-    return {
-        "hubs": hubs,
-        "springs": springs,
-        "friction": friction,
-        "carriage_mass": float(carriage.get("value")),
-        "d_dot": float(slide.get("velocity")),
-        "carriage_effort": float(slide.get("effort")),
-        "motor_effort": float(motor.get("effort")) if motor is not None else math.inf,
-    }
-
-
-def build(text, extras, drive, rest):
-    """The MuJoCo model of the URDF, completed as the module docstring says."""
-    spec = mujoco.MjSpec.from_string(text)
-    spec.option.timestep = drive["dt"]
-    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    spec.option.gravity = [0.0, 0.0, -drive["g"]]
-    stiff = [2.0 * drive["dt"], 1.0]  # the stiffest MuJoCo recommends: time constant 2 dt
-    shaft = spec.body("shaft")
-    shaft.add_freejoint()
-    shaft.pos = [0.0, 0.0, rest["r1"] + 1e-5]
-    for name, (k, ref) in extras["springs"].items():
-        joint = spec.joint(name)
-        joint.stiffness = [k, 0.0, 0.0]  # MuJoCo 4: polynomial stiffness, linear term first
-        joint.springref = ref
-    for eq in spec.equalities:
-        eq.solref = stiff
-    for geom in spec.geoms:
-        body = geom.parent.name
-        geom.friction = [extras["friction"].get(body, 1.0), 0.005, 0.0001]
-        geom.contype, geom.conaffinity = 1, 0  # the robot touches only the ground
-        geom.solref = stiff
-    spec.worldbody.add_geom(
-        type=mujoco.mjtGeom.mjGEOM_PLANE,
-        size=[100.0, 100.0, 0.1],
-        contype=0,
-        conaffinity=1,
-        friction=[1.0, 0.005, 0.0001],
-        solref=stiff,
-    )
-    w, carriage_w = drive["law"]["w"], drive["carriage_w"]
-    # A PD position actuator: force = kp (ctrl - q) - kv q'; with
-    # ctrl = target + (kv/kp) target' it is kp (target - q) + kv (target' - q').
-    for name, (kp, kv, effort) in {
-        "motor": (w**2, 2.0 * w, extras["motor_effort"]),
-        "carriage_slide": (
-            extras["carriage_mass"] * carriage_w**2,
-            2.0 * extras["carriage_mass"] * carriage_w,
-            extras["carriage_effort"],
-        ),
-    }.items():
-        act = spec.add_actuator(
-            name=name,
-            target=name,
-            trntype=mujoco.mjtTrn.mjTRN_JOINT,
-            gaintype=mujoco.mjtGain.mjGAIN_FIXED,
-            biastype=mujoco.mjtBias.mjBIAS_AFFINE,
-        )
-        act.gainprm[0] = kp
-        act.biasprm[1], act.biasprm[2] = -kp, -kv
-        if math.isfinite(effort):
-            act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
-            act.forcerange = [-effort, effort]
-    model = spec.compile()
-    data = mujoco.MjData(model)
-    for j in range(model.njnt):
-        name = model.joint(j).name
-        if name.startswith("foot_"):
-            data.qpos[model.jnt_qposadr[j]] = rest["q1"]
-    mujoco.mj_forward(model, data)
-    return model, data
+# The model and its sensors are the ones `validate --engines rapier,mujoco` runs.
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "src", "mujoco"))
+from engine import build, sense, sensors, urdf_extras  # noqa: E402
 
 
 def carriage(t, d, d_dot):
     """(d, d') of the carriage heading for d from 0 at d_dot (as `CarriagePlan::hold`)."""
     reached = abs(d) / d_dot
     return (math.copysign(d_dot * t, d), math.copysign(d_dot, d)) if t < reached else (d, 0.0)
-
-
-def sense(model, data, ids, track):
-    """The sample monodrive's `State` gives: x, y, theta, r1, r2, d, alpha."""
-    rot = data.xmat[ids["shaft"]].reshape(3, 3)
-    axis = rot[:, 1]
-    heading = math.atan2(-axis[0], axis[1])
-    if track["last"] is not None:
-        delta = (heading - track["last"] + math.pi) % (2.0 * math.pi) - math.pi
-        track["theta"] += delta
-    track["last"] = heading
-    beta = math.asin(max(-1.0, min(1.0, -axis[2])))
-    centre = data.xpos[ids["shaft"]]
-    r = [(centre + rot @ np.array([0.0, y, 0.0]))[2] / math.cos(beta) for y in ids["hubs"]]
-    sample = {
-        "t": data.time,
-        "x": centre[0],
-        "y": centre[1],
-        "theta": track["theta"],
-        "r1": r[0],
-        "r2": r[1],
-        "d": data.qpos[ids["carriage"]],
-        "alpha": data.qpos[ids["motor"]],
-    }
-    return {k: float(v) for k, v in sample.items()}
-
-
-def sensors(model, extras):
-    """The body, hub offsets and qpos addresses `sense` reads."""
-    return {
-        "shaft": model.body("shaft").id,
-        "hubs": extras["hubs"],
-        "carriage": model.jnt_qposadr[model.joint("carriage_slide").id],
-        "motor": model.jnt_qposadr[model.joint("motor").id],
-    }
 
 
 def controller(model, drive, extras):
@@ -181,7 +53,7 @@ def run(model, data, drive, extras, sample_every):
     control = controller(model, drive, extras)
     t_drive = drive["drive_start"]
     steps = round(drive["samples"][-1]["t"] / drive["dt"])
-    track = {"last": None, "theta": 0.0}
+    track = {}
     samples = [sense(model, data, ids, track)]
     clock = time.perf_counter()
     for k in range(1, steps + 1):

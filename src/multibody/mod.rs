@@ -15,7 +15,7 @@ pub use crate::control::Inputs;
 use crate::control::{Pendulum, Push, ServoGains};
 use crate::error::Error;
 use crate::frames;
-use crate::reduced::kinetostatic::{Kinetostatic, Stance};
+use crate::reduced::kinetostatic::{Equilibrium, Kinetostatic, Stance};
 use crate::robot::{
     foot_joint, foot_link, leader_joint, load_urdf_str, Description, LoadOptions, LoadedRobot,
 };
@@ -179,6 +179,20 @@ impl Actuated {
     }
 }
 
+/// The stance every run starts in (DESIGN.md): each wheel on two feet at ±π/N
+/// (the generator's foot angles), eq. 3.1–3.5 stance-aware at d = 0, γ = 0.
+pub fn rest_pose(d: &Description, g: f64) -> Result<Equilibrium, Error> {
+    let stance = Stance::TwoFeet {
+        feet: d.feet,
+        foot_radius: d.foot_radius,
+    };
+    Kinetostatic::from_description(d, g)
+        .solve(0.0, 0.0, stance)
+        .map_err(|e| Error::CannotStand {
+            message: e.to_string(),
+        })
+}
+
 /// The multibody's link frames over a run, for logging.
 #[derive(Debug, Clone, Default)]
 pub struct LinkTrack {
@@ -291,17 +305,7 @@ impl MultibodySim {
         inputs: Inputs,
     ) -> Result<Self, Error> {
         let d = &description;
-        // Static stance (DESIGN.md): each wheel on two feet at ±π/N (the generator's
-        // foot angles), eq. 3.1–3.5 stance-aware at d = 0, γ = 0.
-        let stance = Stance::TwoFeet {
-            feet: d.feet,
-            foot_radius: d.foot_radius,
-        };
-        let rest = Kinetostatic::from_description(d, settings.g)
-            .solve(0.0, 0.0, stance)
-            .map_err(|e| Error::CannotStand {
-                message: e.to_string(),
-            })?;
+        let rest = rest_pose(d, settings.g)?;
         robot.set_root_pose(Pose::from_translation(Vector::new(
             0.0,
             0.0,
@@ -366,10 +370,7 @@ impl MultibodySim {
         let pendulum = (0..robot.links.len())
             .filter(|&l| robot.in_subtree(l, motor_link))
             .collect();
-        let pendulum_model = Pendulum {
-            inertia: description.pendulum_inertia,
-            gravity_torque: description.m2 * settings.g * description.lp,
-        };
+        let pendulum_model = description.pendulum(settings.g);
         let mut wheels = wheels.into_iter();
         let (w1, w2) = (
             wheels.next().expect("wheel 1"),
@@ -518,14 +519,11 @@ impl MultibodySim {
             self.gamma(),
             &self.pendulum_model,
         );
-        let (d, d_rate) = self.inputs.carriage.eval(t);
-        let (mass, cw) = (self.description.m2, self.settings.carriage_w);
-        let carriage = ServoGains {
-            stiffness: mass * cw * cw,
-            damping: 2.0 * mass * cw,
-            target: d,
-            target_rate: d_rate,
-        };
+        let carriage = ServoGains::carriage(
+            self.description.m2,
+            self.settings.carriage_w,
+            self.inputs.carriage.eval(t),
+        );
         let joints = &mut self.robot.world.multibody_joints;
         self.motor.command(joints, motor);
         self.carriage.command(joints, carriage);

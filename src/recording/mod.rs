@@ -10,10 +10,10 @@
 //! | `/robot_description` | `RobotDescription` | the URDF text, once |
 //! | `/multibody/tf` | `foxglove.FrameTransforms` | world → root link, parent → child for every URDF link |
 //! | `/multibody/scene` | `foxglove.SceneUpdate` | the links' URDF visuals, locked to their frames (once) |
-//! | `/reduced/tf` | `foxglove.FrameTransforms` | world → `reduced/<run>` per reduced run |
-//! | `/scene` | `foxglove.SceneUpdate` | ghosts of the reduced runs |
+//! | `/reduced/tf` | `foxglove.FrameTransforms` | world → `reduced/<run>` per reduced run, and → `mujoco` for the second engine's |
+//! | `/scene` | `foxglove.SceneUpdate` | ghosts of the reduced runs and of MuJoCo's |
 //! | `/paths` | `foxglove.SceneUpdate` | the ground, and every run's path with a marker where it ends (once) |
-//! | `/multibody/state`, `/reduced/<run>/state` | `State` | every field of [`State`] |
+//! | `/multibody/state`, `/reduced/<run>/state`, `/mujoco/state` | `State` | every field of [`State`] (MuJoCo's: no energies, slip or work) |
 //! | `/compare/<run>/error` | `Errors` | the run's errors against the multibody per sample |
 //! | `/log` | `foxglove.Log` | start, parameters, divergences, verdicts |
 //!
@@ -80,6 +80,7 @@ pub fn state_topic(run: RunId) -> String {
         RunId::Multibody => "/multibody/state".into(),
         RunId::MultibodyOn(v) => format!("/multibody/{}/state", v.as_str()),
         RunId::Tracking(None) => "/multibody/tracking/state".into(),
+        RunId::MuJoCo => "/mujoco/state".into(),
         other => format!("/reduced/{}/state", other.name()),
     }
 }

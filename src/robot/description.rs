@@ -52,6 +52,15 @@ pub struct Description {
 }
 
 impl Description {
+    /// What the torque laws need of the pendulum under gravity `g`: its inertia
+    /// about the shaft and the gravity torque M2·g·lp it must hold at γ = π/2.
+    pub fn pendulum(&self, g: f64) -> crate::control::Pendulum {
+        crate::control::Pendulum {
+            inertia: self.pendulum_inertia,
+            gravity_torque: self.m2 * g * self.lp,
+        }
+    }
+
     /// Loads URDF text (named `file` in errors) and reads its description.
     pub fn from_urdf(text: &str, file: &str) -> Result<Self, Error> {
         let robot = super::loader::load_urdf_str(text, file, &super::LoadOptions::default())?;

@@ -95,7 +95,8 @@ impl fmt::Display for Drift {
     }
 }
 
-/// The metric values of a run.
+/// The metric values of a run. The reported claims (the second engine's,
+/// whose numbers are those of whichever MuJoCo is installed) are left out.
 pub fn values(outputs: &[JobRecord]) -> Values {
     outputs
         .iter()
@@ -104,6 +105,7 @@ pub fn values(outputs: &[JobRecord]) -> Values {
                 .report
                 .judgements
                 .iter()
+                .filter(|j| j.expected != crate::scenario::Expected::Report)
                 .map(|j| {
                     let metrics = j
                         .metrics

@@ -28,7 +28,8 @@ impl Verdict {
     pub fn is_expected(self, expected: Expected) -> bool {
         matches!(
             (self, expected),
-            (Verdict::Pass, Expected::Pass)
+            (_, Expected::Report)
+                | (Verdict::Pass, Expected::Pass)
                 | (Verdict::Fail, Expected::Fail)
                 | (Verdict::Diverged, Expected::Diverged)
                 | (Verdict::Inconclusive, Expected::Inconclusive)
@@ -77,7 +78,9 @@ impl Judgement {
     /// formulas is a finding), else "NOT AS EXPECTED (PASS, expected FAIL)".
     pub fn reading(&self) -> String {
         let verdict = self.verdict.as_str();
-        if self.verdict.is_expected(self.expected) {
+        if self.expected == Expected::Report {
+            format!("reported ({verdict})")
+        } else if self.verdict.is_expected(self.expected) {
             format!("as expected ({verdict})")
         } else {
             let expected = format!("{:?}", self.expected).to_uppercase();

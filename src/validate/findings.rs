@@ -101,6 +101,22 @@ pub struct ParameterFinding {
     pub calibrated: f64,
 }
 
+/// derived's error against each multibody engine beside the engines' own
+/// difference, on the first bound of derived's claim (`--engines rapier,mujoco`).
+#[derive(Debug, Clone, Serialize)]
+pub struct EngineFinding {
+    /// The scenario (job).
+    pub scenario: String,
+    /// The metric.
+    pub metric: Metric,
+    /// derived against Rapier, the multibody the verdicts use.
+    pub against_rapier: f64,
+    /// derived against MuJoCo.
+    pub against_mujoco: f64,
+    /// MuJoCo against Rapier.
+    pub between_engines: f64,
+}
+
 /// Everything the opening says.
 #[derive(Debug, Clone, Serialize)]
 pub struct Findings {
@@ -118,6 +134,8 @@ pub struct Findings {
     pub turn_ratios: Vec<(String, f64)>,
     /// The chapter 5 plans the multibody drove (`validate --full`).
     pub plans: Vec<PlanFinding>,
+    /// derived against both engines (`--engines rapier,mujoco`).
+    pub engines: Vec<EngineFinding>,
     /// derived's error beside calibrated's (`validate --full`).
     pub parameters: Vec<ParameterFinding>,
 }
@@ -189,6 +207,7 @@ pub fn findings(outputs: &[JobRecord]) -> Findings {
         .collect();
     Findings {
         plans: plans(outputs),
+        engines: engines(outputs),
         parameters: parameters(outputs),
         derived_failures,
         turn_ratios,
@@ -197,6 +216,27 @@ pub fn findings(outputs: &[JobRecord]) -> Findings {
         variants,
         maps: maps(outputs),
     }
+}
+
+/// Per job with MuJoCo: derived's first bounded metric against both engines,
+/// and the engines' difference in it.
+fn engines(outputs: &[JobRecord]) -> Vec<EngineFinding> {
+    let mujoco = crate::scenario::MUJOCO;
+    outputs
+        .iter()
+        .filter_map(|o| {
+            let rapier = judgement(o, "derived")?;
+            let metric = *rapier.tolerances.keys().next()?;
+            let value = |j: &Judgement| j.metrics.get(&metric).copied();
+            Some(EngineFinding {
+                scenario: o.report.name.clone(),
+                metric,
+                against_rapier: value(rapier)?,
+                against_mujoco: value(judgement_against(o, "derived", mujoco)?)?,
+                between_engines: value(judgement_against(o, mujoco, "multibody")?)?,
+            })
+        })
+        .collect()
 }
 
 fn hold_d(o: &JobRecord) -> Option<f64> {
@@ -406,11 +446,61 @@ pub fn markdown(f: &Findings) -> String {
         md.push('\n');
     }
     plans_markdown(&mut md, &f.plans);
+    engines_markdown(&mut md, &f.engines);
     parameters_markdown(&mut md, &f.parameters);
     for m in &f.maps {
         map_markdown(&mut md, m);
     }
     md
+}
+
+/// The median of the finite values.
+fn median(mut v: Vec<f64>) -> f64 {
+    v.retain(|x| x.is_finite());
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+fn engines_markdown(md: &mut String, rows: &[EngineFinding]) {
+    if rows.is_empty() {
+        let _ = writeln!(md, "**A second engine**: not run; `--engines rapier,mujoco` runs MuJoCo on the same URDF and drive beside Rapier.\n");
+        return;
+    }
+    let closer = rows
+        .iter()
+        .filter(|r| r.against_mujoco < r.against_rapier)
+        .count();
+    let med = |f: fn(&EngineFinding) -> f64| median(rows.iter().map(f).collect());
+    let (rapier, mujoco) = (med(|r| r.against_rapier), med(|r| r.against_mujoco));
+    let engines = med(|r| r.between_engines);
+    let _ = writeln!(md, "### derived against two multibody engines\n");
+    let _ = writeln!(
+        md,
+        "MuJoCo ran the same URDF and drive beside Rapier (its claims are reported, not held to a verdict). derived is closer to MuJoCo than to Rapier in {closer} of {} comparisons. Medians: derived is {} off Rapier and {} off MuJoCo, and the engines are {} apart, {} derived's error against the reference the verdicts use.\n",
+        rows.len(),
+        percent(rapier),
+        percent(mujoco),
+        percent(engines),
+        if engines < rapier { "less than" } else { "as much as or more than" },
+    );
+    let header = [
+        "scenario",
+        "metric",
+        "derived vs Rapier",
+        "derived vs MuJoCo",
+        "MuJoCo vs Rapier",
+    ];
+    let rows = rows.iter().map(|r| {
+        let show = |x: f64| value(r.metric, x);
+        vec![
+            r.scenario.clone(),
+            r.metric.name(),
+            show(r.against_rapier),
+            show(r.against_mujoco),
+            show(r.between_engines),
+        ]
+    });
+    table(md, &header, rows);
 }
 
 fn parameters_markdown(md: &mut String, rows: &[ParameterFinding]) {

@@ -235,7 +235,7 @@ fn calibrated_if_needed(mut robot: Robot, job: &Job) -> Result<Robot, Error> {
         }
         // The tracker plans on, and inverts, calibrated's steering.
         RunId::Tracking(_) => true,
-        RunId::Multibody | RunId::Static(_) => false,
+        RunId::Multibody | RunId::Static(_) | RunId::MuJoCo => false,
     });
     if needs {
         let rate = match job.scenario.dynamic.as_ref().map(|d| &d.alpha) {
@@ -617,6 +617,9 @@ pub struct Tally {
     pub inconclusive: usize,
     /// Verdicts not as expected.
     pub unexpected: usize,
+    /// Verdicts reported and not held to one ([`crate::scenario::Expected::Report`]:
+    /// the claims against the second engine), not in the counts above.
+    pub reported: usize,
 }
 
 impl Tally {
@@ -627,7 +630,8 @@ impl Tally {
 }
 
 impl std::fmt::Display for Tally {
-    /// "44 PASS, 11 FAIL, 0 DIVERGED", with the INCONCLUSIVE count when there are any.
+    /// "44 PASS, 11 FAIL, 0 DIVERGED", with the INCONCLUSIVE and reported
+    /// counts when there are any.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
@@ -637,6 +641,13 @@ impl std::fmt::Display for Tally {
         if self.inconclusive > 0 {
             write!(f, ", {} INCONCLUSIVE", self.inconclusive)?;
         }
+        if self.reported > 0 {
+            write!(
+                f,
+                "; {} more reported, not held to a verdict",
+                self.reported
+            )?;
+        }
         Ok(())
     }
 }
@@ -645,6 +656,10 @@ impl std::fmt::Display for Tally {
 pub fn tally(outputs: &[JobRecord]) -> Tally {
     let mut t = Tally::default();
     for j in outputs.iter().flat_map(|o| &o.report.judgements) {
+        if j.expected == crate::scenario::Expected::Report {
+            t.reported += 1;
+            continue;
+        }
         match j.verdict {
             Verdict::Pass => t.pass += 1,
             Verdict::Fail => t.fail += 1,

@@ -207,6 +207,11 @@ pub fn run_dynamic(
                 ),
             }
         }
+        RunId::MuJoCo => {
+            let (samples, outcome) = run_mujoco(robot, spec, &inputs, duration, every)?;
+            progress(1.0);
+            (samples, LinkTrack::default(), outcome)
+        }
         RunId::Static(_) => unreachable!("static models do not run trajectories"),
     };
     Ok(Trajectory {
@@ -216,6 +221,42 @@ pub fn run_dynamic(
         outcome,
         wall_seconds: clock.elapsed().as_secs_f64(),
     })
+}
+
+/// MuJoCo's run of the drive over the multibody's window, placed at the start
+/// as the multibody's is.
+fn run_mujoco(
+    robot: &Robot,
+    spec: &DynamicSpec,
+    inputs: &Inputs,
+    duration: f64,
+    every: f64,
+) -> Result<(Vec<State>, Outcome), Error> {
+    if let Some(why) = crate::mujoco::unsupported(spec) {
+        return Err(Error::Engine {
+            engine: "MuJoCo".into(),
+            message: why.into(),
+        });
+    }
+    let engine = crate::mujoco::MuJoCo::find().map_err(|message| Error::Engine {
+        engine: "MuJoCo".into(),
+        message,
+    })?;
+    let duration = spec
+        .multibody_duration
+        .map_or(duration, |d| d.min(duration));
+    let mut run = engine.run(robot, inputs, duration, every)?;
+    for s in &mut run.samples {
+        place(s, spec.start);
+    }
+    let outcome = match run.diverged_at {
+        Some(time) => Outcome::Diverged {
+            time,
+            message: "MuJoCo's state became non-finite".into(),
+        },
+        None => Outcome::Finished,
+    };
+    Ok((run.samples, outcome))
 }
 
 /// The closed loop of a `…/tracking` run ([`crate::tracking`]): the commands'

@@ -114,15 +114,39 @@ pub(crate) struct ReadArgs {
     /// over them: INCONCLUSIVE when a bound lies inside the spread. Costs K×.
     #[arg(long, value_name = "K", value_parser = clap::value_parser!(u8).range(1..=64))]
     pub(crate) phases: Option<u8>,
+    /// The multibody engines: `rapier` (the reference every claim is judged
+    /// against), or `rapier,mujoco` to run MuJoCo on the same URDF and drive
+    /// beside it, each claim against the multibody also reported against MuJoCo
+    /// (a Python with the PyPI `mujoco`: $MONODRIVE_MUJOCO_PYTHON, else
+    /// target/mujoco-venv from benches/mujoco/setup.sh; skipped with a note
+    /// when absent).
+    #[arg(long, value_name = "LIST", value_delimiter = ',', default_value = "rapier", value_parser = engine)]
+    pub(crate) engines: Vec<Engine>,
+}
+
+/// A multibody engine.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum Engine {
+    /// Rapier, patched (`vendor/PATCHES.md`): the reference.
+    Rapier,
+    /// MuJoCo, through its Python package.
+    Mujoco,
+}
+
+/// An engine's name, as `--engines` takes it.
+fn engine(s: &str) -> Result<Engine, String> {
+    Engine::from_str(s, true).map_err(|_| format!("`{s}`: expected rapier or mujoco"))
 }
 
 impl ReadArgs {
-    /// As the library reads scenario files.
-    pub(crate) fn options(&self) -> monodrive::scenario::Options {
+    /// As the library reads scenario files; `mujoco` says whether MuJoCo was
+    /// asked for and found.
+    pub(crate) fn options(&self, mujoco: bool) -> monodrive::scenario::Options {
         monodrive::scenario::Options {
             allow_large: self.allow_large,
             full: self.full,
             phases: self.phases.map(usize::from),
+            mujoco,
         }
     }
 }

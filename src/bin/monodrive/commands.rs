@@ -9,7 +9,7 @@ mod speed_accuracy;
 mod urdf;
 mod validate;
 
-use crate::cli::{Cli, Command, RobotArgs};
+use crate::cli::{Cli, Command, Engine, ReadArgs, RobotArgs};
 use monodrive::params::Params;
 use monodrive::{scenario, Error};
 
@@ -33,12 +33,12 @@ pub(crate) fn run(cli: Cli) -> Result<Outcome, Error> {
     let done = |()| Outcome::Ok;
     match cli.command {
         Command::Validate(a) => validate::run(
-            scenario::select(a.scenarios.as_deref(), a.read.options())?,
+            scenario::select(a.scenarios.as_deref(), read_options(&a.read)?)?,
             &a.output,
             a.shard,
         ),
         Command::Run(a) => validate::run(
-            scenario::load_files(&[a.scenario], a.read.options())?,
+            scenario::load_files(&[a.scenario], read_options(&a.read)?)?,
             &a.output,
             None,
         ),
@@ -51,6 +51,31 @@ pub(crate) fn run(cli: Cli) -> Result<Outcome, Error> {
         Command::Calibrate(a) => calibrate::run(&a).map(done),
         Command::Plan(a) => plan::run(&a).map(done),
     }
+}
+
+/// How the scenario files are read. With `--engines rapier,mujoco`, MuJoCo is
+/// looked for once: found, its version is printed; absent, the run goes on
+/// with Rapier alone and says why.
+fn read_options(args: &ReadArgs) -> Result<scenario::Options, Error> {
+    if !args.engines.contains(&Engine::Rapier) {
+        return Err(Error::Argument {
+            flag: "--engines",
+            value: "mujoco".into(),
+            message: "rapier is the reference every claim is judged against: expected `rapier` or `rapier,mujoco`".into(),
+        });
+    }
+    let mujoco = args.engines.contains(&Engine::Mujoco)
+        && match monodrive::mujoco::MuJoCo::find() {
+            Ok(engine) => {
+                eprintln!("second engine: MuJoCo {}", engine.version());
+                true
+            }
+            Err(why) => {
+                eprintln!("note: MuJoCo skipped, the run uses Rapier alone: {why}");
+                false
+            }
+        };
+    Ok(args.options(mujoco))
 }
 
 /// The robot's parameters: the defaults, then `--params FILE`, then each `--set`.

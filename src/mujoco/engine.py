@@ -1,0 +1,263 @@
+"""MuJoCo as monodrive's second multibody engine (issue 14).
+
+Loads the URDF that monodrive generated into MuJoCo (its URDF import keeps
+each `<mimic>` as a joint equality constraint) and adds what that import does
+not read: a free joint on the root link, the wheel springs of the Gazebo
+extension (`springStiffness`, `springReference`), the feet's friction (`mu1`)
+and the ground. The motor and the carriage are PD position actuators with the
+gains monodrive's servos use.
+
+Run by monodrive (`validate --engines rapier,mujoco`, `src/mujoco.rs`) as
+`python -c <this file>`: it reads one JSON request on stdin (the URDF, the
+settings, the rest pose and the two servos' controls for every step) and
+writes one JSON document on stdout: a sample of monodrive's `State` fields
+every `every` steps, and the time the state went non-finite, if it did. The bench scripts under
+`benches/mujoco/` import its model and sensors.
+"""
+
+import json
+import math
+import sys
+import xml.etree.ElementTree as ET
+
+import mujoco
+import numpy as np
+
+def urdf_extras(text):
+    """Springs, friction, carriage mass and speed, efforts, hub offsets from the URDF."""
+    root = ET.fromstring(text)
+    springs, friction = {}, {}
+    for g in root.findall("gazebo"):
+        ref = g.get("reference")
+        if g.find("springStiffness") is not None:
+            springs[ref] = (
+                float(g.find("springStiffness").text),
+                float(g.find("springReference").text),
+            )
+        if g.find("mu1") is not None:
+            friction[ref] = float(g.find("mu1").text)
+    carriage = root.find("link[@name='carriage']/inertial/mass")
+    slide = root.find("joint[@name='carriage_slide']/limit")
+    motor = root.find("joint[@name='motor']/limit")
+    hubs = [
+        float(root.find(f"joint[@name='hub_{w}_mount']/origin").get("xyz").split()[1])
+        for w in (1, 2)
+    ]
+    return {
+        "hubs": hubs,
+        "springs": springs,
+        "friction": friction,
+        "carriage_mass": float(carriage.get("value")),
+        "d_dot": float(slide.get("velocity")),
+        "carriage_effort": float(slide.get("effort")),
+        "motor_effort": float(motor.get("effort")) if motor is not None else math.inf,
+    }
+
+
+def build(text, extras, drive, rest):
+    """The MuJoCo model of the URDF, completed as the module docstring says.
+
+    `drive`: dt and g, the thesis law's gain w (`law.w`) and the carriage
+    servo's natural frequency `carriage_w`; `rest`: the two-feet rest pose
+    (shaft height r1, foot extension q1) the robot starts in."""
+    spec = mujoco.MjSpec.from_string(text)
+    spec.option.timestep = drive["dt"]
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.gravity = [0.0, 0.0, -drive["g"]]
+    stiff = [2.0 * drive["dt"], 1.0]  # the stiffest MuJoCo recommends: time constant 2 dt
+    shaft = spec.body("shaft")
+    shaft.add_freejoint()
+    shaft.pos = [0.0, 0.0, rest["r1"] + 1e-5]
+    for name, (k, ref) in extras["springs"].items():
+        joint = spec.joint(name)
+        joint.stiffness = [k, 0.0, 0.0]  # MuJoCo 4: polynomial stiffness, linear term first
+        joint.springref = ref
+    for eq in spec.equalities:
+        eq.solref = stiff
+    for geom in spec.geoms:
+        body = geom.parent.name
+        geom.friction = [extras["friction"].get(body, 1.0), 0.005, 0.0001]
+        geom.contype, geom.conaffinity = 1, 0  # the robot touches only the ground
+        geom.solref = stiff
+    spec.worldbody.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[100.0, 100.0, 0.1],
+        contype=0,
+        conaffinity=1,
+        friction=[1.0, 0.005, 0.0001],
+        solref=stiff,
+    )
+    w, carriage_w = drive["law"]["w"], drive["carriage_w"]
+    # A PD position actuator: force = kp (ctrl - q) - kv q'; with
+    # ctrl = target + (kv/kp) target' it is kp (target - q) + kv (target' - q').
+    for name, (kp, kv, effort) in {
+        "motor": (w**2, 2.0 * w, extras["motor_effort"]),
+        "carriage_slide": (
+            extras["carriage_mass"] * carriage_w**2,
+            2.0 * extras["carriage_mass"] * carriage_w,
+            extras["carriage_effort"],
+        ),
+    }.items():
+        act = spec.add_actuator(
+            name=name,
+            target=name,
+            trntype=mujoco.mjtTrn.mjTRN_JOINT,
+            gaintype=mujoco.mjtGain.mjGAIN_FIXED,
+            biastype=mujoco.mjtBias.mjBIAS_AFFINE,
+        )
+        act.gainprm[0] = kp
+        act.biasprm[1], act.biasprm[2] = -kp, -kv
+        if math.isfinite(effort):
+            act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+            act.forcerange = [-effort, effort]
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    for j in range(model.njnt):
+        name = model.joint(j).name
+        if name.startswith("foot_"):
+            data.qpos[model.jnt_qposadr[j]] = rest["q1"]
+    mujoco.mj_forward(model, data)
+    return model, data
+
+
+def foot_joints(model):
+    """Per wheel, the qpos addresses of its feet's slides, the leader first."""
+    wheels = {1: [], 2: []}
+    for j in range(model.njnt):
+        name = model.joint(j).name
+        if name.startswith("foot_") and name.endswith("_slide"):
+            _, w, i, _ = name.split("_")
+            wheels[int(w)].append((int(i), model.jnt_qposadr[j]))
+    return {w: [a for _, a in sorted(v)] for w, v in wheels.items()}
+
+
+def wheel_of_geoms(model):
+    """Each geom's wheel (1, 2), or 0 when it is not on a wheel's foot."""
+    out = []
+    for g in range(model.ngeom):
+        name = model.body(model.geom_bodyid[g]).name
+        out.append(int(name.split("_")[1]) if name.startswith("foot_") else 0)
+    return out
+
+
+def sensors(model, extras):
+    """What `sense` reads: bodies, hub offsets, qpos addresses, feet and geoms."""
+    return {
+        "shaft": model.body("shaft").id,
+        "pendulum": [model.body("frame").id, model.body("carriage").id],
+        "hubs": extras["hubs"],
+        "carriage": model.jnt_qposadr[model.joint("carriage_slide").id],
+        "motor": model.jnt_qposadr[model.joint("motor").id],
+        "motor_actuator": model.actuator("motor").id,
+        "feet": foot_joints(model),
+        "wheel_of": wheel_of_geoms(model),
+    }
+
+
+def angle_about_shaft(axis, v):
+    """The angle of v about the shaft axis, from up towards forward (`frames.rs`)."""
+    z = np.array([0.0, 0.0, 1.0])
+    up = z - z.dot(axis) * axis
+    up /= np.linalg.norm(up)
+    forward = np.cross(axis, up)
+    return math.atan2(v.dot(forward), v.dot(up))
+
+
+def unwrap(track, key, raw, first):
+    """Adds raw (in (-pi, pi]) to the unwrapped angle `key` of `track`; it
+    starts at `first` (as monodrive's: theta at its raw value, phi at 0)."""
+    last = track.get(key + "_raw")
+    if last is not None:
+        track[key] += (raw - last + math.pi) % (2.0 * math.pi) - math.pi
+    else:
+        track[key] = first
+    track[key + "_raw"] = raw
+    return track[key]
+
+
+def loads(model, data, wheel_of):
+    """Ground reactions on each wheel and their contact counts."""
+    out, counts = [0.0, 0.0], [0, 0]
+    force = np.zeros(6)
+    for k in range(data.ncon):
+        contact = data.contact[k]
+        wheel = max(wheel_of[contact.geom1], wheel_of[contact.geom2])
+        if wheel:
+            mujoco.mj_contactForce(model, data, k, force)
+            out[wheel - 1] += force[0]
+            counts[wheel - 1] += force[0] > 0.0
+    return out, counts
+
+
+def sense(model, data, ids, track):
+    """The sample monodrive's `State` gives, in its frames (`frames.rs`)."""
+    rot = data.xmat[ids["shaft"]].reshape(3, 3)
+    axis = rot[:, 1]
+    heading = math.atan2(-axis[0], axis[1])
+    theta = unwrap(track, "theta", heading, heading)
+    phi = unwrap(track, "phi", angle_about_shaft(axis, rot[:, 2]), 0.0)
+    beta = math.asin(max(-1.0, min(1.0, -axis[2])))
+    centre = data.xpos[ids["shaft"]]
+    r = [(centre + rot @ np.array([0.0, y, 0.0]))[2] / math.cos(beta) for y in ids["hubs"]]
+    masses = [model.body_mass[b] for b in ids["pendulum"]]
+    com = sum(m * data.xipos[b] for m, b in zip(masses, ids["pendulum"])) / sum(masses)
+    # gamma from down about -y, the opposite sense of angle_about_shaft's (`frames::pendulum_angle`).
+    gamma = math.pi - angle_about_shaft(axis, com - centre)
+    q = {w: [data.qpos[a] for a in adr] for w, adr in ids["feet"].items()}
+    force, contacts = loads(model, data, ids["wheel_of"])
+    sample = {
+        "t": data.time,
+        "x": centre[0],
+        "y": centre[1],
+        "theta": theta,
+        "beta": beta,
+        "height": centre[2],
+        "phi": phi,
+        "alpha": data.qpos[ids["motor"]],
+        "gamma": gamma - 2.0 * math.pi if gamma > math.pi else gamma,
+        "d": data.qpos[ids["carriage"]],
+        "r1": r[0],
+        "r2": r[1],
+        "q1": q[1][0],
+        "q2": q[2][0],
+        "load1": force[0],
+        "load2": force[1],
+        "motor_torque": data.actuator_force[ids["motor_actuator"]],
+        "coupling_error": max(abs(x - v[0]) for v in q.values() for x in v[1:]),
+    }
+    sample = {k: float(v) for k, v in sample.items()}
+    sample["contacts1"], sample["contacts2"] = int(contacts[0]), int(contacts[1])
+    return sample
+
+
+def serve(request):
+    """Runs the request's steps; returns the version and the samples."""
+    text = request["urdf"]
+    extras = urdf_extras(text)
+    model, data = build(text, extras, request, request["rest"])
+    ids = sensors(model, extras)
+    motor, slide = model.actuator("motor").id, model.actuator("carriage_slide").id
+    every = request["every"]
+    track = {}
+    samples, diverged_at = [sense(model, data, ids, track)], None
+    for k, (m, s) in enumerate(zip(request["motor_ctrl"], request["slide_ctrl"]), 1):
+        data.ctrl[motor], data.ctrl[slide] = m, s
+        mujoco.mj_step(model, data)
+        if k % every == 0:
+            sample = sense(model, data, ids, track)
+            if not all(math.isfinite(v) for v in sample.values()):
+                diverged_at = sample["t"]
+                break
+            samples.append(sample)
+    return {"samples": samples, "diverged_at": diverged_at}
+
+
+def main():
+    if len(sys.argv) > 1 and sys.argv[1] == "--version":
+        print(mujoco.__version__)
+        return
+    json.dump(serve(json.load(sys.stdin)), sys.stdout, allow_nan=False)
+
+
+if __name__ == "__main__":
+    main()
