@@ -36,6 +36,13 @@ pub const VENV_PYTHON: &str = "target/mujoco-venv/bin/python";
 /// and 1.7 % more at 0.125 ms.
 pub const DT: f64 = 2.5e-4;
 
+/// MuJoCo's friction: `"hard"`, an elliptic cone at impratio 100 with its
+/// no-slip pass (`engine.py`'s `HARD_FRICTION`). Its default soft friction
+/// lets the feet creep where Coulomb's sticks, which alone puts its circle at
+/// d = 0.3 7.5 % inside Rapier's; with hard friction the two agree to 0.3 %
+/// (`docs/convergence.md`).
+pub const FRICTION: &str = "hard";
+
 /// The runner: the model, the sensors and the request loop.
 const ENGINE: &str = include_str!("mujoco/engine.py");
 
@@ -164,6 +171,7 @@ impl MuJoCo {
             "g": robot.g,
             "law": { "w": inputs.law.w() },
             "carriage_w": settings.carriage_w,
+            "friction": FRICTION,
             "rest": { "r1": rest.r1, "q1": rest.q1 },
             "every": ((every / DT).round() as usize).max(1),
             "motor_ctrl": motor,

@@ -268,11 +268,15 @@ fn mujoco_at_rest_carries_the_weight_on_the_statics_wheels() {
         (share - expected).abs() < 0.01,
         "wheel 2 carries {share}, statics {expected}"
     );
-    // MuJoCo's soft friction lets the feet creep to the frictionless stance (docs/convergence.md).
-    let (r1, r2) = (mean(|s| s.r1), mean(|s| s.r2));
+    // The hard friction holds the small wheel's feet where the carriage's move
+    // splayed them, above the frictionless stance, as Rapier's Coulomb friction
+    // does (docs/convergence.md: 49 mm against 34 mm; MuJoCo's soft default
+    // creeps back to 34).
+    let r2 = mean(|s| s.r2);
     assert!(
-        (r1 - statics.r1).abs() < 1e-3 && (r2 - statics.r2).abs() < 1.5e-3,
-        "r1 {r1}, r2 {r2}, statics {statics:?}"
+        r2 > statics.r2 + 0.01,
+        "r2 {r2}, frictionless statics {}",
+        statics.r2
     );
     assert!(mean(|s| s.gamma).abs() < 0.01 && mean(|s| s.d) > 0.299);
 }

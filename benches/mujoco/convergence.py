@@ -18,6 +18,7 @@ Run it through `benches/mujoco/convergence.sh`, which runs the Rapier side.
 """
 
 import argparse
+import itertools
 import json
 import math
 
@@ -25,7 +26,7 @@ import mujoco
 import numpy as np
 
 import side_by_side as sbs
-from engine import build, sense, sensors, urdf_extras  # side_by_side put it on the path
+from engine import HARD_FRICTION, build, sense, sensors, urdf_extras  # side_by_side put it on the path
 
 WINDOW_AFTER_DRIVE = 1.0  # s
 
@@ -68,12 +69,14 @@ def penetration(data):
     return max([-data.contact[k].dist for k in range(data.ncon)] + [0.0])
 
 
-def run_mujoco(text, extras, drive, rest, dt, eq_tc, contact_tc, duration, noslip=0):
+def run_mujoco(text, extras, drive, rest, dt, eq_tc, contact_tc, duration, options=None):
     """One MuJoCo run at step dt with equality and contact time constants [s],
-    and `noslip` iterations of MuJoCo's no-slip friction solver."""
+    and `options` set on its model.opt (the friction cone, impratio, no-slip
+    iterations)."""
     drive = dict(drive, dt=dt)
     model, data = build(text, extras, drive, rest)
-    model.opt.noslip_iterations = noslip
+    for name, value in (options or {}).items():
+        setattr(model.opt, name, value)
     model.eq_solref[:, 0] = eq_tc
     model.geom_solref[:, 0] = contact_tc
     ids = sensors(model, extras)
@@ -114,6 +117,7 @@ def main():
     p.add_argument("--markdown", required=True)
     p.add_argument("--one", action="store_true", help="MuJoCo at dt 0.25 ms, τ 0.5 ms only")
     p.add_argument("--noslip", type=int, default=0, help="MuJoCo's noslip_iterations (with --one)")
+    p.add_argument("--friction", action="store_true", help="with --one: from MuJoCo's soft friction to the second engine's hard friction")
     args = p.parse_args()
     text = open(args.urdf).read()
     extras = urdf_extras(text)
@@ -130,14 +134,19 @@ def main():
     duration = drive["samples"][-1]["t"]
     ladder = [(dt, 2 * dt, 2 * dt) for dt in (1e-3, 5e-4, 2.5e-4, 1.25e-4)]
     ladder += [(2.5e-4, 2e-3, 5e-4), (2.5e-4, 5e-4, 2e-3)]
+    frictions = [("", {})]
     if args.one:
         ladder = [(2.5e-4, 5e-4, 5e-4)]
-    noslip = args.noslip if args.one else 0
-    for dt, eq_tc, contact_tc in ladder:
-        samples = run_mujoco(text, extras, drive, rest, dt, eq_tc, contact_tc, duration, noslip)
-        settings = f"dt {1e3 * dt:g} ms, equality τ {1e3 * eq_tc:g} ms, contact τ {1e3 * contact_tc:g} ms"
-        if noslip:
-            settings += f", {noslip} no-slip iterations"
+        if args.noslip:
+            frictions = [(f", {args.noslip} no-slip iterations", {"noslip_iterations": args.noslip})]
+    if args.one and args.friction:
+        elliptic = mujoco.mjtCone.mjCONE_ELLIPTIC
+        frictions = [(", pyramidal cone (MuJoCo's default)", {})]
+        frictions += [(f", elliptic cone, impratio {r:g}", {"cone": elliptic, "impratio": r}) for r in (1, 10, 100)]
+        frictions.append((", the second engine's hard friction: elliptic, impratio 100, 10 no-slip", HARD_FRICTION))
+    for (dt, eq_tc, contact_tc), (named, options) in itertools.product(ladder, frictions):
+        samples = run_mujoco(text, extras, drive, rest, dt, eq_tc, contact_tc, duration, options)
+        settings = f"dt {1e3 * dt:g} ms, equality τ {1e3 * eq_tc:g} ms, contact τ {1e3 * contact_tc:g} ms{named}"
         rows.append(("MuJoCo", settings, summarise(samples, drive["drive_start"], ls)))
         print(settings, {k: round(v, 5) for k, v in rows[-1][2].items()}, flush=True)
     json.dump([{"engine": e, "settings": s, **v} for e, s, v in rows], open(args.json, "w"), indent=1)

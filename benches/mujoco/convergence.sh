@@ -33,6 +33,10 @@ done
 "$VENV/bin/python" benches/mujoco/convergence.py --urdf "$OUT/monodrive.urdf" --rest "$OUT/rest.json" \
   --rapier "dt 0.25 ms, 2 substeps=$OUT/rapier-2.5e-4-2.json" --one --noslip 10 \
   --json "$OUT/roll-noslip.json" --markdown "$OUT/roll-noslip.md"
+# From MuJoCo's soft friction to the hard friction the second engine uses.
+"$VENV/bin/python" benches/mujoco/convergence.py --urdf "$OUT/monodrive.urdf" --rest "$OUT/rest.json" \
+  --rapier "dt 0.25 ms, 2 substeps=$OUT/rapier-2.5e-4-2.json" --one --friction \
+  --json "$OUT/roll-friction.json" --markdown "$OUT/roll-friction.md"
 echo "table: $OUT/convergence.md"
 
 # The stance at rest (the motor holding alpha = 0, the carriage at d), with
@@ -49,4 +53,7 @@ done
 "$VENV/bin/python" benches/mujoco/convergence.py --urdf "$OUT/monodrive-mu1.urdf" --rest "$OUT/rest.json" \
   --rapier "dt 0.25 ms, 2 substeps, friction 1=$OUT/rapier-rest-mu1.json" --one --noslip 10 \
   --json "$OUT/rest-mu1-noslip.json" --markdown "$OUT/rest-mu1-noslip.md"
-cat "$OUT"/roll-noslip.md "$OUT"/rest-mu*.md
+"$VENV/bin/python" benches/mujoco/convergence.py --urdf "$OUT/monodrive-mu1.urdf" --rest "$OUT/rest.json" \
+  --rapier "dt 0.25 ms, 2 substeps, friction 1=$OUT/rapier-rest-mu1.json" --one --friction \
+  --json "$OUT/rest-mu1-friction.json" --markdown "$OUT/rest-mu1-friction.md"
+cat "$OUT"/roll-noslip.md "$OUT"/roll-friction.md "$OUT"/rest-mu*.md

@@ -23,6 +23,13 @@ import xml.etree.ElementTree as ET
 import mujoco
 import numpy as np
 
+# Friction as hard as Coulomb's: an elliptic cone, friction 100 times stiffer
+# than the normal force (impratio), and MuJoCo's no-slip pass. With them the
+# feet stop creeping and MuJoCo's circle at d = 0.3 comes within 0.3 % of
+# Rapier's converged one (docs/convergence.md, "the friction").
+HARD_FRICTION = {"cone": mujoco.mjtCone.mjCONE_ELLIPTIC, "impratio": 100.0, "noslip_iterations": 10}
+
+
 def urdf_extras(text):
     """Springs, friction, carriage mass and speed, efforts, hub offsets from the URDF."""
     root = ET.fromstring(text)
@@ -57,9 +64,11 @@ def urdf_extras(text):
 def build(text, extras, drive, rest):
     """The MuJoCo model of the URDF, completed as the module docstring says.
 
-    `drive`: dt and g, the thesis law's gain w (`law.w`) and the carriage
-    servo's natural frequency `carriage_w`; `rest`: the two-feet rest pose
-    (shaft height r1, foot extension q1) the robot starts in."""
+    `drive`: dt and g, the thesis law's gain w (`law.w`), the carriage
+    servo's natural frequency `carriage_w` and, optionally, `friction`:
+    "soft" (MuJoCo's defaults, a pyramidal cone: the feet creep) or "hard"
+    (`HARD_FRICTION`); `rest`: the two-feet rest pose (shaft height r1, foot
+    extension q1) the robot starts in."""
     spec = mujoco.MjSpec.from_string(text)
     spec.option.timestep = drive["dt"]
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
@@ -111,6 +120,9 @@ def build(text, extras, drive, rest):
             act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
             act.forcerange = [-effort, effort]
     model = spec.compile()
+    if drive.get("friction", "soft") == "hard":
+        for name, value in HARD_FRICTION.items():
+            setattr(model.opt, name, value)
     data = mujoco.MjData(model)
     for j in range(model.njnt):
         name = model.joint(j).name
