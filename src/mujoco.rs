@@ -80,6 +80,13 @@ impl MuJoCo {
         Self::at(python).map_err(|why| format!("{why} (from {source}); {how}"))
     }
 
+    /// [`Self::find`], once per process: every run of a validation uses the
+    /// engine found (or the reason it was not) by the first.
+    pub fn shared() -> Result<&'static Self, String> {
+        static FOUND: std::sync::OnceLock<Result<MuJoCo, String>> = std::sync::OnceLock::new();
+        FOUND.get_or_init(Self::find).as_ref().map_err(Clone::clone)
+    }
+
     /// The Python at `python`, asked for MuJoCo's version.
     pub fn at(python: PathBuf) -> Result<Self, String> {
         let probe = Command::new(&python)

@@ -238,7 +238,7 @@ fn run_mujoco(
             message: why.into(),
         });
     }
-    let engine = crate::mujoco::MuJoCo::find().map_err(|message| Error::Engine {
+    let engine = crate::mujoco::MuJoCo::shared().map_err(|message| Error::Engine {
         engine: "MuJoCo".into(),
         message,
     })?;

@@ -65,7 +65,7 @@ fn read_options(args: &ReadArgs) -> Result<scenario::Options, Error> {
         });
     }
     let mujoco = args.engines.contains(&Engine::Mujoco)
-        && match monodrive::mujoco::MuJoCo::find() {
+        && match monodrive::mujoco::MuJoCo::shared() {
             Ok(engine) => {
                 eprintln!("second engine: MuJoCo {}", engine.version());
                 true
