@@ -30,10 +30,11 @@ pub const PYTHON_VARIABLE: &str = "MONODRIVE_MUJOCO_PYTHON";
 pub const VENV_PYTHON: &str = "target/mujoco-venv/bin/python";
 
 /// MuJoCo's time step \[s\], with its contact and equality time constants at
-/// 2·dt: the finest of `docs/convergence.md`'s settings that runs at about
-/// Rapier's wall time. Its mimic residual is 0.17 mm there and its penetration
-/// 0.03 mm (1.2 and 0.38 mm at 1 ms); its turning radius moves 0.4 % from 1 ms
-/// and 1.7 % more at 0.125 ms.
+/// 2·dt (`docs/convergence.md`): its mimic residual is 0.17 mm there and its
+/// penetration 0.03 mm (1.2 and 0.38 mm at 1 ms); its turning radius moves
+/// 0.4 % from 1 ms and 1.7 % more at 0.125 ms. A run takes about 2.5 times
+/// Rapier's wall time at its 1 ms (an 8 s map cell: 2.0 s against 0.8 s,
+/// Python's step loop included).
 pub const DT: f64 = 2.5e-4;
 
 /// MuJoCo's friction: `"hard"`, an elliptic cone at impratio 100 with its
