@@ -147,8 +147,9 @@ impl MuJoCo {
             .map_err(|e| self.error(format!("unreadable reply: {e}")))
     }
 
-    /// The request `engine.py` reads: the URDF, settings, rest pose and the
-    /// servos' controls at every step ([`ServoGains::position_control`]).
+    /// The request `engine.py` reads: the URDF, settings, rest pose, the
+    /// servos' gains and their controls at every step
+    /// ([`ServoGains::position_control`]).
     fn request(
         &self,
         robot: &Robot,
@@ -158,7 +159,10 @@ impl MuJoCo {
     ) -> Result<Vec<u8>, Error> {
         let description = &robot.description;
         let rest = rest_pose(description, robot.g)?;
-        let settings = Settings::default();
+        let settings = Settings {
+            g: robot.g,
+            ..Settings::default()
+        };
         let pendulum = description.pendulum(robot.g);
         let steps = (duration / DT).round() as usize;
         let (mut motor, mut slide) = (Vec::with_capacity(steps), Vec::with_capacity(steps));
@@ -177,8 +181,7 @@ impl MuJoCo {
             "urdf": robot.urdf,
             "dt": DT,
             "g": robot.g,
-            "law": { "w": inputs.law.w() },
-            "carriage_w": settings.carriage_w,
+            "servos": crate::multibody::servo_gains(description, inputs.law, &settings),
             "friction": FRICTION,
             "rest": { "r1": rest.r1, "q1": rest.q1 },
             "every": ((every / DT).round() as usize).max(1),

@@ -35,7 +35,8 @@ def carriage(t, d, d_dot):
 def controller(model, drive, extras):
     """Sets the two servos' controls for the drive at the data's time."""
     motor, slide = model.actuator("motor").id, model.actuator("carriage_slide").id
-    kv_kp = {motor: 2.0 / drive["law"]["w"], slide: 2.0 / drive["carriage_w"]}
+    servos = drive["servos"]
+    kv_kp = {motor: servos["motor"][1] / servos["motor"][0], slide: servos["carriage_slide"][1] / servos["carriage_slide"][0]}
     t_drive, rate = drive["drive_start"], drive["alpha_rate"]
 
     def control(data):

@@ -31,7 +31,7 @@ HARD_FRICTION = {"cone": mujoco.mjtCone.mjCONE_ELLIPTIC, "impratio": 100.0, "nos
 
 
 def urdf_extras(text):
-    """Springs, friction, carriage mass and speed, efforts, hub offsets from the URDF."""
+    """Springs, friction, the carriage's speed, efforts, hub offsets from the URDF."""
     root = ET.fromstring(text)
     springs, friction = {}, {}
     for g in root.findall("gazebo"):
@@ -43,7 +43,6 @@ def urdf_extras(text):
             )
         if g.find("mu1") is not None:
             friction[ref] = float(g.find("mu1").text)
-    carriage = root.find("link[@name='carriage']/inertial/mass")
     slide = root.find("joint[@name='carriage_slide']/limit")
     motor = root.find("joint[@name='motor']/limit")
     hubs = [
@@ -54,7 +53,6 @@ def urdf_extras(text):
         "hubs": hubs,
         "springs": springs,
         "friction": friction,
-        "carriage_mass": float(carriage.get("value")),
         "d_dot": float(slide.get("velocity")),
         "carriage_effort": float(slide.get("effort")),
         "motor_effort": float(motor.get("effort")) if motor is not None else math.inf,
@@ -64,8 +62,8 @@ def urdf_extras(text):
 def build(text, extras, drive, rest):
     """The MuJoCo model of the URDF, completed as the module docstring says.
 
-    `drive`: dt and g, the thesis law's gain w (`law.w`), the carriage
-    servo's natural frequency `carriage_w` and, optionally, `friction`:
+    `drive`: dt and g, the two servos' gains `servos` (name -> [K, D], as
+    monodrive's `multibody::servo_gains` writes them) and, optionally, `friction`:
     "soft" (MuJoCo's defaults, a pyramidal cone: the feet creep) or "hard"
     (`HARD_FRICTION`); `rest`: the two-feet rest pose (shaft height r1, foot
     extension q1) the robot starts in."""
@@ -96,17 +94,11 @@ def build(text, extras, drive, rest):
         friction=[1.0, 0.005, 0.0001],
         solref=stiff,
     )
-    w, carriage_w = drive["law"]["w"], drive["carriage_w"]
     # A PD position actuator: force = kp (ctrl - q) - kv q'; with
     # ctrl = target + (kv/kp) target' it is kp (target - q) + kv (target' - q').
-    for name, (kp, kv, effort) in {
-        "motor": (w**2, 2.0 * w, extras["motor_effort"]),
-        "carriage_slide": (
-            extras["carriage_mass"] * carriage_w**2,
-            2.0 * extras["carriage_mass"] * carriage_w,
-            extras["carriage_effort"],
-        ),
-    }.items():
+    efforts = {"motor": extras["motor_effort"], "carriage_slide": extras["carriage_effort"]}
+    for name, (kp, kv) in drive["servos"].items():
+        effort = efforts[name]
         act = spec.add_actuator(
             name=name,
             target=name,

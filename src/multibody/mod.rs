@@ -193,6 +193,23 @@ pub fn rest_pose(d: &Description, g: f64) -> Result<Equilibrium, Error> {
         })
 }
 
+/// The two servos' gains (K, D) under `law` and `settings`, as the multibody
+/// applies them and as the second engine's PD actuators take them
+/// ([`crate::mujoco`]): the motor's ([`crate::control::MotorLaw::gains`]) and
+/// the carriage's ([`ServoGains::carriage`]).
+pub fn servo_gains(
+    d: &Description,
+    law: crate::control::MotorLaw,
+    settings: &Settings,
+) -> serde_json::Value {
+    let motor = law.gains((0.0, 0.0, 0.0), 0.0, &d.pendulum(settings.g));
+    let carriage = ServoGains::carriage(d.m2, settings.carriage_w, (0.0, 0.0));
+    serde_json::json!({
+        "motor": [motor.stiffness, motor.damping],
+        "carriage_slide": [carriage.stiffness, carriage.damping],
+    })
+}
+
 /// The multibody's link frames over a run, for logging.
 #[derive(Debug, Clone, Default)]
 pub struct LinkTrack {

@@ -120,13 +120,15 @@ pub struct SimRun {
 }
 
 impl SimRun {
-    /// The run as `sim --samples FILE` writes it, the input of
+    /// The run of `robot` as `sim --samples FILE` writes it, the input of
     /// `benches/mujoco/side_by_side.py`: the request's drive (`d` \[m\],
     /// `alpha_rate` \[rad/s\], `law`, `drive_start`, `dt` \[s\], `g` \[m/s²\],
-    /// `carriage_w` \[rad/s\]) and every sample ([`State`], SI units).
-    pub fn samples_json(&self, request: &SimRequest) -> serde_json::Value {
+    /// `carriage_w` \[rad/s\], the servos' gains [`super::servo_gains`]) and
+    /// every sample ([`State`], SI units).
+    pub fn samples_json(&self, robot: &Robot, request: &SimRequest) -> serde_json::Value {
         let settings = &request.settings;
         serde_json::json!({
+            "servos": super::servo_gains(&robot.description, request.law, settings),
             "d": request.d,
             "alpha_rate": request.alpha_rate,
             "law": request.law,

@@ -44,7 +44,7 @@ pub(crate) fn run(a: &SimArgs) -> Result<(), Error> {
     request.settings = settings(a, robot.g);
     let run = simulate(&robot, &request)?;
     if let Some(path) = &a.samples {
-        let json = run.samples_json(&request).to_string();
+        let json = run.samples_json(&robot, &request).to_string();
         monodrive::output::write_atomically(path, json.as_bytes())?;
     }
     if let Some(path) = &a.log {
