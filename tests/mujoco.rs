@@ -339,3 +339,51 @@ fn mujoco_and_rapier_drive_the_same_way_in_the_same_frames() {
         );
     }
 }
+
+/// The findings' engine table reads derived's first bounded metric against
+/// each engine and the engines' difference from the judgements, and says
+/// which engine derived is closer to; the reported claims stay out of the tally.
+#[test]
+fn the_findings_put_derived_against_both_engines_beside_their_difference() {
+    let small = PathBuf::from("tests/data/scenarios/good/small.toml");
+    let jobs = monodrive::scenario::load_files(&[small], Options::default()).unwrap();
+    let outputs = monodrive::validate::validate(&jobs, 2, false, None).unwrap();
+    let mut records = monodrive::validate::records(&outputs);
+    let judgements = &mut records[0].report.judgements;
+    let rapier = judgements
+        .iter()
+        .find(|j| j.model == "derived" && j.against == "multibody")
+        .unwrap()
+        .clone();
+    let metric = *rapier.tolerances.keys().next().unwrap();
+    let value = rapier.metrics[&metric];
+    // A MuJoCo that derived misses by half as much, 30 % of the value off Rapier.
+    let reported = |model: &str, against: &str, v: f64| {
+        let mut j = rapier.clone();
+        (j.model, j.against, j.expected) = (model.into(), against.into(), Expected::Report);
+        j.metrics.insert(metric, v);
+        j.verdict = Verdict::Fail;
+        j
+    };
+    judgements.push(reported("derived", MUJOCO, 0.5 * value));
+    judgements.push(reported(MUJOCO, "multibody", 0.3 * value));
+    let tally = monodrive::validate::tally(&records);
+    assert_eq!((tally.total(), tally.reported, tally.unexpected), (2, 2, 0));
+    let findings = monodrive::validate::findings::findings(&records);
+    let row = &findings.engines[0];
+    assert_eq!(findings.engines.len(), 1);
+    assert_eq!(row.metric, metric);
+    assert_eq!(
+        (row.against_rapier, row.against_mujoco, row.between_engines),
+        (value, 0.5 * value, 0.3 * value)
+    );
+    let md = monodrive::validate::findings::markdown(&findings);
+    assert!(
+        md.contains("derived is closer to MuJoCo than to Rapier in 1 of 1 comparisons"),
+        "{md}"
+    );
+    assert!(
+        md.contains("less than derived's error against the reference"),
+        "{md}"
+    );
+}
