@@ -56,4 +56,11 @@ done
 "$VENV/bin/python" benches/mujoco/convergence.py --urdf "$OUT/monodrive-mu1.urdf" --rest "$OUT/rest.json" \
   --rapier "dt 0.25 ms, 2 substeps, friction 1=$OUT/rapier-rest-mu1.json" --one --friction \
   --json "$OUT/rest-mu1-friction.json" --markdown "$OUT/rest-mu1-friction.md"
-cat "$OUT"/roll-noslip.md "$OUT"/roll-friction.md "$OUT"/rest-mu*.md
+# The slow walk (alpha_d = 0.3 t), where the maps' engines part most: steering against timing.
+for d in 0.075 0.15 0.3; do
+  "$BIN" sim --urdf "$OUT/monodrive.urdf" --d "$d" --alpha-rate 0.3 --duration 8 \
+    --dt 2.5e-4 --substeps 2 --samples "$OUT/rapier-walk-$d.json" --json > /dev/null
+  "$VENV/bin/python" benches/mujoco/walk.py --urdf "$OUT/monodrive.urdf" --rest "$OUT/rest.json" \
+    --rapier "$OUT/rapier-walk-$d.json" --markdown "$OUT/walk-$d.md" > /dev/null
+done
+cat "$OUT"/roll-noslip.md "$OUT"/roll-friction.md "$OUT"/rest-mu*.md "$OUT"/walk-*.md
