@@ -387,3 +387,35 @@ fn the_findings_put_derived_against_both_engines_beside_their_difference() {
         "{md}"
     );
 }
+
+/// A scenario may name `mujoco` itself. Where MuJoCo cannot run, its run ends
+/// at t = 0 with the reason, its claim is reported DIVERGED, and the job's
+/// claims against Rapier are judged as ever.
+#[test]
+fn a_mujoco_that_cannot_run_ends_its_run_and_leaves_the_job_standing() {
+    let file = "tests/data/scenarios/good/second_engine.toml";
+    let out = std::env::temp_dir().join(format!(
+        "monodrive-second-engine-named-{}",
+        std::process::id()
+    ));
+    let out_dir = out.to_str().unwrap();
+    let args = ["run", file, "--no-logs", "-q", "-o", out_dir];
+    let (code, stdout, stderr) = monodrive(&args, "/nonexistent/python3");
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    assert!(
+        stdout.contains("derived vs multibody           as expected (PASS)"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("reported (DIVERGED)"), "{stdout}");
+    let report = std::fs::read_to_string(out.join("report.json")).unwrap();
+    let report: serde_json::Value = serde_json::from_str(&report).unwrap();
+    let runs = report["scenarios"][0]["runs"].as_array().unwrap();
+    let mujoco = runs.iter().find(|r| r["run"] == MUJOCO).unwrap();
+    let message = mujoco["outcome"]["message"].as_str().unwrap();
+    assert_eq!(mujoco["outcome"]["status"], "diverged");
+    assert!(
+        message.starts_with("MuJoCo could not run it: no Python at /nonexistent/python3"),
+        "{message}"
+    );
+    std::fs::remove_dir_all(&out).ok();
+}

@@ -25,7 +25,8 @@ use std::time::Instant;
 pub enum Outcome {
     /// It reached its duration.
     Finished,
-    /// Its state became non-finite, or it created energy: stopped at `time`.
+    /// Its state became non-finite, or it created energy, or (the second
+    /// engine) it could not run at all: stopped at `time`.
     Diverged {
         /// Simulated time \[s\].
         time: f64,
@@ -208,7 +209,7 @@ pub fn run_dynamic(
             }
         }
         RunId::MuJoCo => {
-            let (samples, outcome) = run_mujoco(robot, spec, &inputs, duration, every)?;
+            let (samples, outcome) = run_mujoco(robot, spec, &inputs, duration, every);
             progress(1.0);
             (samples, LinkTrack::default(), outcome)
         }
@@ -224,28 +225,34 @@ pub fn run_dynamic(
 }
 
 /// MuJoCo's run of the drive over the multibody's window, placed at the start
-/// as the multibody's is.
+/// as the multibody's is. A MuJoCo that cannot run it (absent, a drive it does
+/// not take, a model its URDF import refuses) ends the run at t = 0 with the
+/// reason, and the job's other runs and claims go on.
 fn run_mujoco(
     robot: &Robot,
     spec: &DynamicSpec,
     inputs: &Inputs,
     duration: f64,
     every: f64,
-) -> Result<(Vec<State>, Outcome), Error> {
-    if let Some(why) = crate::mujoco::unsupported(spec) {
-        return Err(Error::Engine {
-            engine: "MuJoCo".into(),
-            message: why.into(),
-        });
-    }
-    let engine = crate::mujoco::MuJoCo::shared().map_err(|message| Error::Engine {
-        engine: "MuJoCo".into(),
-        message,
-    })?;
+) -> (Vec<State>, Outcome) {
     let duration = spec
         .multibody_duration
         .map_or(duration, |d| d.min(duration));
-    let mut run = engine.run(robot, inputs, duration, every)?;
+    let run = match crate::mujoco::unsupported(spec) {
+        Some(why) => Err(why.to_string()),
+        None => crate::mujoco::MuJoCo::shared().and_then(|engine| {
+            engine
+                .run(robot, inputs, duration, every)
+                .map_err(|e| e.to_string())
+        }),
+    };
+    let mut run = match run {
+        Ok(run) => run,
+        Err(why) => {
+            let message = format!("MuJoCo could not run it: {why}");
+            return (Vec::new(), Outcome::Diverged { time: 0.0, message });
+        }
+    };
     for s in &mut run.samples {
         place(s, spec.start);
     }
@@ -256,7 +263,7 @@ fn run_mujoco(
         },
         None => Outcome::Finished,
     };
-    Ok((run.samples, outcome))
+    (run.samples, outcome)
 }
 
 /// The closed loop of a `…/tracking` run ([`crate::tracking`]): the commands'
