@@ -44,6 +44,10 @@ pub const DT: f64 = 2.5e-4;
 /// (`docs/convergence.md`).
 pub const FRICTION: &str = "hard";
 
+/// The most MuJoCo steps one run may take: 500 simulated seconds, a request
+/// of about 70 MB (the controls of every step are sent ahead, as JSON).
+pub const MAX_STEPS: usize = 2_000_000;
+
 /// The runner: the model, the sensors and the request loop.
 const ENGINE: &str = include_str!("mujoco/engine.py");
 
@@ -165,6 +169,11 @@ impl MuJoCo {
         };
         let pendulum = description.pendulum(robot.g);
         let steps = (duration / DT).round() as usize;
+        if steps > MAX_STEPS {
+            return Err(self.error(format!(
+                "{duration} s is {steps} steps at {DT} s, beyond the {MAX_STEPS} a run may take (500 s)"
+            )));
+        }
         let (mut motor, mut slide) = (Vec::with_capacity(steps), Vec::with_capacity(steps));
         for k in 0..steps {
             let t = k as f64 * DT;

@@ -419,3 +419,20 @@ fn a_mujoco_that_cannot_run_ends_its_run_and_leaves_the_job_standing() {
     );
     std::fs::remove_dir_all(&out).ok();
 }
+
+/// The controls of every step are sent ahead, so a run is capped: beyond
+/// 500 simulated seconds the engine refuses with the numbers, before it starts.
+#[test]
+fn a_run_longer_than_the_cap_is_refused_before_it_starts() {
+    let robot = Robot::new(&Params::default()).unwrap();
+    let never = fake_engine("never-asked", "echo 'not JSON'");
+    let engine = MuJoCo::at(never).unwrap();
+    let e = engine
+        .run(&robot, &drive(0.0, 0.0), 501.0, 0.01)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("2004000 steps") && e.contains("beyond the 2000000"),
+        "{e}"
+    );
+}
