@@ -9,10 +9,10 @@ gains monodrive's servos use.
 
 Run by monodrive (`validate --engines rapier,mujoco`, `src/mujoco.rs`) as
 `python -c <this file>`: it reads one JSON request on stdin (the URDF, the
-settings, the rest pose and the two servos' controls for every step) and
-writes one JSON document on stdout: a sample of monodrive's `State` fields
-every `every` steps, and the time the state went non-finite, if it did. The bench scripts under
-`benches/mujoco/` import its model and sensors.
+settings, the rest pose, the two servos' gains and their controls for every
+step) and writes one JSON document on stdout: a sample of monodrive's `State`
+fields every `every` steps, and the time the state went non-finite, if it did.
+The bench scripts under `benches/mujoco/` import its model and sensors.
 """
 
 import json
@@ -235,7 +235,7 @@ def sense(model, data, ids, track):
 
 
 def serve(request):
-    """Runs the request's steps; returns the version and the samples."""
+    """Runs the request's steps; returns the samples and when the state went non-finite."""
     text = request["urdf"]
     extras = urdf_extras(text)
     model, data = build(text, extras, request, request["rest"])
