@@ -11,28 +11,12 @@ pendulum angle gamma. Run it through `benches/mujoco/convergence.sh`.
 import argparse
 import json
 
-import mujoco
 import numpy as np
 
-import side_by_side as sbs
-from engine import build, sense, sensors, urdf_extras  # side_by_side put it on the path
+from convergence import WINDOW_AFTER_DRIVE, run_mujoco
+from engine import HARD_FRICTION, urdf_extras  # side_by_side, via convergence, put it on the path
 
-WINDOW_AFTER_DRIVE = 1.0  # s
-
-
-def run_mujoco(text, drive, rest, dt=2.5e-4):
-    """MuJoCo's samples, every 10 ms, on the drive of a Rapier run."""
-    extras = urdf_extras(text)
-    model, data = build(text, extras, dict(drive, dt=dt, friction="hard"), rest)
-    ids, control = sensors(model, extras), sbs.controller(model, drive, extras)
-    track, samples = {}, []
-    every = round(0.01 / dt)
-    for k in range(round(drive["samples"][-1]["t"] / dt) + 1):
-        if k % every == 0:
-            samples.append(sense(model, data, ids, track))
-        control(data)
-        mujoco.mj_step(model, data)
-    return samples
+DT = 2.5e-4  # s, with the contact and equality time constants at 2 dt (the second engine's)
 
 
 def row(engine, samples, t0):
@@ -45,6 +29,12 @@ def row(engine, samples, t0):
         f"| {engine} | {turn:.4f} | {roll:.3f} | {turn / roll:.4f} | {1e3 * mean('r1'):.2f} | {1e3 * mean('r2'):.2f} "
         f"| {mean('load1'):.2f} | {mean('load2'):.2f} | {two('contacts1'):.2f} | {two('contacts2'):.2f} | {mean('gamma'):.3f} |"
     )
+
+
+def mujoco_run(text, drive, rest):
+    """MuJoCo's samples, every 10 ms, on the drive of a Rapier run (`convergence.run_mujoco`)."""
+    duration = drive["samples"][-1]["t"]
+    return run_mujoco(text, urdf_extras(text), drive, rest, DT, 2 * DT, 2 * DT, duration, HARD_FRICTION)
 
 
 def main():
@@ -64,7 +54,7 @@ def main():
         "| engine | Δθ [rad] | Δφ [rad] | Δθ/Δφ | r1 [mm] | r2 [mm] | R1 [N] | R2 [N] | two feet, wheel 1 | two feet, wheel 2 | mean γ [rad] |",
         "|" + "---|" * 11,
         row("Rapier", drive["samples"], t0),
-        row("MuJoCo (hard friction)", run_mujoco(text, drive, rest), t0),
+        row("MuJoCo (hard friction)", mujoco_run(text, drive, rest), t0),
     ]
     with open(args.markdown, "w") as out:
         out.write("\n".join(lines) + "\n")
