@@ -99,7 +99,7 @@ pub enum MotorLaw {
 }
 
 /// What a torque law needs to know of the pendulum.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Pendulum {
     /// J: inertia about the shaft axis \[kg·m²\].
     pub inertia: f64,

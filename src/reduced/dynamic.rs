@@ -249,7 +249,7 @@ impl Dynamic {
             .gains(
                 inputs.alpha.eval(t),
                 self.gamma(q),
-                &self.robot.body.pendulum(),
+                &self.robot.body.pendulum,
             )
             .torque(q[ALPHA], qd[ALPHA])
     }

@@ -79,9 +79,10 @@ pub struct DiskPendulum {
     pub j2: f64,
     /// J3: the pendulum's inertia about its own COM (parallel to the shaft) \[kg·m²\].
     pub j3: f64,
-    /// Inertia of the pendulum about the shaft axis, J3 + M2·lp² \[kg·m²\]:
-    /// what the computed-torque law scales by.
-    pub j_shaft: f64,
+    /// What the shared torque laws need of the pendulum: its inertia about
+    /// the shaft axis, J3 + M2·lp², and its gravity torque M2·g·lp
+    /// ([`crate::robot::Description::pendulum`]).
+    pub pendulum: crate::control::Pendulum,
     /// g \[m/s²\].
     pub g: f64,
 }
@@ -101,16 +102,8 @@ impl DiskPendulum {
             j1: d.yaw_inertia + d.foot_mass * r * r / 2.0,
             j2: d.rolling_inertia + d.foot_mass * r * r,
             j3: d.pendulum_inertia - d.m2 * d.lp * d.lp,
-            j_shaft: d.pendulum_inertia,
+            pendulum: d.pendulum(kinetostatic.g),
             g: kinetostatic.g,
-        }
-    }
-
-    /// What the shared torque laws need of the pendulum.
-    pub fn pendulum(&self) -> crate::control::Pendulum {
-        crate::control::Pendulum {
-            inertia: self.j_shaft,
-            gravity_torque: self.m2 * self.g * self.lp,
         }
     }
 }

@@ -121,7 +121,7 @@ impl Planar {
             .gains(
                 inputs.alpha.eval(t),
                 Self::gamma(y),
-                &self.robot.body.pendulum(),
+                &self.robot.body.pendulum,
             )
             .torque(y[ALPHA], y[ALPHA_RATE])
     }
