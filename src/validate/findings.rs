@@ -186,13 +186,13 @@ pub fn findings(outputs: &[JobRecord]) -> Findings {
         }
     }
     let closer = variants.iter().filter(|f| f.derived < f.as_printed).count();
-    let mut ratios: Vec<f64> = variants
-        .iter()
-        .filter(|f| f.derived > 0.0)
-        .map(|f| f.as_printed / f.derived)
-        .collect();
-    ratios.sort_by(f64::total_cmp);
-    let median_ratio = ratios.get(ratios.len() / 2).copied().unwrap_or(f64::NAN);
+    let median_ratio = median(
+        variants
+            .iter()
+            .filter(|f| f.derived > 0.0)
+            .map(|f| f.as_printed / f.derived)
+            .collect(),
+    );
     let derived_failures = outputs
         .iter()
         .filter_map(|o| {
@@ -507,15 +507,14 @@ fn parameters_markdown(md: &mut String, rows: &[ParameterFinding]) {
     if rows.is_empty() {
         return;
     }
-    let mut removed: Vec<f64> = rows
-        .iter()
-        .filter(|r| r.derived > 0.0 && r.derived.is_finite() && r.calibrated.is_finite())
-        .map(|r| 1.0 - r.calibrated / r.derived)
-        .collect();
-    removed.sort_by(f64::total_cmp);
-    let median = removed.get(removed.len() / 2).copied().unwrap_or(f64::NAN);
+    let removed = median(
+        rows.iter()
+            .filter(|r| r.derived > 0.0 && r.derived.is_finite() && r.calibrated.is_finite())
+            .map(|r| 1.0 - r.calibrated / r.derived)
+            .collect(),
+    );
     let _ = writeln!(md, "### derived's error: its parameters or its structure\n");
-    let _ = writeln!(md, "`calibrated` is derived's equations on radii fitted to the multibody (`monodrive calibrate`, at each job's motor speed). What it removes of derived's error was in derived's parameters; what stays is in its structure. In the median comparison it removes {}.\n", percent(median));
+    let _ = writeln!(md, "`calibrated` is derived's equations on radii fitted to the multibody (`monodrive calibrate`, at each job's motor speed). What it removes of derived's error was in derived's parameters; what stays is in its structure. In the median comparison it removes {}.\n", percent(removed));
     let header = [
         "scenario",
         "metric (against the multibody)",
