@@ -171,6 +171,12 @@ fn draw_chart(
     root.present().map_err(|e| err(e.to_string()))
 }
 
+/// Whether a line is a multibody's, drawn with [`MARKERS`] markers (in the
+/// chart and in its legend).
+fn marked(l: &Line) -> bool {
+    l.label.starts_with("multibody") && matches!(l.stroke, Stroke::Solid | Stroke::Dashed)
+}
+
 /// One line in its stroke; a multibody's also with [`MARKERS`] markers.
 fn draw_line<'a>(
     c: &mut ChartContext<'a, SVGBackend<'a>, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
@@ -194,7 +200,7 @@ fn draw_line<'a>(
         ))),
     }
     .map_err(e)?;
-    if l.label.starts_with("multibody") && matches!(l.stroke, Stroke::Solid | Stroke::Dashed) {
+    if marked(l) {
         let every = (finite.len() / MARKERS).max(1);
         let marks = finite
             .iter()
@@ -224,7 +230,7 @@ fn draw_legend(area: &DrawingArea<SVGBackend, Shift>, lines: &[&Line]) -> Result
             )),
         }
         .map_err(e)?;
-        if l.label.starts_with("multibody") && matches!(l.stroke, Stroke::Solid | Stroke::Dashed) {
+        if marked(l) {
             area.draw(&Circle::new((22, y), 3, line.filled()))
                 .map_err(e)?;
         }
@@ -388,30 +394,22 @@ type Emit<'a> = dyn FnMut(&str, String, (&str, &str), Vec<Line>, bool) -> Result
 /// A dynamic job's charts: paths and headings (and the multibody's window of
 /// them), chapter 5's plan, errors against the multibody, the wheel radii.
 fn dynamic_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
-    let line = |t: &super::Trajectory, f: &dyn Fn(&State) -> (f64, f64)| Line {
+    // A run's line over its samples up to `t_end`.
+    let until = |t: &super::Trajectory, f: &dyn Fn(&State) -> (f64, f64), t_end: f64| Line {
         label: t.run.name(),
         colour: colour(&t.run.name()),
-        points: series(&t.samples, f),
+        points: series(
+            &t.samples[..t.samples.partition_point(|s| s.t <= t_end + 1e-9)],
+            f,
+        ),
         stroke: Stroke::Solid,
     };
+    let line = |t: &super::Trajectory, f: &dyn Fn(&State) -> (f64, f64)| until(t, f, f64::INFINITY);
+    let run = |name: &str| o.trajectories.iter().find(|t| t.run.name() == name);
     // The multibody's window, when it is much shorter than the reduced runs.
     let end = |t: &super::Trajectory| t.samples.last().map_or(0.0, |s| s.t);
     let longest = o.trajectories.iter().map(end).fold(0.0, f64::max);
-    let window = o
-        .trajectories
-        .iter()
-        .find(|t| t.run.name() == "multibody")
-        .map(end)
-        .filter(|&t| t < 0.8 * longest);
-    let until = |t: &super::Trajectory, f: &dyn Fn(&State) -> (f64, f64), t_end: f64| Line {
-        points: t
-            .samples
-            .iter()
-            .filter(|s| s.t <= t_end + 1e-9)
-            .map(f)
-            .collect(),
-        ..line(t, f)
-    };
+    let window = run("multibody").map(end).filter(|&t| t < 0.8 * longest);
     let views = [
         View {
             suffix: "path",
@@ -455,7 +453,6 @@ fn dynamic_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
             )?;
         }
     }
-    let run = |name: &str| o.trajectories.iter().find(|t| t.run.name() == name);
     if let (Some(plan), Some(reduced), Some(mb)) =
         (run("derived/perfect"), run("derived"), run("multibody"))
     {
@@ -484,7 +481,7 @@ fn dynamic_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
             true,
         )?;
     }
-    if let Some(mb) = o.trajectories.iter().find(|t| t.run.name() == "multibody") {
+    if let Some(mb) = run("multibody") {
         let errors = o
             .trajectories
             .iter()
