@@ -85,6 +85,15 @@ pub fn state_topic(run: RunId) -> String {
     }
 }
 
+/// The frame of a run drawn as a ghost: `reduced/<run>`, or `mujoco` for the
+/// second engine's.
+pub fn ghost_frame(run: RunId) -> String {
+    match run {
+        RunId::MuJoCo => run.name(),
+        other => format!("reduced/{}", other.name()),
+    }
+}
+
 /// The error topic of a reduced run.
 pub fn error_topic(run: RunId) -> String {
     format!("/compare/{}/error", run.name())

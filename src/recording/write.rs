@@ -517,10 +517,7 @@ fn write_ghosts(channels: &Channels, d: &Description, reduced: &[&Trajectory], k
         return;
     };
     let stamp = scene::stamp(EPOCH_NS, first.t);
-    let frame = |t: &Trajectory| match t.run {
-        RunId::MuJoCo => t.run.name(),
-        _ => format!("reduced/{}", t.run.name()),
-    };
+    let frame = |t: &Trajectory| super::ghost_frame(t.run);
     let transforms = present
         .iter()
         .map(|(t, s)| scene::transform(stamp, scene::WORLD, &frame(t), &scene::ghost_pose(s)))
