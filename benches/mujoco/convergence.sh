@@ -27,16 +27,22 @@ for setting in "1e-3 2" "5e-4 2" "2.5e-4 2" "2.5e-4 4" "1.25e-4 4"; do
     --dt "$dt" --substeps "$substeps" --samples "$file" --json > /dev/null
   RUNS+=("$label=$file")
 done
-"$VENV/bin/python" benches/mujoco/convergence.py --urdf "$OUT/monodrive.urdf" --rest "$OUT/rest.json" \
-  --rapier "${RUNS[@]}" --json "$OUT/convergence.json" --markdown "$OUT/convergence.md"
+# One MuJoCo table: table NAME URDF RAPIER_LABEL=FILE... [-- convergence.py options]
+# writes $OUT/NAME.json and $OUT/NAME.md.
+table() {
+  local name=$1 urdf=$2; shift 2
+  local rapier=() options=()
+  while [ $# -gt 0 ] && [ "$1" != -- ]; do rapier+=("$1"); shift; done
+  [ $# -gt 0 ] && { shift; options=("$@"); }
+  "$VENV/bin/python" benches/mujoco/convergence.py --urdf "$urdf" --rest "$OUT/rest.json" \
+    --rapier "${rapier[@]}" "${options[@]}" --json "$OUT/$name.json" --markdown "$OUT/$name.md"
+}
+table convergence "$OUT/monodrive.urdf" "${RUNS[@]}"
+finest="dt 0.25 ms, 2 substeps=$OUT/rapier-2.5e-4-2.json"
 # MuJoCo's no-slip friction solver on the finest rolling run's settings.
-"$VENV/bin/python" benches/mujoco/convergence.py --urdf "$OUT/monodrive.urdf" --rest "$OUT/rest.json" \
-  --rapier "dt 0.25 ms, 2 substeps=$OUT/rapier-2.5e-4-2.json" --one --noslip 10 \
-  --json "$OUT/roll-noslip.json" --markdown "$OUT/roll-noslip.md"
+table roll-noslip "$OUT/monodrive.urdf" "$finest" -- --one --noslip 10
 # From MuJoCo's soft friction to the hard friction the second engine uses.
-"$VENV/bin/python" benches/mujoco/convergence.py --urdf "$OUT/monodrive.urdf" --rest "$OUT/rest.json" \
-  --rapier "dt 0.25 ms, 2 substeps=$OUT/rapier-2.5e-4-2.json" --one --friction \
-  --json "$OUT/roll-friction.json" --markdown "$OUT/roll-friction.md"
+table roll-friction "$OUT/monodrive.urdf" "$finest" -- --one --friction
 echo "table: $OUT/convergence.md"
 
 # The stance at rest (the motor holding alpha = 0, the carriage at d), with
@@ -46,16 +52,11 @@ for mu in 1 0; do
   file="$OUT/rapier-rest-mu$mu.json"
   "$BIN" sim --urdf "$OUT/monodrive-mu$mu.urdf" --d "$D" --alpha-rate 0 --duration 3 \
     --dt 2.5e-4 --substeps 2 --samples "$file" --json > /dev/null
-  "$VENV/bin/python" benches/mujoco/convergence.py --urdf "$OUT/monodrive-mu$mu.urdf" --rest "$OUT/rest.json" \
-    --rapier "dt 0.25 ms, 2 substeps, friction $mu=$file" --one \
-    --json "$OUT/rest-mu$mu.json" --markdown "$OUT/rest-mu$mu.md"
+  table "rest-mu$mu" "$OUT/monodrive-mu$mu.urdf" "dt 0.25 ms, 2 substeps, friction $mu=$file" -- --one
 done
-"$VENV/bin/python" benches/mujoco/convergence.py --urdf "$OUT/monodrive-mu1.urdf" --rest "$OUT/rest.json" \
-  --rapier "dt 0.25 ms, 2 substeps, friction 1=$OUT/rapier-rest-mu1.json" --one --noslip 10 \
-  --json "$OUT/rest-mu1-noslip.json" --markdown "$OUT/rest-mu1-noslip.md"
-"$VENV/bin/python" benches/mujoco/convergence.py --urdf "$OUT/monodrive-mu1.urdf" --rest "$OUT/rest.json" \
-  --rapier "dt 0.25 ms, 2 substeps, friction 1=$OUT/rapier-rest-mu1.json" --one --friction \
-  --json "$OUT/rest-mu1-friction.json" --markdown "$OUT/rest-mu1-friction.md"
+stuck="dt 0.25 ms, 2 substeps, friction 1=$OUT/rapier-rest-mu1.json"
+table rest-mu1-noslip "$OUT/monodrive-mu1.urdf" "$stuck" -- --one --noslip 10
+table rest-mu1-friction "$OUT/monodrive-mu1.urdf" "$stuck" -- --one --friction
 # The slow walk (alpha_d = 0.3 t), where the maps' engines part most: steering against timing.
 for d in 0.075 0.15 0.3; do
   "$BIN" sim --urdf "$OUT/monodrive.urdf" --d "$d" --alpha-rate 0.3 --duration 8 \
