@@ -49,6 +49,14 @@ pub struct State {
     pub slip1: f64,
     /// Largest tangential speed of a contact point of wheel 2 \[m/s\].
     pub slip2: f64,
+    /// Lateral (centripetal) acceleration v·θ̇ over the tip-over limit
+    /// g·(ls/2)/h, h the robot's centre-of-mass height \[-\]: at 1 the
+    /// robot tips onto its outer wheel.
+    pub lateral: f64,
+    /// Foot-landing frequency N·|φ̇|/2π over the natural frequency of the
+    /// robot on its wheel springs, √(2k/(M1 + M2))/2π \[-\]: above 1 the
+    /// springs cannot follow the load foot by foot (no quasi-static radii).
+    pub landing: f64,
     /// Kinetic energy \[J\].
     pub kinetic: f64,
     /// Potential energy: gravity (from z = 0) plus springs \[J\].

@@ -79,7 +79,7 @@ fn energy_series(swing: &Swing, h: f64, steps: usize) -> Vec<f64> {
     let mut robot = swinging_robot(swing, h);
     let mut series = Vec::with_capacity(steps + 1);
     let energy = |robot: &LoadedRobot| {
-        let (kinetic, potential) = robot.energies(swing.gravity);
+        let (kinetic, potential) = robot.energies(Vector::new(0.0, 0.0, -swing.gravity));
         kinetic + potential
     };
     series.push(energy(&robot));
@@ -199,7 +199,7 @@ const SWING_AND_FEET: Swing = Swing {
 /// over the largest kinetic energy on the way (the energy the motion exchanges).
 fn rk4_energy_error(h: f64, duration: f64) -> f64 {
     let mut robot = swinging_robot(&SWING_AND_FEET, h);
-    let g = SWING_AND_FEET.gravity;
+    let g = Vector::new(0.0, 0.0, -SWING_AND_FEET.gravity);
     rk4_step(&mut robot, 0.0); // T and V at the URDF's own dynamics' state.
     let (mut scale, v0) = robot.energies(g);
     let e0 = scale + v0;
@@ -244,7 +244,7 @@ fn driven_books(dt: f64, substeps: usize) -> (f64, f64, f64) {
     robot.world.integration_parameters.num_solver_iterations = substeps;
     let handle = robot.joint("motor").unwrap().handle;
     let energy = |robot: &LoadedRobot| {
-        let (kinetic, potential) = robot.energies(swing.gravity);
+        let (kinetic, potential) = robot.energies(Vector::new(0.0, 0.0, -swing.gravity));
         kinetic + potential
     };
     let e0 = energy(&robot);

@@ -2,11 +2,13 @@
 //! ground, driven by the shared controllers, sensed into [`State`] records.
 
 mod energy;
+mod indicators;
 mod passive;
 mod simulate;
 mod summary;
 
 pub use energy::{EnergyAudit, EnergyGuard};
+pub use indicators::{Indicators, Mechanism};
 pub use passive::{simulate_passive, PassiveRun};
 pub use simulate::{simulate, SimRequest, SimRun};
 pub use summary::{summarise, Summary};
@@ -31,8 +33,12 @@ use std::collections::HashMap;
 pub struct Settings {
     /// Time step \[s\].
     pub dt: f64,
-    /// Gravity \[m/s²\] (along −z).
+    /// Gravity \[m/s²\] (along −z on level ground).
     pub g: f64,
+    /// Slope s of the ground about the y axis \[rad\], as gravity tilted in
+    /// the ground's frame, g·(sin s, 0, −cos s): positive s runs downhill
+    /// ahead (+x). 0 is level ground.
+    pub slope: f64,
     /// Rapier solver iterations per step (substeps of its TGS-soft solver).
     /// Each substep rebuilds and factors the multibody's mass matrix (in tree
     /// order, `vendor/PATCHES.md`), most of the cost, so the step rate scales
@@ -67,6 +73,7 @@ impl Default for Settings {
         Self {
             dt: 1e-3,
             g: 9.81,
+            slope: 0.0,
             solver_iterations: 2,
             internal_pgs_iterations: None,
             contact_frequency: 300.0,
@@ -113,6 +120,11 @@ impl Settings {
             Self::DT_RANGE.start(),
             Self::DT_RANGE.end()
         )
+    }
+
+    /// Gravity in the ground's frame: g·(sin s, 0, −cos s) for slope s.
+    pub fn gravity(&self) -> Vector {
+        self.g * Vector::new(self.slope.sin(), 0.0, -self.slope.cos())
     }
 
     /// The PGS iterations these settings use.
@@ -258,7 +270,7 @@ fn put_on_ground(robot: &mut LoadedRobot, settings: &Settings) -> ColliderHandle
     );
 
     let w = &mut robot.world;
-    w.gravity = Vector::new(0.0, 0.0, -settings.g);
+    w.gravity = settings.gravity();
     let p = &mut w.integration_parameters;
     p.dt = settings.dt;
     p.num_solver_iterations = settings.solver_iterations;
@@ -574,6 +586,34 @@ impl MultibodySim {
         frames::pendulum_angle(frames::angle_about_shaft(self.shaft_axis(), v))
     }
 
+    /// v·θ̇ over the tip-over limit g·(ls/2)/h ([`State::lateral`]): the
+    /// shaft's horizontal speed times its yaw rate, h the height of the
+    /// robot's centre of mass.
+    fn lateral_ratio(&self) -> f64 {
+        let bodies = &self.robot.world.bodies;
+        let shaft = &bodies[self.shaft];
+        let (v, wz) = (shaft.linvel(), shaft.angvel().z);
+        let (mut m, mut mz) = (0.0, 0.0);
+        for link in &self.robot.links {
+            let b = &bodies[link.body];
+            m += b.mass();
+            mz += b.mass() * b.center_of_mass().z;
+        }
+        let h = (mz / m).max(f64::MIN_POSITIVE);
+        v.x.hypot(v.y) * wz.abs() * h / (self.settings.g * self.description.ls / 2.0)
+    }
+
+    /// N·|φ̇| over the robot's bounce frequency on its springs, √(2k/(M1 + M2))
+    /// ([`State::landing`]); φ̇ is the shaft's spin about its own axis.
+    fn landing_ratio(&self) -> f64 {
+        let d = &self.description;
+        let spin = self.robot.world.bodies[self.shaft]
+            .angvel()
+            .dot(self.shaft_axis());
+        let bounce = (2.0 * d.k / (d.m1 + d.m2)).sqrt();
+        f64::from(d.feet) * spin.abs() / bounce
+    }
+
     /// The loaded robot (its link poses, for a [`LinkTrack`]).
     pub fn robot(&self) -> &LoadedRobot {
         &self.robot
@@ -622,7 +662,7 @@ impl MultibodySim {
             }
         }
 
-        let (kinetic, potential) = self.robot.energies(self.settings.g);
+        let (kinetic, potential) = self.robot.energies(self.settings.gravity());
         let q = |w: usize| {
             self.robot
                 .joint_position(&self.robot.joints[self.wheels[w].feet[0]])
@@ -660,6 +700,8 @@ impl MultibodySim {
             contacts2: contacts[1],
             slip1: slip[0],
             slip2: slip[1],
+            lateral: self.lateral_ratio(),
+            landing: self.landing_ratio(),
             kinetic,
             potential,
             motor_torque: self.motor.applied,

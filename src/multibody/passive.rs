@@ -39,7 +39,7 @@ pub fn simulate_passive(
         let t = k as f64 * settings.dt;
         if k % sample_every.max(1) == 0 || k == steps {
             links.record(t, &robot);
-            let (kinetic, potential) = robot.energies(settings.g);
+            let (kinetic, potential) = robot.energies(settings.gravity());
             energy.push([t, kinetic, potential]);
             let finite = links
                 .poses

@@ -345,9 +345,9 @@ impl LoadedRobot {
     }
 
     /// The robot's kinetic energy `Σ ½·m·v² + ½·ωᵀ·I·ω` (each link's COM velocity, its
-    /// URDF inertia in the body frame) and potential energy `Σ m·g·z + ½·k·(q − q₀)²`
-    /// (gravity `g` along −z and the Gazebo joint springs) \[J\].
-    pub fn energies(&self, g: f64) -> (f64, f64) {
+    /// URDF inertia in the body frame) and potential energy `Σ −m·g⃗·c + ½·k·(q − q₀)²`
+    /// (`−m·g⃗·c` for gravity `g⃗`, and the Gazebo joint springs) \[J\].
+    pub fn energies(&self, gravity: rapier3d_f64::math::Vector) -> (f64, f64) {
         let bodies = &self.world.bodies;
         let (mut kinetic, mut potential) = (0.0, 0.0);
         for link in &self.links {
@@ -357,7 +357,7 @@ impl LoadedRobot {
             let i = rapier3d_f64::math::Matrix::from_cols_array_2d(&link.inertia).transpose();
             let w_local = r.transpose() * b.angvel();
             kinetic += 0.5 * link.mass * v.dot(v) + 0.5 * w_local.dot(i * w_local);
-            potential += link.mass * g * b.center_of_mass().z;
+            potential -= link.mass * gravity.dot(b.center_of_mass());
         }
         for s in &self.springs {
             let j = self

@@ -1,0 +1,129 @@
+//! The multibody's mechanism indicators against physics: the loads at rest
+//! are the statics' shares, on a slope below atan μ the robot stands and
+//! above it slides at Coulomb's rate, and the bounce ratio is N·|φ̇|/√(2k/M).
+
+use monodrive::multibody::{rest_pose, simulate, Indicators, Settings, SimRequest};
+use monodrive::params::Params;
+use monodrive::reduced::kinetostatic::{Kinetostatic, Stance};
+use monodrive::robot::Robot;
+use monodrive::state::State;
+
+/// The robot standing still (no drive) at carriage position `d` for `duration`
+/// on ground of slope `slope`, sampled every 10 steps.
+fn standing(params: &Params, d: f64, slope: f64, duration: f64) -> Vec<State> {
+    let robot = Robot::new(params).unwrap();
+    let request = SimRequest {
+        duration,
+        d,
+        alpha_rate: 0.0,
+        settings: Settings {
+            slope,
+            ..Settings::statics()
+        },
+        ..SimRequest::default()
+    };
+    simulate(&robot, &request).unwrap().samples
+}
+
+fn mean(samples: &[State], f: impl Fn(&State) -> f64) -> f64 {
+    samples.iter().map(f).sum::<f64>() / samples.len() as f64
+}
+
+#[test]
+fn the_loads_at_rest_are_the_statics_shares_to_1_percent() {
+    let params = Params::default();
+    let robot = Robot::new(&params).unwrap();
+    let k = Kinetostatic::from_description(&robot.description, params.g);
+    for d in [0.0, 0.15, 0.3] {
+        let samples = standing(&params, d, 0.0, 1.0);
+        let last = &samples[samples.len() - 50..];
+        let stance = Stance::TwoFeet {
+            feet: params.feet,
+            foot_radius: params.foot_radius,
+        };
+        let statics = k.solve(d, 0.0, stance).unwrap();
+        let (l1, l2) = (mean(last, |s| s.load1), mean(last, |s| s.load2));
+        for (measured, expected) in [(l1, statics.load1), (l2, statics.load2)] {
+            assert!(
+                (measured / expected - 1.0).abs() < 0.01,
+                "d = {d}: load {measured:.3} N against the statics' {expected:.3} N"
+            );
+        }
+        // Standing still, both wheels are on the ground and do not bounce.
+        let i = Indicators::of(last, 0.0, &robot.description, params.g).unwrap();
+        assert_eq!(i.airborne, 0.0);
+        assert!(i.landing < 1e-3 && i.lateral < 1e-6, "{i:?}");
+    }
+}
+
+#[test]
+fn on_a_slope_below_atan_mu_the_robot_stands_and_above_it_slides_at_coulombs_rate() {
+    // μ = 0.05: atan μ = 2.9°. The stance on two feet at ±π/16 (11.25°) keeps
+    // the robot from rolling over a foot on either slope, so only friction
+    // decides: it holds on 2°, and on 6° the robot slides downhill (+x) at
+    // a = g·(sin s − μ·cos s).
+    let params = Params {
+        friction: 0.05,
+        ..Params::default()
+    };
+    let x_at = |samples: &[State], t: f64| samples.iter().find(|s| s.t >= t).map(|s| s.x).unwrap();
+    let gentle = standing(&params, 0.0, 2f64.to_radians(), 1.0);
+    let end = gentle.last().unwrap().t;
+    let crept = (x_at(&gentle, end) - x_at(&gentle, end - 0.5)).abs();
+    assert!(crept < 1e-4, "2°: crept {crept} m in 0.5 s");
+
+    let s = 6f64.to_radians();
+    let steep = standing(&params, 0.0, s, 1.0);
+    let end = steep.last().unwrap().t;
+    // x(t) over the last 0.6 s: its second difference over 0.3 s steps is a·h².
+    let h = 0.3;
+    let (x0, x1, x2) = (
+        x_at(&steep, end - 2.0 * h),
+        x_at(&steep, end - h),
+        x_at(&steep, end),
+    );
+    let accel = (x2 - 2.0 * x1 + x0) / (h * h);
+    let expected = params.g * (s.sin() - params.friction * s.cos());
+    assert!(
+        (accel / expected - 1.0).abs() < 0.1,
+        "6°: slides at {accel:.3} m/s² against g·(sin s − μ·cos s) = {expected:.3}"
+    );
+    let slide = mean(&steep[steep.len() - 20..], |s| s.slip1.min(s.slip2));
+    assert!(slide > 0.1, "every foot slides: {slide} m/s");
+}
+
+#[test]
+fn the_bounce_ratio_is_n_phi_dot_over_the_spring_frequency() {
+    let params = Params::default();
+    let robot = Robot::new(&params).unwrap();
+    let run = simulate(
+        &robot,
+        &SimRequest {
+            duration: 4.0,
+            alpha_rate: 1.0,
+            ..SimRequest::default()
+        },
+    )
+    .unwrap();
+    // Per sample, the shaft's spin from Rapier's angular velocity against φ's
+    // own rate between samples (its rotation, unwrapped).
+    let after: Vec<&State> = run
+        .samples
+        .iter()
+        .filter(|s| s.t > run.drive_start)
+        .collect();
+    let bounce = (2.0 * params.k / (params.m1 + params.m2)).sqrt();
+    let n = f64::from(params.feet);
+    let from_phi: f64 = after
+        .windows(2)
+        .map(|w| n * ((w[1].phi - w[0].phi) / (w[1].t - w[0].t)).abs() / bounce)
+        .sum::<f64>()
+        / (after.len() - 1) as f64;
+    let measured = after.iter().map(|s| s.landing).sum::<f64>() / after.len() as f64;
+    assert!(
+        (measured / from_phi - 1.0).abs() < 0.05,
+        "landing ratio {measured:.3} against N·|Δφ/Δt|/ω = {from_phi:.3}"
+    );
+    let rest = rest_pose(&robot.description, params.g).unwrap();
+    assert!(rest.load1 > 0.0);
+}
