@@ -26,10 +26,12 @@ use std::path::Path;
 
 mod catalog;
 mod checks;
+mod envelope;
 pub mod grid;
 
 pub use catalog::{catalog, catalog_with, load_files, select, CATALOG};
 use checks::Caps;
+pub use envelope::EnvelopeSpec;
 
 /// One scenario as written in its file.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -64,6 +66,9 @@ pub struct Scenario {
     /// Axes whose cartesian product becomes the cases ([`grid`]); not with `[[case]]`.
     #[serde(default, skip_serializing)]
     pub grid: Option<toml::Table>,
+    /// An axis to bisect for the value where the first claim's verdict
+    /// changes ([`EnvelopeSpec`]); with a `[grid]`, in every cell.
+    pub envelope: Option<EnvelopeSpec>,
     /// Lift the caps on durations, holds (3600 s) and kinetostatic points
     /// (10,000) 100-fold, for a scenario meant to be that large.
     #[serde(default)]
@@ -653,6 +658,18 @@ impl Scenario {
         base.allow_large |= allow_large;
         base.check(file).map_err(|m| toml_error(m.to_string()))?;
         printable_name("name", &base.name).map_err(toml_error)?;
+        if let Some(envelope) = &base.envelope {
+            let table: toml::Table = toml::from_str(text).map_err(|e| toml_error(e.to_string()))?;
+            envelope.check(&table).map_err(toml_error)?;
+            if base.dynamic.is_none() {
+                return Err(toml_error(
+                    "envelope: expected a [dynamic] scenario (its claims are bisected over trajectories)".into(),
+                ));
+            }
+            for x in envelope.range {
+                base.at_envelope(x, file).map_err(toml_error)?;
+            }
+        }
         if base.case.is_empty() && base.grid.is_none() {
             return Ok(vec![Job {
                 name: base.name.clone(),

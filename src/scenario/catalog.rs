@@ -82,6 +82,10 @@ pub const CATALOG: &[(&str, &str)] = &[
         "scenarios/validity-frame.toml",
         include_str!("../../scenarios/validity-frame.toml"),
     ),
+    (
+        "scenarios/envelope-speed.toml",
+        include_str!("../../scenarios/envelope-speed.toml"),
+    ),
 ];
 
 /// The jobs of every embedded scenario whose name (or `name[case]`, or

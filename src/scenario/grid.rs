@@ -39,7 +39,7 @@ const DYNAMIC_FIELDS: &[&str] = &[
 ];
 
 /// Where an axis writes its value in the scenario, or why it cannot.
-fn target(axis: &str, scenario: &toml::Table) -> Result<Vec<&'static str>, String> {
+pub(super) fn target(axis: &str, scenario: &toml::Table) -> Result<Vec<&'static str>, String> {
     let kind_of = |table: &str| {
         scenario
             .get("dynamic")
@@ -217,7 +217,7 @@ fn cell(axes: &[Axis], rules: &[Rule], mut n: usize) -> Cell {
 }
 
 /// Sets `path` in `table` to `value`, creating the tables on the way.
-fn set(table: &mut toml::Table, path: &[&str], value: toml::Value) {
+pub(super) fn set(table: &mut toml::Table, path: &[&str], value: toml::Value) {
     let (last, parents) = path.split_last().expect("a path");
     let mut t = table;
     for p in parents {

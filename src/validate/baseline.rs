@@ -112,7 +112,8 @@ pub fn values(outputs: &[JobRecord]) -> Values {
                         .iter()
                         .map(|(m, v)| (*m, (!v.is_nan()).then_some(*v)))
                         .collect();
-                    (format!("{} vs {}", j.model, j.against), metrics)
+                    let at = j.at.as_ref().map_or(String::new(), |a| format!(" at {a}"));
+                    (format!("{} vs {}{at}", j.model, j.against), metrics)
                 })
                 .collect();
             (o.report.name.clone(), comparisons)

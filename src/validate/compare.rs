@@ -70,6 +70,9 @@ pub struct Judgement {
     /// holds the means); empty for a single run.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub spread: BTreeMap<Metric, Spread>,
+    /// Where on an envelope's axis it was judged (`alpha_rate = 30`); None elsewhere.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub at: Option<String>,
 }
 
 impl Judgement {
@@ -129,6 +132,7 @@ impl Judgement {
             expected: claim.expect,
             why: claim.why.clone(),
             spread: BTreeMap::new(),
+            at: None,
         }
     }
 

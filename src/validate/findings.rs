@@ -138,6 +138,10 @@ pub struct Findings {
     pub engines: Vec<EngineFinding>,
     /// derived's error beside calibrated's (`validate --full`).
     pub parameters: Vec<ParameterFinding>,
+    /// Each envelope's bisected boundary.
+    pub boundaries: Vec<super::envelope::BoundaryFinding>,
+    /// The assumption ledger.
+    pub ledger: super::ledger::LedgerFinding,
 }
 
 /// The judgement of `model` against the multibody.
@@ -205,6 +209,7 @@ pub fn findings(outputs: &[JobRecord]) -> Findings {
         .iter()
         .filter_map(|o| Some((o.report.name.clone(), o.report.turn_ratio?)))
         .collect();
+    let boundaries = super::envelope::boundaries(outputs);
     Findings {
         plans: plans(outputs),
         engines: engines(outputs),
@@ -215,6 +220,8 @@ pub fn findings(outputs: &[JobRecord]) -> Findings {
         median_ratio,
         variants,
         maps: maps(outputs),
+        ledger: super::ledger::finding(outputs, &boundaries),
+        boundaries,
     }
 }
 
@@ -398,6 +405,7 @@ fn map(
 pub fn markdown(f: &Findings) -> String {
     let mut md = String::new();
     let _ = writeln!(md, "## Findings\n");
+    super::ledger::markdown(&mut md, &f.ledger);
     let (closer, of) = f.derived_closer;
     let _ = writeln!(
         md,
@@ -438,6 +446,7 @@ pub fn markdown(f: &Findings) -> String {
         );
         let _ = writeln!(md, "![turning](plots/{TURNING_CHART})\n");
     }
+    super::envelope::markdown(&mut md, &f.boundaries);
     if !f.derived_failures.is_empty() {
         let _ = writeln!(md, "**Where `derived` leaves its tolerance against the multibody** (each expected, a finding):\n");
         for (scenario, beyond) in &f.derived_failures {

@@ -3,9 +3,12 @@
 //! its tolerances, and reported ([`report`], [`plots`], [`findings`]).
 
 pub mod baseline;
+pub mod bisect;
 pub mod compare;
+pub mod envelope;
 pub mod findings;
 pub mod format;
+pub mod ledger;
 pub mod plots;
 pub mod report;
 pub mod runs;
@@ -14,7 +17,7 @@ pub mod speed_accuracy;
 
 use crate::error::Error;
 use crate::motion::Pose;
-use crate::multibody::EnergyAudit;
+use crate::multibody::{EnergyAudit, Indicators};
 use crate::reduced::kinetostatic::Model as StaticModel;
 use crate::robot::Robot;
 use crate::scenario::{Claim, Job, Metric, RunId, StaticSpec};
@@ -46,6 +49,10 @@ pub struct RunReport {
     pub constraint_drift: f64,
     /// Largest and mean contact slip speed \[m/s\] (multibody).
     pub slip: Option<(f64, f64)>,
+    /// The multibody's mechanism indicators, worst over the run once the
+    /// carriage has settled.
+    #[serde(default)]
+    pub indicators: Option<Indicators>,
     /// Wall time \[s\]; reported, never compared.
     pub wall_seconds: f64,
 }
@@ -99,6 +106,13 @@ pub struct JobReport {
     /// The multibody's heading change over `derived`'s, both over the
     /// multibody's window, when the carriage holds d ≠ 0 and `derived` turns.
     pub turn_ratio: Option<f64>,
+    /// derived's heading over the multibody's, split by assumption
+    /// ([`ledger`]), when both run on a held carriage.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ledger: Option<ledger::Ledger>,
+    /// An envelope job's boundary and probes ([`envelope`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub envelope: Option<envelope::EnvelopeReport>,
 }
 
 /// What the report reads of a job once its plots are drawn and its log
@@ -192,6 +206,8 @@ pub fn run_job(job: &Job, progress: &(dyn Fn(f64) + Sync)) -> JobOutput {
         ranges: Vec::new(),
         error: None,
         turn_ratio: None,
+        ledger: None,
+        envelope: None,
     };
     let robot = s
         .robot(&job.file)
@@ -199,6 +215,7 @@ pub fn run_job(job: &Job, progress: &(dyn Fn(f64) + Sync)) -> JobOutput {
     let result = robot.as_ref().map_err(|e| e.to_string()).and_then(|robot| {
         let (claims, ids) = (s.claims(), s.runs());
         match (&s.kinetostatic, &s.dynamic) {
+            _ if s.envelope.is_some() => envelope::run_envelope_job(job, &mut report, progress),
             (Some(spec), _) => run_static_job(robot, spec, &claims, &ids, &mut report, progress)
                 .map(|(trajectories, curves)| (trajectories, curves, Vec::new())),
             (_, Some(spec)) => run_dynamic_job(robot, spec, &claims, &ids, &mut report, progress),
@@ -263,7 +280,11 @@ fn turn_ratio(trajectories: &[Trajectory]) -> Option<f64> {
         .then_some(m_change / d_change)
 }
 
-fn run_report(t: &Trajectory, figures: Option<RunFigures>) -> RunReport {
+fn run_report(
+    t: &Trajectory,
+    figures: Option<RunFigures>,
+    indicators: Option<Indicators>,
+) -> RunReport {
     let last = t.samples.last().copied().unwrap_or_default();
     let first = t.samples.first().copied().unwrap_or_default();
     let multibody = t.run.is_multibody();
@@ -290,6 +311,7 @@ fn run_report(t: &Trajectory, figures: Option<RunFigures>) -> RunReport {
                 slips.iter().sum::<f64>() / slips.len().max(1) as f64,
             )
         }),
+        indicators,
         wall_seconds: t.wall_seconds,
     }
 }
@@ -349,20 +371,69 @@ fn run_dynamic_job(
             Judgement::new(claim, metrics.remove(0), any_diverged)
         });
     }
+    report.ledger = job_ledger(robot, spec, &members);
+    // The multibody's indicators, worst over the phases.
+    let indicators = |id: RunId, phases: &[Vec<Trajectory>]| {
+        let all: Vec<Indicators> = phases
+            .iter()
+            .filter_map(|m| m.iter().find(|t| t.run == id))
+            .filter_map(|t| Indicators::of(&t.samples, turn_from, &robot.description, robot.g))
+            .collect();
+        Indicators::worst(&all)
+    };
+    let worst: Vec<Option<Indicators>> = members[0]
+        .iter()
+        .map(|t| {
+            let phases = if t.run == RunId::Multibody {
+                &members[..]
+            } else {
+                &members[..1]
+            };
+            t.run
+                .is_multibody()
+                .then(|| indicators(t.run, phases))
+                .flatten()
+        })
+        .collect();
     let ensemble = members[1..]
         .iter_mut()
         .filter_map(|m| m.iter_mut().find(|t| t.run == RunId::Multibody))
         .map(|t| std::mem::take(&mut t.samples))
         .collect();
     let trajectories = members.swap_remove(0);
-    for t in &trajectories {
+    for (t, indicators) in trajectories.iter().zip(worst) {
         let end = t.samples.last().map_or(0.0, |s| s.t);
-        report.runs.push(run_report(
-            t,
-            Some(RunFigures::new(&t.samples, end, turn_from)),
-        ));
+        let figures = Some(RunFigures::new(&t.samples, end, turn_from));
+        report.runs.push(run_report(t, figures, indicators));
     }
     Ok((trajectories, Curves::default(), ensemble))
+}
+
+/// The assumption ledger of a job whose carriage holds d ≠ 0 and that runs
+/// `derived` beside the multibody, over its phases.
+fn job_ledger(
+    robot: &Robot,
+    spec: &crate::scenario::DynamicSpec,
+    members: &[Vec<Trajectory>],
+) -> Option<ledger::Ledger> {
+    spec.held_d().filter(|d| *d != 0.0)?;
+    let d = &robot.description;
+    let kinetostatic = crate::reduced::kinetostatic::Kinetostatic::from_description(d, robot.g);
+    let linear = kinetostatic.linear(crate::reduced::Variant::Derived).ok()?;
+    let derived = RunId::Reduced {
+        variant: crate::reduced::Variant::Derived,
+        perfect: false,
+    };
+    let chains: Vec<[f64; 7]> = members
+        .iter()
+        .filter_map(|m| {
+            let run = |id: RunId| m.iter().find(|t| t.run == id);
+            let (mb, der) = (run(RunId::Multibody)?, run(derived)?);
+            let wheel = (d.feet, d.foot_radius);
+            ledger::chain(&der.samples, &mb.samples, &kinetostatic, &linear, wheel)
+        })
+        .collect();
+    ledger::Ledger::over(&chains)
 }
 
 /// Points on a dense grid for curves and thesis ranges.
@@ -392,7 +463,7 @@ fn run_static_job(
         let (measured, trajectory) = runs::run_static_multibody(robot, spec, progress)?;
         at = measured.iter().map(|p| (p.d, p.gamma)).collect();
         multibody_diverged = diverged(&trajectory);
-        report.runs.push(run_report(&trajectory, None));
+        report.runs.push(run_report(&trajectory, None, None));
         trajectories.push(trajectory);
         points.insert(RunId::Multibody, measured);
     }
@@ -596,7 +667,8 @@ pub fn estimated_cost(job: &Job) -> f64 {
         (_, Some(d)) => d.phases as f64 * d.multibody_duration.unwrap_or(d.duration),
         _ => 0.0,
     };
-    multibodies as f64 * simulated * f64::from(s.robot.feet) / 16.0
+    let probes = s.envelope.as_ref().map_or(1, |e| e.max_probes);
+    (multibodies * probes) as f64 * simulated * f64::from(s.robot.feet) / 16.0
 }
 
 /// Whether every job's verdicts are as expected.

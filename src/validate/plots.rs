@@ -828,6 +828,67 @@ fn draw_turning(path: &Path, ratios: &[(String, f64)]) -> Result<(), Error> {
     root.present().map_err(e)
 }
 
+/// The ledger's bar chart: each assumption's factor − 1 \[%\] at the
+/// operating point and, when found, at the validity boundary.
+pub fn ledger_chart(dir: &Path, bars: &[(String, f64, Option<f64>)]) -> Result<String, Error> {
+    let file = super::ledger::LEDGER_CHART;
+    crate::output::write_through(&dir.join(file), |temp| draw_ledger(temp, bars))?;
+    Ok(file.into())
+}
+
+fn draw_ledger(path: &Path, bars: &[(String, f64, Option<f64>)]) -> Result<(), Error> {
+    let err = plot_error(path);
+    let e = |x: DrawingAreaErrorKind<_>| err(x.to_string());
+    let n = bars.len();
+    let root = SVGBackend::new(path, (1000, 100 + 34 * n as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(e)?;
+    let values = bars.iter().flat_map(|b| [b.1].into_iter().chain(b.2));
+    let span = values
+        .filter(|v| v.is_finite())
+        .fold(0.05f64, |m, v| m.max(v.abs()))
+        * 110.0;
+    let label = |y: &f64| {
+        let k = y.round() as usize;
+        ((y - y.round()).abs() < 1e-6 && *y >= 0.0)
+            .then(|| bars.get(k).map(|b| b.0.clone()))
+            .flatten()
+            .unwrap_or_default()
+    };
+    let mut c = ChartBuilder::on(&root)
+        .caption(
+            "derived's heading over the multibody's, by assumption: factor − 1 (upper bar: operating point; lower: boundary)",
+            ("sans-serif", 15),
+        )
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(470)
+        .build_cartesian_2d(-span..span, -0.5..n as f64 - 0.5)
+        .map_err(e)?;
+    c.configure_mesh()
+        .x_desc("factor − 1 [%]")
+        .y_labels(2 * n + 1)
+        .y_label_formatter(&label)
+        .disable_y_mesh()
+        .draw()
+        .map_err(e)?;
+    let rect = |y: f64, v: f64, fill: RGBColor| {
+        Rectangle::new([(0.0, y), (100.0 * v, y + 0.3)], fill.filled())
+    };
+    let upper = bars
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| b.1.is_finite())
+        .map(|(k, b)| rect(k as f64 - 0.32, b.1, colour("derived")));
+    c.draw_series(upper).map_err(e)?;
+    let lower = bars
+        .iter()
+        .enumerate()
+        .filter_map(|(k, b)| b.2.filter(|v| v.is_finite()).map(|v| (k, v)))
+        .map(|(k, v)| rect(k as f64 + 0.02, v, colour("multibody")));
+    c.draw_series(lower).map_err(e)?;
+    root.present().map_err(e)
+}
+
 #[cfg(test)]
 mod test {
     #[test]

@@ -108,6 +108,13 @@ pub fn write(
     for m in &findings.maps {
         manifest.add(Path::new("plots").join(plots::validity_map(&plot_dir, m)?));
     }
+    if findings.ledger.operating_point.is_some() {
+        let chart = plots::ledger_chart(&plot_dir, &findings.ledger.bars())?;
+        manifest.add(Path::new("plots").join(chart));
+    }
+    for b in &findings.boundaries {
+        manifest.add(Path::new("plots").join(b.draw(&plot_dir)?));
+    }
     if !findings.turn_ratios.is_empty() {
         let chart = plots::turning_chart(&plot_dir, &findings.turn_ratios)?;
         manifest.add(Path::new("plots").join(chart));

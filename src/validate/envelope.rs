@@ -1,0 +1,371 @@
+//! An envelope job: its scenario's first claim bisected along the
+//! `[envelope]` axis ([`bisect`]), each probe a whole run of the scenario at
+//! that value (an ensemble when it runs start phases), and the boundary
+//! named by the first mechanism indicator to cross its limit there.
+
+use super::bisect::Boundary;
+use super::compare::{Judgement, Verdict};
+use super::{run_dynamic_job, JobReport, JobRuns};
+use crate::error::Error;
+use crate::multibody::{Indicators, Mechanism};
+use crate::scenario::{Expected, Job, RunId};
+use serde::{Deserialize, Serialize};
+
+/// One probe: the first claim's judgement there and the multibody's worst indicators.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ProbeReport {
+    /// The axis value.
+    pub x: f64,
+    /// The first claim's judgement.
+    pub judgement: Judgement,
+    /// The multibody's indicators, worst over the phases.
+    pub indicators: Option<Indicators>,
+    /// The assumption ledger there.
+    #[serde(default)]
+    pub ledger: Option<super::ledger::Ledger>,
+}
+
+/// A mechanism's first crossing along the walk from the passing end.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Crossing {
+    /// Which.
+    pub mechanism: Mechanism,
+    /// The first probe (in the walk's order) where its indicator is past its limit.
+    pub at: f64,
+    /// The indicator's value there.
+    pub value: f64,
+    /// Whether the claim still passes there: a limit crossed inside the
+    /// envelope does not break the claim.
+    pub inside: bool,
+}
+
+/// What an envelope job found.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct EnvelopeReport {
+    /// The axis.
+    pub axis: String,
+    /// Where the verdict changes.
+    pub boundary: Boundary,
+    /// Every probe, by increasing x.
+    pub probes: Vec<ProbeReport>,
+    /// Each mechanism's first crossing, in the walk's order.
+    pub crossings: Vec<Crossing>,
+}
+
+impl EnvelopeReport {
+    /// What breaks the claim: the first mechanism past its limit at the
+    /// pass edge's far probe and not at its near one, if any.
+    pub fn cause(&self) -> Option<Crossing> {
+        let (near, far) = self.boundary.pass_edge?;
+        let at = |x: f64| self.probe(x).and_then(|p| p.indicators);
+        let (near, far_i) = (at(near)?, at(far)?);
+        Mechanism::ALL
+            .into_iter()
+            .find(|m| m.crossed(&far_i) && !m.crossed(&near))
+            .map(|mechanism| Crossing {
+                mechanism,
+                at: far,
+                value: mechanism.value(&far_i),
+                inside: false,
+            })
+    }
+
+    /// The probe at `x`.
+    pub fn probe(&self, x: f64) -> Option<&ProbeReport> {
+        self.probes.iter().find(|p| p.x == x)
+    }
+}
+
+/// Each mechanism's first crossing along the boundary's walk.
+fn crossings(boundary: &Boundary, probes: &[ProbeReport]) -> Vec<Crossing> {
+    let mut found: Vec<Crossing> = Vec::new();
+    for walked in &boundary.probes {
+        let Some(p) = probes.iter().find(|p| p.x == walked.x) else {
+            continue;
+        };
+        let Some(i) = p.indicators else { continue };
+        for m in i.crossed() {
+            if found.iter().all(|c| c.mechanism != m) {
+                found.push(Crossing {
+                    mechanism: m,
+                    at: p.x,
+                    value: m.value(&i),
+                    inside: walked.verdict == Verdict::Pass,
+                });
+            }
+        }
+    }
+    found
+}
+
+/// Runs the envelope of `job`: every probe of its bisection, the first
+/// claim judged at each, and the claims at the two ends of the range as the
+/// job's judgements (the passing end as the file expects, the far end
+/// expected to FAIL). The runs returned are those of the first probe past
+/// the boundary, for the log and plots.
+pub(super) fn run_envelope_job(
+    job: &Job,
+    report: &mut JobReport,
+    progress: &(dyn Fn(f64) + Sync),
+) -> Result<JobRuns, Error> {
+    let s = &job.scenario;
+    let spec = s.envelope.clone().expect("an envelope job");
+    let search = spec.search();
+    let mut probes: Vec<ProbeReport> = Vec::new();
+    let mut runs: Vec<(f64, JobRuns, JobReport)> = Vec::new();
+    let bad = |message: String| Error::Toml {
+        file: job.file.clone(),
+        message,
+    };
+    let boundary = search.run(|x| {
+        let scenario = s.at_envelope(x, &job.file).map_err(bad)?;
+        let robot = scenario.robot(&job.file)?;
+        let spec = scenario.dynamic.as_ref().expect("checked: dynamic");
+        let mut at = report.clone();
+        let done = probes.len() as f64 / search.max_probes as f64;
+        let part = |f: f64| progress(done + f / search.max_probes as f64);
+        let (claims, ids) = (scenario.claims(), scenario.runs());
+        let ran = run_dynamic_job(&robot, spec, &claims, &ids, &mut at, &part)?;
+        let judgement = at.judgements[0].clone();
+        let indicators = at
+            .runs
+            .iter()
+            .find(|r| r.run == RunId::Multibody.name())
+            .and_then(|r| r.indicators);
+        let verdict = judgement.verdict;
+        probes.push(ProbeReport {
+            x,
+            judgement,
+            indicators,
+            ledger: at.ledger.clone(),
+        });
+        runs.push((x, ran, at));
+        Ok::<_, Error>(verdict)
+    })?;
+    probes.sort_by(|a, b| a.x.total_cmp(&b.x));
+    let [start, far] = if boundary.descending {
+        [spec.range[1], spec.range[0]]
+    } else {
+        spec.range
+    };
+    let shown = boundary.pass_edge.map_or(far, |(_, b)| b);
+    let (_, ran, at) = runs
+        .into_iter()
+        .find(|(x, _, _)| *x == shown)
+        .expect("the shown probe ran");
+    report.runs = at.runs;
+    for (x, expected) in [(start, None), (far, Some(Expected::Fail))] {
+        let mut j = probes
+            .iter()
+            .find(|p| p.x == x)
+            .expect("both ends probed")
+            .judgement
+            .clone();
+        if let Some(e) = expected {
+            j.expected = e;
+            j.why = format!("beyond the boundary: {}", j.why);
+        }
+        j.at = Some(format!("{} = {x}", spec.axis));
+        report.judgements.push(j);
+    }
+    report.envelope = Some(EnvelopeReport {
+        axis: spec.axis.clone(),
+        crossings: crossings(&boundary, &probes),
+        boundary,
+        probes,
+    });
+    Ok(ran)
+}
+
+/// An envelope job's boundary as the findings state it.
+#[derive(Debug, Clone, Serialize)]
+pub struct BoundaryFinding {
+    /// The job.
+    pub scenario: String,
+    /// The values the job fixes (its grid cell's coordinates).
+    pub fixed: Vec<(String, f64)>,
+    /// The claim bisected, `model vs against`, and its first bounded metric.
+    pub claim: String,
+    /// What was found.
+    pub envelope: EnvelopeReport,
+}
+
+/// Every envelope job's boundary.
+pub fn boundaries(records: &[super::JobRecord]) -> Vec<BoundaryFinding> {
+    records
+        .iter()
+        .filter_map(|r| {
+            let envelope = r.report.envelope.clone()?;
+            let first = &envelope.probes.first()?.judgement;
+            let metric = first.tolerances.keys().next()?;
+            Some(BoundaryFinding {
+                scenario: r.report.name.clone(),
+                fixed: r.job.grid.clone(),
+                claim: format!("{} vs {}, {}", first.model, first.against, metric.name()),
+                envelope,
+            })
+        })
+        .collect()
+}
+
+impl BoundaryFinding {
+    /// The plot's file name.
+    pub fn plot(&self) -> String {
+        format!(
+            "{}-envelope.svg",
+            crate::scenario::file_stem(&self.scenario)
+        )
+    }
+
+    /// The claim's first bounded metric at each probe: (x, mean, min, max), and its bound.
+    fn errors(&self) -> (Vec<(f64, f64, f64, f64)>, f64) {
+        let mut bound = f64::NAN;
+        let points = self
+            .envelope
+            .probes
+            .iter()
+            .filter_map(|p| {
+                let (m, &b) = p.judgement.tolerances.iter().next()?;
+                bound = b;
+                let mean = *p.judgement.metrics.get(m)?;
+                let (lo, hi) = p
+                    .judgement
+                    .spread
+                    .get(m)
+                    .map_or((mean, mean), |s| (s.min, s.max));
+                Some((p.x, mean, lo, hi))
+            })
+            .collect();
+        (points, bound)
+    }
+
+    /// Draws the error against the axis, the phases' range and the bound, into `dir`.
+    pub fn draw(&self, dir: &std::path::Path) -> Result<String, Error> {
+        let (points, bound) = self.errors();
+        let verdict = |x: f64| {
+            self.envelope
+                .probe(x)
+                .map_or(String::new(), |p| p.judgement.verdict.as_str().to_string())
+        };
+        let series = |label: &str, f: fn(&(f64, f64, f64, f64)) -> f64| super::plots::Series {
+            label: label.into(),
+            points: points.iter().map(|p| ((p.0, f(p)), verdict(p.0))).collect(),
+        };
+        let file = self.plot();
+        super::plots::log_x_scatter(
+            &dir.join(&file),
+            &format!(
+                "{}: {} along {}",
+                self.scenario, self.claim, self.envelope.axis
+            ),
+            (&self.envelope.axis, "error (relative)"),
+            &[
+                series("mean over the phases", |p| p.1),
+                series("smallest phase", |p| p.2),
+                series("largest phase", |p| p.3),
+            ],
+            Some(("the claim's bound", bound)),
+        )?;
+        Ok(file)
+    }
+}
+
+/// The findings' "Validity boundaries" table: per envelope, where the claim
+/// holds, where it fails, the band between, and the mechanism at the edge.
+pub fn markdown(md: &mut String, rows: &[BoundaryFinding]) {
+    use std::fmt::Write as _;
+    if rows.is_empty() {
+        return;
+    }
+    let _ = writeln!(md, "### Validity boundaries (bisected)\n");
+    let _ = writeln!(md, "Each claim bisected along one axis until the value where its verdict changes is bracketed to the envelope's resolution; the indicators at the two probes of the edge say what the multibody does there.\n");
+    let header = [
+        "scenario",
+        "claim",
+        "holds up to",
+        "fails from",
+        "boundary",
+        "indicators at the edge (near → far)",
+        "mechanism",
+    ];
+    let table_rows = rows.iter().map(|r| {
+        let e = &r.envelope;
+        let b = &e.boundary;
+        let show = |v: Option<f64>| v.map_or("–".into(), super::format::number);
+        let boundary = b.estimate().map_or_else(
+            || {
+                if b.probes.iter().all(|p| p.verdict == Verdict::Pass) {
+                    "holds over the whole range".to_string()
+                } else {
+                    "fails at the start of the range".to_string()
+                }
+            },
+            |(mid, half)| format!("{} ± {:.1} %", super::format::number(mid), 100.0 * half),
+        );
+        let edge = b.pass_edge.map_or("–".into(), |(near, far)| {
+            let at = |x: f64| e.probe(x).and_then(|p| p.indicators);
+            match (at(near), at(far)) {
+                (Some(n), Some(f)) => Mechanism::ALL
+                    .iter()
+                    .map(|m| {
+                        format!(
+                            "{} {:.2} → {:.2}",
+                            m.indicator().0,
+                            m.value(&n),
+                            m.value(&f)
+                        )
+                    })
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                _ => "–".into(),
+            }
+        });
+        let inside: Vec<String> = e
+            .crossings
+            .iter()
+            .filter(|c| c.inside)
+            .map(|c| {
+                format!(
+                    "{} (at {})",
+                    c.mechanism.as_str(),
+                    super::format::number(c.at)
+                )
+            })
+            .collect();
+        let mechanism = match e.cause() {
+            Some(c) => format!(
+                "**{}**: {} = {:.2} (limit {})",
+                c.mechanism.as_str(),
+                c.mechanism.indicator().0,
+                c.value,
+                c.mechanism.indicator().1
+            ),
+            None => "no indicator newly past its limit at the edge".into(),
+        };
+        let mechanism = if inside.is_empty() {
+            mechanism
+        } else {
+            format!(
+                "{mechanism}; past its limit inside the envelope: {}",
+                inside.join(", ")
+            )
+        };
+        let mut scenario = r.scenario.clone();
+        for (axis, v) in &r.fixed {
+            scenario += &format!(" ({axis} = {v})");
+        }
+        vec![
+            scenario,
+            format!("{} along {}", r.claim, e.axis),
+            show(b.pass_edge.map(|p| p.0)),
+            show(b.fail_edge.map(|p| p.1)),
+            boundary,
+            edge,
+            mechanism,
+        ]
+    });
+    super::format::table(md, &header, table_rows);
+    for r in rows {
+        let _ = writeln!(md, "![{}](plots/{})\n", r.scenario, r.plot());
+    }
+}
