@@ -536,14 +536,25 @@ fn a_grid_expands_into_its_named_cells_with_their_overrides() {
     let own_claim: Vec<_> = feet
         .iter()
         .map(|j| {
-            let why = &j.scenario.compare[0].why;
+            let c = &j.scenario.compare[0];
             (
                 j.scenario.robot.feet,
-                why.starts_with("the edge of the claim"),
+                c.expect,
+                c.why.starts_with("the edge of the claim"),
             )
         })
         .collect();
-    assert_eq!(own_claim, [(6, true), (8, false), (12, false), (24, false)]);
+    use monodrive::scenario::Expected;
+    assert_eq!(
+        own_claim,
+        [
+            (4, Expected::Fail, false),
+            (6, Expected::Inconclusive, true),
+            (8, Expected::Pass, false),
+            (12, Expected::Pass, false),
+            (24, Expected::Pass, false)
+        ]
+    );
 }
 
 #[test]
@@ -601,12 +612,28 @@ fn the_sweeps_parse_into_their_grids() {
         .map(|e| e.unwrap().path())
         .collect();
     files.sort();
-    let jobs = load_files(&files, Default::default()).unwrap();
+    let all = load_files(&files, Default::default()).unwrap();
+    let (envelopes, jobs): (Vec<_>, Vec<_>) =
+        all.into_iter().partition(|j| j.scenario.envelope.is_some());
     assert_eq!(
         jobs.len(),
         4 * 7 * 6,
         "sweeps/speed-d-feet.toml: feet × alpha_rate × d"
     );
+    // The envelope files: speed over three carriage positions (a [grid] of
+    // envelopes), then feet, friction, k, M2 and lp, one envelope each.
+    let axes: Vec<(&str, &str)> = envelopes
+        .iter()
+        .map(|j| {
+            (
+                j.name.as_str(),
+                j.scenario.envelope.as_ref().unwrap().axis.as_str(),
+            )
+        })
+        .collect();
+    assert_eq!(axes.len(), 3 + 5, "{axes:?}");
+    assert!(axes.contains(&("envelope-speed-d[d-0.075]", "alpha_rate")));
+    assert!(axes.contains(&("envelope-feet", "feet")));
     let fast_coarse = jobs
         .iter()
         .find(|j| j.name == "sweep-speed-d-feet[feet-8-alpha_rate-10-d-0.05]")
@@ -763,7 +790,7 @@ fn phases_from_the_command_line_reach_every_ramped_dynamic_job() {
         .iter()
         .filter(|j| j.name.starts_with("validity-"))
         .collect();
-    assert_eq!(cells.len(), 29);
+    assert_eq!(cells.len(), 30);
     for j in cells {
         assert_eq!(phases(&j.name), 8, "{}", j.name);
     }

@@ -224,7 +224,7 @@ fn listed(record: &BTreeMap<String, String>) -> String {
 fn verdict_lines(out: &JobOutput) -> (Vec<(Level, String)>, BTreeMap<String, String>) {
     let (mut lines, mut verdicts) = (Vec::new(), BTreeMap::new());
     for j in &out.report.judgements {
-        let key = format!("{} vs {}", j.model, j.against);
+        let key = j.label();
         let expected = format!("{:?}", j.expected).to_lowercase();
         let level = if j.verdict.is_expected(j.expected) {
             Level::Info

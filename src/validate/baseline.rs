@@ -112,8 +112,7 @@ pub fn values(outputs: &[JobRecord]) -> Values {
                         .iter()
                         .map(|(m, v)| (*m, (!v.is_nan()).then_some(*v)))
                         .collect();
-                    let at = j.at.as_ref().map_or(String::new(), |a| format!(" at {a}"));
-                    (format!("{} vs {}{at}", j.model, j.against), metrics)
+                    (j.label(), metrics)
                 })
                 .collect();
             (o.report.name.clone(), comparisons)

@@ -91,6 +91,16 @@ impl Judgement {
         }
     }
 
+    /// "model vs against", with " at axis = x" in an envelope job: the
+    /// claim's key in tables, the log's metadata and the baseline.
+    pub fn label(&self) -> String {
+        let at = self
+            .at
+            .as_ref()
+            .map_or(String::new(), |a| format!(" at {a}"));
+        format!("{} vs {}{at}", self.model, self.against)
+    }
+
     /// Each metric beyond its bound as "name value > bound", values as `show` writes them.
     pub fn beyond(&self, show: impl Fn(Metric, f64) -> String) -> Vec<String> {
         self.exceeded

@@ -53,21 +53,32 @@ pub struct EnvelopeReport {
 }
 
 impl EnvelopeReport {
-    /// What breaks the claim: the first mechanism past its limit at the
-    /// pass edge's far probe and not at its near one, if any.
-    pub fn cause(&self) -> Option<Crossing> {
+    /// What breaks the claim, read at the pass edge's far probe among the
+    /// mechanisms not already past their limits at its near one: the first
+    /// past its limit there (`true`), else the one nearest its limit
+    /// (`false`: the edge comes before any limit).
+    pub fn cause(&self) -> Option<(Crossing, bool)> {
         let (near, far) = self.boundary.pass_edge?;
         let at = |x: f64| self.probe(x).and_then(|p| p.indicators);
         let (near, far_i) = (at(near)?, at(far)?);
-        Mechanism::ALL
+        let open: Vec<Mechanism> = Mechanism::ALL
             .into_iter()
-            .find(|m| m.crossed(&far_i) && !m.crossed(&near))
-            .map(|mechanism| Crossing {
-                mechanism,
-                at: far,
-                value: mechanism.value(&far_i),
-                inside: false,
-            })
+            .filter(|m| !m.crossed(&near))
+            .collect();
+        let crossing = |mechanism: Mechanism| Crossing {
+            mechanism,
+            at: far,
+            value: mechanism.value(&far_i),
+            inside: false,
+        };
+        if let Some(&m) = open.iter().find(|m| m.crossed(&far_i)) {
+            return Some((crossing(m), true));
+        }
+        let nearness = |m: &Mechanism| m.value(&far_i) / m.indicator().1;
+        open.into_iter()
+            .filter(|m| nearness(m).is_finite())
+            .max_by(|a, b| nearness(a).total_cmp(&nearness(b)))
+            .map(|m| (crossing(m), false))
     }
 
     /// The probe at `x`.
@@ -333,14 +344,19 @@ pub fn markdown(md: &mut String, rows: &[BoundaryFinding]) {
             })
             .collect();
         let mechanism = match e.cause() {
-            Some(c) => format!(
-                "**{}**: {} = {:.2} (limit {})",
+            Some((c, past)) => format!(
+                "**{}**: {} = {:.2} {} (limit {:.2})",
                 c.mechanism.as_str(),
                 c.mechanism.indicator().0,
                 c.value,
+                if past {
+                    "past its limit"
+                } else {
+                    "nearest its limit, not past it"
+                },
                 c.mechanism.indicator().1
             ),
-            None => "no indicator newly past its limit at the edge".into(),
+            None => "–".into(),
         };
         let mechanism = if inside.is_empty() {
             mechanism
@@ -367,5 +383,100 @@ pub fn markdown(md: &mut String, rows: &[BoundaryFinding]) {
     super::format::table(md, &header, table_rows);
     for r in rows {
         let _ = writeln!(md, "![{}](plots/{})\n", r.scenario, r.plot());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::{Claim, Metric};
+    use crate::validate::bisect::Probe;
+
+    fn probe(x: f64, verdict: Verdict, airborne: f64, landing: f64) -> ProbeReport {
+        let claim = Claim {
+            model: RunId::Multibody,
+            against: Some(RunId::MuJoCo),
+            expect: Expected::Pass,
+            tolerances: [(Metric::HeadingRateRelative, 0.25)].into(),
+            why: String::new(),
+        };
+        let mut judgement = Judgement::new(&claim, Default::default(), false);
+        judgement.verdict = verdict;
+        let indicators = Indicators {
+            min_load: 0.5,
+            airborne,
+            skid: 0.0,
+            lateral: 0.0,
+            landing,
+            beta: 0.1,
+            gamma: 0.3,
+        };
+        ProbeReport {
+            x,
+            judgement,
+            indicators: Some(indicators),
+            ledger: None,
+        }
+    }
+
+    fn report(probes: Vec<ProbeReport>, pass_edge: (f64, f64)) -> EnvelopeReport {
+        let walked = probes
+            .iter()
+            .map(|p| Probe {
+                x: p.x,
+                verdict: p.judgement.verdict,
+            })
+            .collect();
+        let boundary = Boundary {
+            probes: walked,
+            descending: false,
+            pass_edge: Some(pass_edge),
+            fail_edge: Some(pass_edge),
+            monotone: true,
+        };
+        EnvelopeReport {
+            axis: "alpha_rate".into(),
+            crossings: crossings(&boundary, &probes),
+            boundary,
+            probes,
+        }
+    }
+
+    #[test]
+    fn the_boundary_names_the_first_mechanism_newly_past_its_limit() {
+        let e = report(
+            vec![
+                probe(1.0, Verdict::Pass, 0.0, 0.5),
+                probe(2.0, Verdict::Pass, 0.1, 2.0),
+                probe(3.0, Verdict::Fail, 0.3, 3.0),
+            ],
+            (2.0, 3.0),
+        );
+        // Spring lag is past its limit while the claim still passes: inside.
+        let lag = e.crossings[0];
+        assert_eq!(
+            (lag.mechanism, lag.at, lag.inside),
+            (Mechanism::SpringLag, 2.0, true)
+        );
+        let (cause, past) = e.cause().unwrap();
+        assert_eq!(
+            (cause.mechanism, cause.at, cause.value, past),
+            (Mechanism::Hop, 3.0, 0.3, true)
+        );
+    }
+
+    #[test]
+    fn an_edge_before_every_limit_names_the_nearest() {
+        let e = report(
+            vec![
+                probe(1.0, Verdict::Pass, 0.0, 0.5),
+                probe(2.0, Verdict::Fail, 0.2, 0.6),
+            ],
+            (1.0, 2.0),
+        );
+        // airborne 0.2 of 0.25 is nearer its limit than landing 0.6 of 1.
+        let (cause, past) = e.cause().unwrap();
+        assert_eq!((cause.mechanism, past), (Mechanism::Hop, false));
+        assert!(e.crossings.is_empty());
     }
 }

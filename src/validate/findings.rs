@@ -617,7 +617,7 @@ fn map_markdown(md: &mut String, m: &ValidityMap) {
         "\n{} {}\n",
         match first(Verdict::Fail) {
             Some(r) => format!("`derived` leaves its tolerance from {rows} = {r} on."),
-            None => "`derived` is within its tolerance wherever the multibody ran.".into(),
+            None => "`derived` is within its tolerance over the whole map, so its boundary lies beyond the map's range: see the bisected boundaries above and the scenario's note for where the claim fails.".into(),
         },
         match first(Verdict::Diverged) {
             Some(r) => format!(

@@ -339,3 +339,61 @@ impl LedgerFinding {
             .collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::Params;
+    use crate::reduced::Variant;
+    use crate::robot::Robot;
+
+    /// A multibody that stands on two feet with the statics' radii and
+    /// steers exactly as the cone on them, and a derived that rolls the same
+    /// φ(t) on its linear radii: the chain must put derived's whole error in
+    /// the radii's two factors (linear, one contact) and multiply to it.
+    #[test]
+    fn the_factors_multiply_to_the_whole_and_each_isolates_its_assumption() {
+        let p = Params::default();
+        let robot = Robot::new(&p).unwrap();
+        let k = Kinetostatic::from_description(&robot.description, p.g);
+        let linear = k.linear(Variant::Derived).unwrap();
+        let d = 0.3;
+        let two = Stance::TwoFeet {
+            feet: p.feet,
+            foot_radius: p.foot_radius,
+        };
+        let statics = k.solve(d, 0.0, two).unwrap();
+        let (r1, r2) = linear.radii(d);
+        let (kappa_mb, kappa_der) = (cone(statics.r1, statics.r2, p.ls), cone(r1, r2, p.ls));
+        let sample = |i: usize, kappa: f64| {
+            let phi = 0.01 * i as f64;
+            State {
+                t: 0.01 * i as f64,
+                phi,
+                theta: kappa * phi,
+                d,
+                r1: statics.r1,
+                r2: statics.r2,
+                ..State::default()
+            }
+        };
+        let mb: Vec<State> = (0..1000).map(|i| sample(i, kappa_mb)).collect();
+        let der: Vec<State> = (0..1000).map(|i| sample(i, kappa_der)).collect();
+        let f = chain(&der, &mb, &k, &linear, (p.feet, p.foot_radius)).unwrap();
+        let product: f64 = f[1..].iter().product();
+        assert!((product / f[0] - 1.0).abs() < 1e-12, "{f:?}");
+        for (i, name) in [
+            (1, "disk roll"),
+            (3, "gamma"),
+            (5, "radii"),
+            (6, "steering"),
+        ] {
+            assert!((f[i] - 1.0).abs() < 1e-12, "{name}: {}", f[i]);
+        }
+        assert!(
+            (f[2] * f[4] / (kappa_der / kappa_mb) - 1.0).abs() < 1e-12,
+            "{f:?}"
+        );
+        assert!((f[0] - kappa_der / kappa_mb).abs() < 1e-9 && f[0] > 1.0);
+    }
+}

@@ -774,6 +774,18 @@ pub fn turning_chart(dir: &Path, ratios: &[(String, f64)]) -> Result<String, Err
     Ok(file.into())
 }
 
+/// A bar chart's y labels: bar k's name at y = k, nothing between.
+fn bar_label<'a>(names: &'a [&'a str]) -> impl Fn(&f64) -> String + 'a {
+    move |y: &f64| {
+        let k = y.round() as usize;
+        let at_centre = (y - y.round()).abs() < 1e-6 && *y >= 0.0;
+        at_centre
+            .then(|| names.get(k).map(|n| n.to_string()))
+            .flatten()
+            .unwrap_or_default()
+    }
+}
+
 fn draw_turning(path: &Path, ratios: &[(String, f64)]) -> Result<(), Error> {
     let err = plot_error(path);
     let e = |x: DrawingAreaErrorKind<_>| err(x.to_string());
@@ -781,14 +793,8 @@ fn draw_turning(path: &Path, ratios: &[(String, f64)]) -> Result<(), Error> {
     let root = SVGBackend::new(path, (900, 80 + 22 * n as u32)).into_drawing_area();
     root.fill(&WHITE).map_err(e)?;
     let top = ratios.iter().map(|r| r.1).fold(1.2, f64::max) * 105.0;
-    let label = |y: &f64| {
-        let k = y.round() as usize;
-        let at_centre = (y - y.round()).abs() < 1e-6 && *y >= 0.0;
-        at_centre
-            .then(|| ratios.get(k).map(|r| r.0.clone()))
-            .flatten()
-            .unwrap_or_default()
-    };
+    let names: Vec<&str> = ratios.iter().map(|r| r.0.as_str()).collect();
+    let label = bar_label(&names);
     let mut c = ChartBuilder::on(&root)
         .caption(
             "the multibody's heading change as a share of derived's, per constant-d run",
@@ -847,13 +853,8 @@ fn draw_ledger(path: &Path, bars: &[(String, f64, Option<f64>)]) -> Result<(), E
         .filter(|v| v.is_finite())
         .fold(0.05f64, |m, v| m.max(v.abs()))
         * 110.0;
-    let label = |y: &f64| {
-        let k = y.round() as usize;
-        ((y - y.round()).abs() < 1e-6 && *y >= 0.0)
-            .then(|| bars.get(k).map(|b| b.0.clone()))
-            .flatten()
-            .unwrap_or_default()
-    };
+    let names: Vec<&str> = bars.iter().map(|b| b.0.as_str()).collect();
+    let label = bar_label(&names);
     let mut c = ChartBuilder::on(&root)
         .caption(
             "derived's heading over the multibody's, by assumption: factor − 1 (upper bar: operating point; lower: boundary)",

@@ -41,7 +41,7 @@ pub fn summary_table(outputs: &[JobRecord]) -> String {
                 out,
                 "{:<w$} {:<30} {:<24} {worst}",
                 o.report.name,
-                format!("{} vs {}", j.model, j.against),
+                j.label(),
                 j.reading(),
             );
         }
@@ -189,7 +189,8 @@ fn markdown(outputs: &[JobRecord], findings: &Findings, wall: f64) -> String {
                 o.report.name,
                 anchor(&o.report.name),
                 j.model,
-                j.against,
+                j.at.as_ref()
+                    .map_or(j.against.clone(), |at| format!("{} (at {at})", j.against)),
                 beyond.join("; ")
             );
         }
