@@ -316,8 +316,8 @@ fn draw_log_x_scatter(
         .y_desc(axes.1)
         .x_labels(12)
         .y_labels(12)
-        .x_label_formatter(&|x| format!("{x:.2}"))
-        .y_label_formatter(&|y| format!("{y:.1}"))
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
         .draw()
         .map_err(|e| err(e.to_string()))?;
     if let Some((label, y)) = line {
@@ -857,7 +857,7 @@ fn draw_ledger(path: &Path, bars: &[(String, f64, Option<f64>)]) -> Result<(), E
     let label = bar_label(&names);
     let mut c = ChartBuilder::on(&root)
         .caption(
-            "derived's heading over the multibody's, by assumption: factor − 1 (upper bar: operating point; lower: boundary)",
+            "derived's heading over the multibody's, by assumption: factor − 1 (blue: the operating point; orange: the validity boundary)",
             ("sans-serif", 15),
         )
         .margin(12)
@@ -875,18 +875,18 @@ fn draw_ledger(path: &Path, bars: &[(String, f64, Option<f64>)]) -> Result<(), E
     let rect = |y: f64, v: f64, fill: RGBColor| {
         Rectangle::new([(0.0, y), (100.0 * v, y + 0.3)], fill.filled())
     };
-    let upper = bars
+    let operating_point = bars
         .iter()
         .enumerate()
         .filter(|(_, b)| b.1.is_finite())
         .map(|(k, b)| rect(k as f64 - 0.32, b.1, colour("derived")));
-    c.draw_series(upper).map_err(e)?;
-    let lower = bars
+    c.draw_series(operating_point).map_err(e)?;
+    let boundary = bars
         .iter()
         .enumerate()
         .filter_map(|(k, b)| b.2.filter(|v| v.is_finite()).map(|v| (k, v)))
         .map(|(k, v)| rect(k as f64 + 0.02, v, colour("multibody")));
-    c.draw_series(lower).map_err(e)?;
+    c.draw_series(boundary).map_err(e)?;
     root.present().map_err(e)
 }
 
