@@ -235,3 +235,55 @@ fn every_job_lands_in_one_shard_and_the_shards_balance_by_cost() {
         assert!(hi <= lo + largest + 1e-9, "{count} shards: loads {load:?}");
     }
 }
+
+#[test]
+fn an_envelope_gives_the_same_boundary_whatever_the_threads_and_shards() {
+    let root = scratch("envelope");
+    let scenarios = "tests/data/scenarios/good/envelope.toml";
+    // Its far ends are expected to FAIL: whatever they give, the runs must agree.
+    let run = |dir: &Path, extra: &[&str]| {
+        let out = dir.display().to_string();
+        let mut args = vec![
+            "validate",
+            "--scenarios",
+            scenarios,
+            "--out",
+            &out,
+            "--quiet",
+        ];
+        args.extend(extra);
+        let (code, _, err) = monodrive(&args);
+        assert!(matches!(code, Some(0 | 3)), "{extra:?}: {err}");
+    };
+    let (one, serial) = (root.join("one"), root.join("serial"));
+    run(&one, &["--jobs", "2"]);
+    run(&serial, &["--jobs", "1"]);
+    let shards: Vec<PathBuf> = (0..2).map(|k| root.join(format!("s{k}"))).collect();
+    for (k, dir) in shards.iter().enumerate() {
+        run(dir, &["--shard", &format!("{k}/2")]);
+    }
+    let merged = root.join("merged");
+    let (code, _, err) = merge(&[&shards[1], &shards[0]], &merged);
+    assert!(matches!(code, Some(0 | 3)), "{err}");
+    let a = report_without_wall_times(&one);
+    assert_eq!(
+        a,
+        report_without_wall_times(&serial),
+        "--jobs 1 and 2 differ"
+    );
+    assert_eq!(
+        a,
+        report_without_wall_times(&merged),
+        "the merged report differs"
+    );
+    let boundaries = a["findings"]["boundaries"].as_array().unwrap();
+    assert_eq!(boundaries.len(), 2, "one envelope per grid cell");
+    for b in boundaries {
+        let probes = b["envelope"]["probes"].as_array().unwrap();
+        let xs: Vec<f64> = probes.iter().map(|p| p["x"].as_f64().unwrap()).collect();
+        assert!(xs.len() >= 2 && xs.len() <= 4, "{xs:?}");
+        assert!(xs.windows(2).all(|w| w[0] < w[1]), "probes by x: {xs:?}");
+        assert_eq!((xs[0], xs[xs.len() - 1]), (2.0, 40.0), "both ends probed");
+    }
+    std::fs::remove_dir_all(&root).unwrap();
+}
