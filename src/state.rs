@@ -49,6 +49,13 @@ pub struct State {
     pub slip1: f64,
     /// Largest tangential speed of a contact point of wheel 2 \[m/s\].
     pub slip2: f64,
+    /// Wheel 1's traction use: its ground friction along the heading over
+    /// what Coulomb allows, |Σ f_t·ĥ| / Σ μ·f_n \[-\]; at 1 the wheel slides
+    /// or spins. (Along the shaft the two wheels' feet carry an internal
+    /// prestress up to μ·f_n at rest, which the heading component leaves out.)
+    pub grip1: f64,
+    /// Wheel 2's traction use \[-\].
+    pub grip2: f64,
     /// Lateral (centripetal) acceleration v·θ̇ over the tip-over limit
     /// g·(ls/2)/h, h the robot's centre-of-mass height \[-\]: at 1 the
     /// robot tips onto its outer wheel.

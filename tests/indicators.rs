@@ -71,6 +71,15 @@ fn on_a_slope_below_atan_mu_the_robot_stands_and_above_it_slides_at_coulombs_rat
     let end = gentle.last().unwrap().t;
     let crept = (x_at(&gentle, end) - x_at(&gentle, end - 0.5)).abs();
     assert!(crept < 1e-4, "2°: crept {crept} m in 0.5 s");
+    // Each wheel holds its share of the weight's downhill pull: tan s / μ of its friction.
+    let last = &gentle[gentle.len() - 20..];
+    let expected = 2f64.to_radians().tan() / params.friction;
+    for (w, grip) in [(1, mean(last, |s| s.grip1)), (2, mean(last, |s| s.grip2))] {
+        assert!(
+            (grip / expected - 1.0).abs() < 0.02,
+            "2°: wheel {w}'s traction use {grip:.4} against tan s / μ = {expected:.4}"
+        );
+    }
 
     let s = 6f64.to_radians();
     let steep = standing(&params, 0.0, s, 1.0);
@@ -90,6 +99,9 @@ fn on_a_slope_below_atan_mu_the_robot_stands_and_above_it_slides_at_coulombs_rat
     );
     let slide = mean(&steep[steep.len() - 20..], |s| s.slip1.min(s.slip2));
     assert!(slide > 0.1, "every foot slides: {slide} m/s");
+    // Sliding, both wheels use all the traction Coulomb allows.
+    let grip = mean(&steep[steep.len() - 20..], |s| s.grip1.min(s.grip2));
+    assert!(grip > 0.99, "6°: traction use {grip:.4} while sliding");
 }
 
 #[test]

@@ -1,12 +1,16 @@
 //! Mechanism indicators: what in the multibody breaks one of the thesis'
 //! simplifications, each a number with the limit at which it breaks. The
-//! samples carry them ([`State::lateral`], [`State::landing`], β, γ, the
-//! loads and contact counts); a run is summarised by its worst
+//! samples carry them ([`State::grip1`], [`State::lateral`],
+//! [`State::landing`], β, γ, the loads and contact counts); a run is summarised by its worst
 //! values over a window, and a validity boundary names the first to cross.
 
 use crate::robot::Description;
 use crate::state::State;
 use serde::{Deserialize, Serialize};
+
+/// A wheel's traction use at which it counts as at Coulomb's limit: the
+/// cone caps the use at 1, and the solver reaches it to about 1 %.
+pub const GRIP_LIMIT: f64 = 0.98;
 
 /// A run's worst indicator values over a window.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -21,6 +25,10 @@ pub struct Indicators {
     /// 1 − distance/(c2·Δφ) over whole foot cycles \[-\]; the rolling disk's
     /// is 0, and past 0.1 a tenth of the roll is lost to slip.
     pub skid: f64,
+    /// The share of the samples in which a wheel's traction use
+    /// ([`State::grip1`]) is at Coulomb's limit (≥ [`GRIP_LIMIT`]) \[-\].
+    #[serde(default)]
+    pub grip: f64,
     /// Largest lateral acceleration over the tip-over limit \[-\]: tips at 1.
     pub lateral: f64,
     /// Mean foot-landing frequency over the spring's bounce frequency \[-\]:
@@ -31,6 +39,10 @@ pub struct Indicators {
     /// Largest pendulum swing |γ| \[rad\]: at π/2 the pendulum is level and
     /// the motor can drive the wheels no harder.
     pub gamma: f64,
+    /// 1 when the wheels rolled no whole foot pitch 2π/N in the window, else
+    /// 0: the pendulum could not tip the robot over its next foot.
+    #[serde(default)]
+    pub stall: f64,
 }
 
 /// A way the simplification breaks, read off one indicator.
@@ -47,11 +59,14 @@ pub enum Mechanism {
     SpringLag,
     /// The pendulum swings level: the drive saturates (§4.1's pendulum).
     PendulumLevel,
+    /// The robot cannot tip over its next foot and never rolls: the disk rolls on any drive (§4.1).
+    Stall,
 }
 
 impl Mechanism {
     /// Every mechanism, in the order a boundary names them.
-    pub const ALL: [Mechanism; 5] = [
+    pub const ALL: [Mechanism; 6] = [
+        Mechanism::Stall,
         Mechanism::Hop,
         Mechanism::Slip,
         Mechanism::Tip,
@@ -67,6 +82,7 @@ impl Mechanism {
             Mechanism::Tip => "tip",
             Mechanism::SpringLag => "spring lag",
             Mechanism::PendulumLevel => "pendulum level",
+            Mechanism::Stall => "stall",
         }
     }
 
@@ -78,6 +94,7 @@ impl Mechanism {
             Mechanism::Tip => ("lateral", 1.0),
             Mechanism::SpringLag => ("landing", 1.0),
             Mechanism::PendulumLevel => ("gamma", std::f64::consts::FRAC_PI_2),
+            Mechanism::Stall => ("stall", 1.0),
         }
     }
 
@@ -89,6 +106,7 @@ impl Mechanism {
             Mechanism::Tip => i.lateral,
             Mechanism::SpringLag => i.landing,
             Mechanism::PendulumLevel => i.gamma,
+            Mechanism::Stall => i.stall,
         }
     }
 
@@ -111,7 +129,9 @@ impl Indicators {
         }
         let share = (robot.m1 + robot.m2) * g / 2.0;
         let max = |f: &dyn Fn(&State) -> f64| window.iter().map(|s| f(s)).fold(0.0, f64::max);
-        let rolled = super::summarise(samples, t_from, robot, g).speed_ratio;
+        let summary = super::summarise(samples, t_from, robot, g);
+        let rolled = summary.speed_ratio;
+        let stalled = summary.foot_cycles == 0;
         let share_of = |f: &dyn Fn(&State) -> bool| {
             window.iter().filter(|s| f(s)).count() as f64 / window.len() as f64
         };
@@ -121,15 +141,17 @@ impl Indicators {
                 .map(|s| s.load1.min(s.load2) / share)
                 .fold(f64::INFINITY, f64::min),
             airborne: share_of(&|s| s.contacts1 == 0).max(share_of(&|s| s.contacts2 == 0)),
-            skid: if rolled.is_finite() {
+            skid: if rolled.is_finite() && !stalled {
                 1.0 - rolled
             } else {
                 0.0
             },
+            grip: share_of(&|s| s.grip1.max(s.grip2) >= GRIP_LIMIT),
             lateral: max(&|s| s.lateral),
             landing: window.iter().map(|s| s.landing).sum::<f64>() / window.len() as f64,
             beta: max(&|s| s.beta.abs()),
             gamma: max(&|s| s.gamma.abs()),
+            stall: if stalled { 1.0 } else { 0.0 },
         })
     }
 
@@ -140,10 +162,12 @@ impl Indicators {
             min_load: a.min_load.min(b.min_load),
             airborne: a.airborne.max(b.airborne),
             skid: a.skid.max(b.skid),
+            grip: a.grip.max(b.grip),
             lateral: a.lateral.max(b.lateral),
             landing: a.landing.max(b.landing),
             beta: a.beta.max(b.beta),
             gamma: a.gamma.max(b.gamma),
+            stall: a.stall.max(b.stall),
         }))
     }
 

@@ -222,6 +222,28 @@ pub fn servo_gains(
     })
 }
 
+/// A contact pair's friction impulse (world frame) and normal impulse in
+/// the step's last substep, as Rapier keeps them to warm-start the next.
+fn last_substep_impulses(pair: &ContactPair) -> (Vector, f64) {
+    let (mut tangent, mut normal) = (Vector::ZERO, 0.0);
+    for m in pair.solver_manifolds() {
+        for p in &m.points {
+            tangent += p.data.warmstart_tangent_world;
+            normal += p.data.warmstart_impulse;
+        }
+    }
+    (tangent, normal)
+}
+
+/// A wheel's traction use |Σ f_t·ĥ| / Σ μ·f_n ([`State::grip1`]); 0 without a normal force.
+fn traction_use((along, limit): (f64, f64)) -> f64 {
+    if limit > 0.0 {
+        along.abs() / limit
+    } else {
+        0.0
+    }
+}
+
 /// The multibody's link frames over a run, for logging.
 #[derive(Debug, Clone, Default)]
 pub struct LinkTrack {
@@ -634,6 +656,9 @@ impl MultibodySim {
         let mut load = [0.0; 2];
         let mut contacts = [0u32; 2];
         let mut slip = [0.0f64; 2];
+        let mut traction = [(0.0, 0.0); 2];
+        let heading = frames::heading(a);
+        let ahead = Vector::new(heading.cos(), heading.sin(), 0.0);
         for pair in world.narrow_phase.contact_pairs_with(self.ground) {
             let other = if pair.collider1 == self.ground {
                 pair.collider2
@@ -653,6 +678,15 @@ impl MultibodySim {
                 contacts[w] += 1;
             }
             let collider = &world.colliders[other];
+            let (tangent, normal) = last_substep_impulses(pair);
+            // Rapier's impulse acts on the pair's first collider: turn it onto the foot.
+            let on_foot = if pair.collider1 == self.ground {
+                -1.0
+            } else {
+                1.0
+            };
+            traction[w].0 += on_foot * tangent.dot(ahead);
+            traction[w].1 += normal * collider.friction();
             if let Some(body) = collider.parent() {
                 let b = &bodies[body];
                 let ball = collider.position().translation;
@@ -700,6 +734,8 @@ impl MultibodySim {
             contacts2: contacts[1],
             slip1: slip[0],
             slip2: slip[1],
+            grip1: traction_use(traction[0]),
+            grip2: traction_use(traction[1]),
             lateral: self.lateral_ratio(),
             landing: self.landing_ratio(),
             kinetic,

@@ -74,9 +74,10 @@ impl EnvelopeReport {
         if let Some(&m) = open.iter().find(|m| m.crossed(&far_i)) {
             return Some((crossing(m), true));
         }
+        // Nearer than half its limit, or none is named.
         let nearness = |m: &Mechanism| m.value(&far_i) / m.indicator().1;
         open.into_iter()
-            .filter(|m| nearness(m).is_finite())
+            .filter(|m| nearness(m).is_finite() && nearness(m) >= 0.5)
             .max_by(|a, b| nearness(a).total_cmp(&nearness(b)))
             .map(|m| (crossing(m), false))
     }
@@ -318,14 +319,12 @@ pub fn markdown(md: &mut String, rows: &[BoundaryFinding]) {
             match (at(near), at(far)) {
                 (Some(n), Some(f)) => Mechanism::ALL
                     .iter()
-                    .map(|m| {
-                        format!(
-                            "{} {:.2} → {:.2}",
-                            m.indicator().0,
-                            m.value(&n),
-                            m.value(&f)
-                        )
-                    })
+                    .map(|m| (m.indicator().0, m.value(&n), m.value(&f)))
+                    .chain([
+                        ("grip", n.grip, f.grip),
+                        ("min_load", n.min_load, f.min_load),
+                    ])
+                    .map(|(name, a, b)| format!("{name} {a:.2} → {b:.2}"))
                     .collect::<Vec<_>>()
                     .join(", "),
                 _ => "–".into(),
@@ -356,7 +355,7 @@ pub fn markdown(md: &mut String, rows: &[BoundaryFinding]) {
                 },
                 c.mechanism.indicator().1
             ),
-            None => "–".into(),
+            None => "none within half its limit at the edge".into(),
         };
         let mechanism = if inside.is_empty() {
             mechanism
@@ -406,10 +405,12 @@ mod tests {
             min_load: 0.5,
             airborne,
             skid: 0.0,
+            grip: 0.0,
             lateral: 0.0,
             landing,
             beta: 0.1,
             gamma: 0.3,
+            stall: 0.0,
         };
         ProbeReport {
             x,

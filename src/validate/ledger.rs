@@ -224,7 +224,7 @@ pub fn finding(
 /// What breaks an assumption, and the indicator that shows it.
 fn breaks(a: Assumption) -> &'static str {
     match a {
-        Assumption::DiskRoll => "the walk from foot to foot (the shaft stands while the pendulum rises, then falls a foot); at speed the large wheel leaves the ground: `airborne`",
+        Assumption::DiskRoll => "the walk from foot to foot (the shaft stands while the pendulum rises, then falls a foot); on too few feet the robot cannot tip over the next (`stall`); at speed the large wheel leaves the ground (`airborne`)",
         Assumption::LinearRadii => "the radii's curvature in d at full travel (eq. 3.1–3.5 against their tangent at d = 0); no indicator: kinetostatic",
         Assumption::GammaNegligible => "the pendulum's swing: `gamma`",
         Assumption::OneContact => "the stance on two feet at ±π/N, which few feet widen",
