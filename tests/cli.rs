@@ -198,7 +198,7 @@ fn bad_input_exits_non_zero_with_a_message() {
         ),
         (
             &["speed-accuracy", "--scenario", "validity-feet"],
-            "--scenario \"validity-feet\": matches 4 jobs; expected one",
+            "--scenario \"validity-feet\": matches 5 jobs; expected one",
         ),
         (
             &[

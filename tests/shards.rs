@@ -7,7 +7,7 @@ use monodrive::validate::shard::{assign, Shard, ShardResult};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The jobs the tests shard: the feet grid's 4 cells and the fig-3.4 statics.
+/// The jobs the tests shard: the feet grid's 5 cells.
 const SCENARIOS: &str = "validity-feet";
 
 fn monodrive(args: &[&str]) -> (Option<i32>, String, String) {
@@ -107,12 +107,12 @@ fn three_shards_merged_give_the_report_of_one_run() {
         report_without_wall_times(&one),
         report_without_wall_times(&merged),
     );
-    assert_eq!(a["scenarios"].as_array().unwrap().len(), 4);
+    assert_eq!(a["scenarios"].as_array().unwrap().len(), 5);
     assert_eq!(a, b, "the merged report.json differs from one run's");
     // The feet map spans the shards: its cells came from three runs.
     assert_eq!(
         b["findings"]["maps"][0]["cells"].as_array().unwrap().len(),
-        4
+        5
     );
     assert_eq!(files(&one), files(&merged));
     for f in files(&one).iter().filter(|f| f.starts_with("plots/")) {

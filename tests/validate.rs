@@ -842,3 +842,17 @@ fn cycle_averaged_rates_drop_the_step_phase_at_the_window_end() {
     let m = trajectory_metrics(&smooth, &walk(RunId::Multibody, 0.02), 0.0, 1);
     assert!(m[&Metric::HeadingRateRelative].is_nan());
 }
+
+#[test]
+fn an_envelope_probe_whose_robot_cannot_stand_names_the_file_and_the_axis_value() {
+    let jobs = fixture("good/envelope_collapse.toml");
+    let outputs = validate(&jobs, 1, false, None).unwrap();
+    let error = outputs[0].report.error.clone().unwrap_or_default();
+    for part in [
+        "envelope_collapse.toml",
+        "envelope at k = 60",
+        "cannot stand",
+    ] {
+        assert!(error.contains(part), "expected {part:?} in: {error}");
+    }
+}

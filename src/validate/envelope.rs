@@ -131,13 +131,14 @@ pub(super) fn run_envelope_job(
     };
     let boundary = search.run(|x| {
         let scenario = s.at_envelope(x, &job.file).map_err(bad)?;
-        let robot = scenario.robot(&job.file)?;
+        let at_probe = |e: Error| bad(format!("envelope at {} = {x}: {e}", spec.axis));
+        let robot = scenario.robot(&job.file).map_err(at_probe)?;
         let spec = scenario.dynamic.as_ref().expect("checked: dynamic");
         let mut at = report.clone();
         let done = probes.len() as f64 / search.max_probes as f64;
         let part = |f: f64| progress(done + f / search.max_probes as f64);
         let (claims, ids) = (scenario.claims(), scenario.runs());
-        let ran = run_dynamic_job(&robot, spec, &claims, &ids, &mut at, &part)?;
+        let ran = run_dynamic_job(&robot, spec, &claims, &ids, &mut at, &part).map_err(at_probe)?;
         let judgement = at.judgements[0].clone();
         let indicators = at
             .runs
