@@ -30,8 +30,8 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// `validate --scenarios SCENARIOS --out DIR --quiet` with `extra` arguments, expected to succeed.
-fn validate_into(dir: &Path, scenarios: &str, extra: &[&str]) {
+/// `validate --scenarios SCENARIOS --out DIR --quiet` with `extra` arguments: its exit code and stderr.
+fn validate_code(dir: &Path, scenarios: &str, extra: &[&str]) -> (Option<i32>, String) {
     let out = dir.display().to_string();
     let mut args = vec![
         "validate",
@@ -43,6 +43,12 @@ fn validate_into(dir: &Path, scenarios: &str, extra: &[&str]) {
     ];
     args.extend(extra);
     let (code, _, err) = monodrive(&args);
+    (code, err)
+}
+
+/// [`validate_code`], expected to succeed.
+fn validate_into(dir: &Path, scenarios: &str, extra: &[&str]) {
+    let (code, err) = validate_code(dir, scenarios, extra);
     assert_eq!(code, Some(0), "{extra:?}: {err}");
 }
 
@@ -242,17 +248,7 @@ fn an_envelope_gives_the_same_boundary_whatever_the_threads_and_shards() {
     let scenarios = "tests/data/scenarios/good/envelope.toml";
     // Its far ends are expected to FAIL: whatever they give, the runs must agree.
     let run = |dir: &Path, extra: &[&str]| {
-        let out = dir.display().to_string();
-        let mut args = vec![
-            "validate",
-            "--scenarios",
-            scenarios,
-            "--out",
-            &out,
-            "--quiet",
-        ];
-        args.extend(extra);
-        let (code, _, err) = monodrive(&args);
+        let (code, err) = validate_code(dir, scenarios, extra);
         assert!(matches!(code, Some(0 | 3)), "{extra:?}: {err}");
     };
     let (one, serial) = (root.join("one"), root.join("serial"));
