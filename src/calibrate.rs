@@ -1,6 +1,6 @@
 //! `monodrive calibrate`: the reduced model's effective radii r1,2 = c2 ± c1·d
 //! fitted to the multibody, so that planning can use the radius the robot
-//! actually drives (issue 13).
+//! actually drives, not the statics' radius.
 //!
 //! Each run holds the carriage at d and ramps the motor; over whole foot
 //! cycles after the carriage settles it measures, from the window's ends only

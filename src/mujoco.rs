@@ -1,4 +1,4 @@
-//! MuJoCo as a second multibody engine (issue 14): the robot's URDF and drive,
+//! MuJoCo as a second multibody engine, to bound the reference's own error: the robot's URDF and drive,
 //! run by the PyPI `mujoco` package in a child Python process
 //! (`src/mujoco/engine.py`, embedded in the binary), so that each multibody
 //! metric can be read against two engines.

@@ -1,4 +1,5 @@
-//! Outputs that are never lost or half-written (issue 15):
+//! Outputs that are never lost or half-written, even on a full disk, an
+//! interrupt or a second run into the same directory:
 //!
 //! - [`AtomicFile`] writes to a temporary name beside the destination, fsyncs and
 //!   renames it into place, so a reader sees the old file or the complete new one.

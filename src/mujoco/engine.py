@@ -1,4 +1,4 @@
-"""MuJoCo as monodrive's second multibody engine (issue 14).
+"""MuJoCo as monodrive's second multibody engine, run on the same URDF and drive as Rapier.
 
 Loads the URDF that monodrive generated into MuJoCo (its URDF import keeps
 each `<mimic>` as a joint equality constraint) and adds what that import does

@@ -1,5 +1,5 @@
-//! An MCAP file's framing, checked byte by byte before any reader trusts it
-//! (issue 15): every record's length within the file, every chunk decompressed
+//! An MCAP file's framing, checked byte by byte before any reader trusts it,
+//! so a flipped or truncated file is diagnosed, not read: every record's length within the file, every chunk decompressed
 //! into no more than it claims (a claim bounded by the file's size) with its CRC,
 //! the data-section and summary CRCs, and the summary-offset records. mcap's own
 //! readers allocate a chunk's claimed size and can spin on a damaged zstd frame,

@@ -254,7 +254,7 @@ impl RunFigures {
 
 /// Heading rate and speed of `a` against `b` over `b`'s whole foot cycles
 /// within their first `n` (common) samples, from the start: the robot stands
-/// on two feet at rest, a definite phase (issue 14: cycle-averaged, so a
+/// on two feet at rest, a definite phase (cycle-averaged, so a
 /// walk's step phase at the window's end drops out). NaN without a whole
 /// cycle, or for a reference that does not turn.
 fn cycle_metrics(a: &[State], b: &[State], n: usize, feet: u32) -> (f64, f64) {

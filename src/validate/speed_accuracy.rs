@@ -1,4 +1,5 @@
-//! The multibody's speed–accuracy study (issue 6): one dynamic scenario's
+//! The multibody's speed–accuracy study, which chose the default solver
+//! settings: one dynamic scenario's
 //! multibody run at a grid of solver settings (time step, substeps, PGS
 //! iterations), each timed and compared with a reference run at the finest
 //! setting that stays stable. The defaults in [`Settings`] are chosen from it.
