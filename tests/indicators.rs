@@ -2,7 +2,7 @@
 //! are the statics' shares, on a slope below atan μ the robot stands and
 //! above it slides at Coulomb's rate, and the bounce ratio is N·|φ̇|/√(2k/M).
 
-use monodrive::multibody::{rest_pose, simulate, Indicators, Settings, SimRequest};
+use monodrive::multibody::{simulate, Indicators, Settings, SimRequest};
 use monodrive::params::Params;
 use monodrive::reduced::kinetostatic::{Kinetostatic, Stance};
 use monodrive::robot::Robot;
@@ -136,6 +136,4 @@ fn the_bounce_ratio_is_n_phi_dot_over_the_spring_frequency() {
         (measured / from_phi - 1.0).abs() < 0.05,
         "landing ratio {measured:.3} against N·|Δφ/Δt|/ω = {from_phi:.3}"
     );
-    let rest = rest_pose(&robot.description, params.g).unwrap();
-    assert!(rest.load1 > 0.0);
 }

@@ -657,13 +657,14 @@ impl MultibodySim {
         let mut contacts = [0u32; 2];
         let mut slip = [0.0f64; 2];
         let mut traction = [(0.0, 0.0); 2];
-        let heading = frames::heading(a);
-        let ahead = Vector::new(heading.cos(), heading.sin(), 0.0);
+        let ahead = Vector::new(self.theta.cos(), self.theta.sin(), 0.0);
         for pair in world.narrow_phase.contact_pairs_with(self.ground) {
-            let other = if pair.collider1 == self.ground {
-                pair.collider2
+            // Rapier's impulses act on the pair's first collider: `on_foot`
+            // turns them onto the foot.
+            let (other, on_foot) = if pair.collider1 == self.ground {
+                (pair.collider2, -1.0)
             } else {
-                pair.collider1
+                (pair.collider1, 1.0)
             };
             let Some(&w) = self.collider_wheel.get(&other) else {
                 continue;
@@ -679,12 +680,6 @@ impl MultibodySim {
             }
             let collider = &world.colliders[other];
             let (tangent, normal) = last_substep_impulses(pair);
-            // Rapier's impulse acts on the pair's first collider: turn it onto the foot.
-            let on_foot = if pair.collider1 == self.ground {
-                -1.0
-            } else {
-                1.0
-            };
             traction[w].0 += on_foot * tangent.dot(ahead);
             traction[w].1 += normal * collider.friction();
             if let Some(body) = collider.parent() {
