@@ -180,6 +180,33 @@ pub fn chain(
     ])
 }
 
+/// The assumption ledger of a job whose carriage holds d ≠ 0 and that runs
+/// `derived` beside the multibody, over its phases.
+pub(super) fn of_job(
+    robot: &crate::robot::Robot,
+    spec: &crate::scenario::DynamicSpec,
+    members: &[Vec<super::runs::Trajectory>],
+) -> Option<Ledger> {
+    spec.held_d().filter(|d| *d != 0.0)?;
+    let d = &robot.description;
+    let kinetostatic = Kinetostatic::from_description(d, robot.g);
+    let linear = kinetostatic.linear(crate::reduced::Variant::Derived).ok()?;
+    let derived = crate::scenario::RunId::Reduced {
+        variant: crate::reduced::Variant::Derived,
+        perfect: false,
+    };
+    let chains: Vec<[f64; 7]> = members
+        .iter()
+        .filter_map(|m| {
+            let run = |id: crate::scenario::RunId| m.iter().find(|t| t.run == id);
+            let (mb, der) = (run(crate::scenario::RunId::Multibody)?, run(derived)?);
+            let wheel = (d.feet, d.foot_radius);
+            chain(&der.samples, &mb.samples, &kinetostatic, &linear, wheel)
+        })
+        .collect();
+    Ledger::over(&chains)
+}
+
 /// The ledger as the findings open with it: at the thesis' operating point,
 /// over the constant-d runs, and at a validity boundary's far probe.
 #[derive(Debug, Clone, Serialize)]

@@ -371,7 +371,7 @@ fn run_dynamic_job(
             Judgement::new(claim, metrics.remove(0), any_diverged)
         });
     }
-    report.ledger = job_ledger(robot, spec, &members);
+    report.ledger = ledger::of_job(robot, spec, &members);
     // The multibody's indicators, worst over the phases.
     let indicators = |id: RunId, phases: &[Vec<Trajectory>]| {
         let all: Vec<Indicators> = phases
@@ -407,33 +407,6 @@ fn run_dynamic_job(
         report.runs.push(run_report(t, figures, indicators));
     }
     Ok((trajectories, Curves::default(), ensemble))
-}
-
-/// The assumption ledger of a job whose carriage holds d ≠ 0 and that runs
-/// `derived` beside the multibody, over its phases.
-fn job_ledger(
-    robot: &Robot,
-    spec: &crate::scenario::DynamicSpec,
-    members: &[Vec<Trajectory>],
-) -> Option<ledger::Ledger> {
-    spec.held_d().filter(|d| *d != 0.0)?;
-    let d = &robot.description;
-    let kinetostatic = crate::reduced::kinetostatic::Kinetostatic::from_description(d, robot.g);
-    let linear = kinetostatic.linear(crate::reduced::Variant::Derived).ok()?;
-    let derived = RunId::Reduced {
-        variant: crate::reduced::Variant::Derived,
-        perfect: false,
-    };
-    let chains: Vec<[f64; 7]> = members
-        .iter()
-        .filter_map(|m| {
-            let run = |id: RunId| m.iter().find(|t| t.run == id);
-            let (mb, der) = (run(RunId::Multibody)?, run(derived)?);
-            let wheel = (d.feet, d.foot_radius);
-            ledger::chain(&der.samples, &mb.samples, &kinetostatic, &linear, wheel)
-        })
-        .collect();
-    ledger::Ledger::over(&chains)
 }
 
 /// Points on a dense grid for curves and thesis ranges.
