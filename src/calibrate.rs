@@ -312,7 +312,8 @@ pub fn read(path: &std::path::Path) -> Result<Linear, Error> {
         file: file.clone(),
         message,
     };
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = crate::input::read_text_capped(path, crate::input::MAX_TEXT_BYTES)
+        .map_err(|e| Error::io(path, e))?;
     let table: toml::Table = toml::from_str(&text).map_err(|e| bad(e.to_string()))?;
     let value = |key: &str| {
         table

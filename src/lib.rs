@@ -10,6 +10,7 @@ pub mod calibrate;
 pub mod control;
 pub mod error;
 pub mod frames;
+pub mod input;
 pub mod metrics;
 pub mod motion;
 pub mod mujoco;

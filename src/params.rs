@@ -217,7 +217,8 @@ impl Params {
 
     /// Reads parameters from a TOML file; absent fields keep their defaults.
     pub fn from_toml_file(path: &Path) -> Result<Self, Error> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = crate::input::read_text_capped(path, crate::input::MAX_TEXT_BYTES)
+            .map_err(|e| Error::io(path, e))?;
         let params: Params = toml::from_str(&text).map_err(|e| Error::Toml {
             file: path.display().to_string(),
             message: e.to_string(),

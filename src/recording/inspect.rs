@@ -12,6 +12,9 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::path::Path;
 
+/// The largest log read \[bytes\]: the main job's longest is a few MB.
+pub const MAX_LOG_BYTES: u64 = 1 << 30;
+
 /// One topic of a log.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Topic {
@@ -85,7 +88,7 @@ impl fmt::Display for LogSummary {
 }
 
 fn read(path: &Path) -> Result<Vec<u8>, Error> {
-    std::fs::read(path).map_err(|e| Error::io(path, e))
+    crate::input::read_capped(path, MAX_LOG_BYTES).map_err(|e| Error::io(path, e))
 }
 
 fn bad(path: &Path, message: String) -> Error {

@@ -147,14 +147,10 @@ fn draw(
             let path = resolve_mesh(filename, options)?;
             let media_type = media_type(&path)
                 .ok_or_else(|| format!("mesh {filename:?}: not STL, OBJ, COLLADA or glTF"))?;
-            let bytes = std::fs::metadata(&path).map_err(|e| e.to_string())?.len();
             let max = MAX_MESH_BYTES * if options.allow_large { 16 } else { 1 };
-            if bytes > max {
-                return Err(format!(
-                    "mesh {filename:?}: {bytes} bytes, more than a log embeds ({max})"
-                ));
-            }
-            let data = std::fs::read(&path).map_err(|e| format!("mesh {filename:?}: {e}"))?;
+            let data = crate::input::read_capped(&path, max).map_err(|e| {
+                format!("mesh {filename:?} (a log embeds at most {max} bytes): {e}")
+            })?;
             let [sx, sy, sz] = scale.as_ref().map_or([1.0; 3], |s| s.0);
             e.models.push(ModelPrimitive {
                 pose: at(V3::zeros()),

@@ -38,7 +38,7 @@ impl Robot {
     /// Reads and loads the URDF at `path` with `options` (its relative mesh
     /// filenames resolved from its directory), under gravity `g`.
     pub fn from_file(path: &Path, mut options: LoadOptions, g: f64) -> Result<Self, Error> {
-        let urdf = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let urdf = super::xml::read_urdf(path, options.allow_large)?;
         let file = path.display().to_string();
         options.urdf_dir = path.parent().map(Path::to_path_buf);
         let description = Description::from_loaded(&load_urdf_str(&urdf, &file, &options)?, &file)?;

@@ -385,7 +385,7 @@ impl LoadedRobot {
 
 /// Loads a URDF file; relative mesh filenames are relative to its directory.
 pub fn load_urdf_file(path: &Path, options: &LoadOptions) -> Result<LoadedRobot, Error> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = super::xml::read_urdf(path, options.allow_large)?;
     let options = LoadOptions {
         urdf_dir: path.parent().map(Path::to_path_buf),
         ..options.clone()

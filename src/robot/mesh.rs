@@ -181,17 +181,18 @@ fn read_shape(
 
 /// A mesh file's triangles, all its meshes merged into one.
 fn read_mesh(path: &Path, max_bytes: u64) -> Result<mesh_loader::Mesh, String> {
-    let bytes = std::fs::metadata(path).map_err(|e| e.to_string())?.len();
-    if bytes > max_bytes {
-        return Err(format!(
-            "{bytes} bytes; expected at most {max_bytes} (--allow-large lifts the cap 16-fold)"
-        ));
-    }
+    let capped = |p: &Path| crate::input::read_capped(p, max_bytes);
+    let bytes = capped(path).map_err(|e| format!("{e} (--allow-large lifts the cap 16-fold)"))?;
+    check_stl_count(path, &bytes)?;
     // mesh-loader asserts on some malformed COLLADA (an accessor longer than
     // its array): its panic is this file's error, not the harness's.
     quiet_mesh_loader_panics();
-    let read =
-        std::panic::catch_unwind(|| mesh_loader::Loader::default().merge_meshes(true).load(path));
+    // An OBJ's materials are read through the same cap.
+    let read = std::panic::catch_unwind(|| {
+        mesh_loader::Loader::default()
+            .merge_meshes(true)
+            .load_from_slice_with_reader(&bytes, path, capped)
+    });
     let unreadable = |why: String| format!("not a readable STL, OBJ or COLLADA mesh: {why}");
     match read {
         Ok(scene) => Ok(scene
@@ -209,6 +210,32 @@ fn read_mesh(path: &Path, max_bytes: u64) -> Result<mesh_loader::Mesh, String> {
             Err(unreadable(format!("the reader failed ({why})")))
         }
     }
+}
+
+/// Refuses a binary STL whose triangle count disagrees with its size
+/// (80-byte header, u32 count, 50 bytes a triangle); an ASCII STL starts with `solid`.
+fn check_stl_count(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    let is_stl = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("stl"));
+    if !is_stl || bytes.starts_with(b"solid") {
+        return Ok(());
+    }
+    let Some(count) = bytes.get(80..84) else {
+        return Err(format!(
+            "a binary STL of {} bytes: expected at least its 84-byte header",
+            bytes.len()
+        ));
+    };
+    let count = u32::from_le_bytes(count.try_into().expect("4 bytes")) as u64;
+    let expected = 84 + 50 * count;
+    if expected != bytes.len() as u64 {
+        return Err(format!(
+            "a binary STL whose header claims {count} triangles ({expected} bytes), but it is {} bytes",
+            bytes.len()
+        ));
+    }
+    Ok(())
 }
 
 /// Whether a hull encloses a volume: more than 1e-9 of its bounding box's

@@ -18,3 +18,4 @@ pub use loader::{
     LoadedRobot, Spring,
 };
 pub use mesh::{package_path_from_env, resolve_mesh, MeshCollision, MAX_MESH_BYTES};
+pub use xml::read_urdf;

@@ -164,7 +164,8 @@ pub fn select(pattern: Option<&str>, options: Options) -> Result<Vec<Job>, Error
 pub fn load_files(paths: &[std::path::PathBuf], options: Options) -> Result<Vec<Job>, Error> {
     let mut jobs = Vec::new();
     for path in paths {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = crate::input::read_text_capped(path, crate::input::MAX_TEXT_BYTES)
+            .map_err(|e| Error::io(path, e))?;
         jobs.extend(Scenario::parse_with(
             &text,
             &path.display().to_string(),

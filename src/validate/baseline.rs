@@ -149,7 +149,8 @@ impl Baseline {
 
     /// Reads a baseline file.
     pub fn load(path: &Path) -> Result<Self, Error> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = crate::input::read_text_capped(path, crate::input::MAX_TEXT_BYTES)
+            .map_err(|e| Error::io(path, e))?;
         serde_json::from_str(&text).map_err(|e| Error::Toml {
             file: path.display().to_string(),
             message: format!("not a baseline: {e}"),

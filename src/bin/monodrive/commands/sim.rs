@@ -86,7 +86,7 @@ fn passive(a: &SimArgs, path: &Path, mut options: LoadOptions, why: &str) -> Res
         ..SimRequest::default()
     };
     request.validate_run()?;
-    let urdf = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let urdf = monodrive::robot::read_urdf(path, a.allow_large)?;
     let file = path.display().to_string();
     options.urdf_dir = path.parent().map(Path::to_path_buf);
     let loaded = load_urdf_str(&urdf, &file, &options)?;
