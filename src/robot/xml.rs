@@ -39,9 +39,22 @@ pub struct Gazebo {
 const MAX_URDF_BYTES: usize = 64 << 20;
 const MAX_XML_DEPTH: usize = 64;
 
-/// Refuses, before any parsing, a URDF larger than [`MAX_URDF_BYTES`] or nested
+/// The most attributes an element may have: roxmltree checks each new one
+/// against all before it, so 40,000 on one tag took 4 s and 200,000 minutes;
+/// a URDF element has at most 6.
+const MAX_ATTRIBUTES: usize = 256;
+
+/// The URDF text at `path`, refused before it is read when it is not a regular
+/// file or is over [`MAX_URDF_BYTES`] (16 times that with `allow_large`).
+pub fn read_urdf(path: &std::path::Path, allow_large: bool) -> Result<String, Error> {
+    let cap = MAX_URDF_BYTES as u64 * if allow_large { 16 } else { 1 };
+    crate::input::read_text_capped(path, cap).map_err(|e| Error::io(path, e))
+}
+
+/// Refuses, before any parsing, a URDF larger than [`MAX_URDF_BYTES`], nested
 /// deeper than [`MAX_XML_DEPTH`] (counted over start and end tags; comments,
-/// declarations and processing instructions do not nest).
+/// declarations and processing instructions do not nest) or with an element of
+/// more than [`MAX_ATTRIBUTES`] (its `=` outside quotes). One linear pass.
 fn check_size_and_depth(text: &str, file: &str, allow_large: bool) -> Result<(), Error> {
     let max_bytes = if allow_large {
         16 * MAX_URDF_BYTES
@@ -65,13 +78,35 @@ fn check_size_and_depth(text: &str, file: &str, allow_large: bool) -> Result<(),
     }
     let bytes = text.as_bytes();
     let (mut depth, mut line) = (0usize, 1usize);
+    // Inside a start tag: its attributes so far, and the open quote if any.
+    let (mut attributes, mut quote) = (None::<usize>, None::<u8>);
     for (i, &b) in bytes.iter().enumerate() {
+        if let Some(count) = attributes.as_mut() {
+            match (quote, b) {
+                (Some(q), _) if b == q => quote = None,
+                (Some(_), _) => {}
+                (None, b'"' | b'\'') => quote = Some(b),
+                (None, b'=') => {
+                    *count += 1;
+                    if *count > MAX_ATTRIBUTES {
+                        return Err(refuse(
+                            line,
+                            format!("an element with more than {MAX_ATTRIBUTES} attributes; expected a URDF's few (a joint has 2)"),
+                        ));
+                    }
+                }
+                (None, b'>') => attributes = None,
+                _ => {}
+            }
+        }
         match b {
             b'\n' => line += 1,
+            b'<' if attributes.is_some() => {}
             b'<' => match bytes.get(i + 1) {
                 Some(b'/') => depth = depth.saturating_sub(1),
                 Some(b'!' | b'?') | None => {}
                 Some(_) => {
+                    attributes = Some(0);
                     depth += 1;
                     if depth > MAX_XML_DEPTH {
                         return Err(refuse(
