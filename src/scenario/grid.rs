@@ -124,6 +124,25 @@ fn parse_axis(name: &str, value: &toml::Value, scenario: &toml::Table) -> Result
 struct Rule {
     when: Vec<(usize, f64)>,
     overrides: toml::Table,
+    /// The dotted paths of the fields it sets (`dynamic.duration`).
+    sets: Vec<String>,
+}
+
+/// The keys a `[[grid.where]]` may not set: they name or shape the grid itself.
+const NOT_OVERRIDABLE: &[&str] = &["name", "grid", "case", "envelope"];
+
+/// The dotted paths of the leaves of `table` (a table's fields, recursively).
+fn leaves(table: &toml::Table, prefix: &str) -> Vec<String> {
+    table
+        .iter()
+        .flat_map(|(k, v)| {
+            let path = format!("{prefix}{k}");
+            match v {
+                toml::Value::Table(t) => leaves(t, &format!("{path}.")),
+                _ => vec![path],
+            }
+        })
+        .collect()
 }
 
 fn parse_rule(i: usize, table: &toml::Value, axes: &[Axis]) -> Result<Rule, String> {
@@ -134,6 +153,7 @@ fn parse_rule(i: usize, table: &toml::Value, axes: &[Axis]) -> Result<Rule, Stri
     let mut rule = Rule {
         when: Vec::new(),
         overrides: toml::Table::new(),
+        sets: Vec::new(),
     };
     for (key, value) in table {
         match axes.iter().position(|a| a.name == *key) {
@@ -147,6 +167,12 @@ fn parse_rule(i: usize, table: &toml::Value, axes: &[Axis]) -> Result<Rule, Stri
                     })?;
                 rule.when.push((a, x));
             }
+            None if NOT_OVERRIDABLE.contains(&key.as_str()) => {
+                return Err(at(format!(
+                    "`{key}`: expected axis values and the scenario fields to override; a rule cannot set {}",
+                    NOT_OVERRIDABLE.join(", ")
+                )));
+            }
             None => {
                 rule.overrides.insert(key.clone(), value.clone());
             }
@@ -156,6 +182,16 @@ fn parse_rule(i: usize, table: &toml::Value, axes: &[Axis]) -> Result<Rule, Stri
         return Err(at(
             "expected at least one axis value to say which cells it applies to".into(),
         ));
+    }
+    rule.sets = leaves(&rule.overrides, "");
+    for axis in axes {
+        let path = axis.path.join(".");
+        if rule.sets.contains(&path) {
+            return Err(at(format!(
+                "sets {path}, which axis `{}` sets: expected the axis alone to set it (the cell's name gives its value)",
+                axis.name
+            )));
+        }
     }
     Ok(rule)
 }
@@ -179,17 +215,23 @@ pub fn cells(grid: &toml::Table, scenario: &toml::Table, cap: usize) -> Result<V
             .collect::<Result<_, _>>()?,
         Some(_) => return Err("grid.where: expected [[grid.where]] tables".into()),
     };
-    let count = axes.iter().map(|a| a.values.len()).product::<usize>();
-    if count > cap {
-        return Err(format!(
-            "[grid]: {count} cells, expected at most {cap} (allow_large = true or --allow-large lifts the cap 100-fold)"
-        ));
-    }
-    Ok((0..count).map(|n| cell(&axes, &rules, n)).collect())
+    let count = axes
+        .iter()
+        .try_fold(1usize, |n, a| n.checked_mul(a.values.len()))
+        .filter(|&n| n <= cap)
+        .ok_or_else(|| {
+            let product: Vec<String> = axes.iter().map(|a| a.values.len().to_string()).collect();
+            format!(
+                "[grid]: {} cells, expected at most {cap} (allow_large = true or --allow-large lifts the cap 100-fold)",
+                product.join(" × ")
+            )
+        })?;
+    (0..count).map(|n| cell(&axes, &rules, n)).collect()
 }
 
-/// The `n`th cell in row-major order (the last axis fastest).
-fn cell(axes: &[Axis], rules: &[Rule], mut n: usize) -> Cell {
+/// The `n`th cell in row-major order (the last axis fastest); an error if two
+/// of the rules that apply to it set one field.
+fn cell(axes: &[Axis], rules: &[Rule], mut n: usize) -> Result<Cell, String> {
     let mut index = vec![0; axes.len()];
     for (a, axis) in axes.iter().enumerate().rev() {
         index[a] = n % axis.values.len();
@@ -204,16 +246,29 @@ fn cell(axes: &[Axis], rules: &[Rule], mut n: usize) -> Cell {
         coordinates.push((axis.name.clone(), number(value).expect("checked")));
         name.push(format!("{}-{value}", axis.name));
     }
-    for rule in rules {
-        if rule.when.iter().all(|&(a, x)| coordinates[a].1 == x) {
-            super::merge(&mut overrides, rule.overrides.clone());
+    let name = name.join("-");
+    let mut set_by: Vec<(&str, usize)> = Vec::new();
+    for (i, rule) in rules.iter().enumerate() {
+        if !rule.when.iter().all(|&(a, x)| coordinates[a].1 == x) {
+            continue;
         }
+        for field in &rule.sets {
+            if let Some((_, j)) = set_by.iter().find(|(f, _)| f == field) {
+                return Err(format!(
+                    "grid.where {} and {}: both set {field} in cell {name}: expected at most one rule to set a field in a cell",
+                    j + 1,
+                    i + 1
+                ));
+            }
+            set_by.push((field, i));
+        }
+        super::merge(&mut overrides, rule.overrides.clone());
     }
-    Cell {
-        name: name.join("-"),
+    Ok(Cell {
+        name,
         coordinates,
         overrides,
-    }
+    })
 }
 
 /// Sets `path` in `table` to `value`, creating the tables on the way.
