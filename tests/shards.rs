@@ -121,9 +121,13 @@ fn three_shards_merged_give_the_report_of_one_run() {
         5
     );
     assert_eq!(files(&one), files(&merged));
-    for f in files(&one).iter().filter(|f| f.starts_with("plots/")) {
+    // Plots and logs alike, to the byte.
+    for f in files(&one)
+        .iter()
+        .filter(|f| !f.ends_with(".json") && !f.ends_with(".md"))
+    {
         let read = |d: &Path| std::fs::read(d.join(f)).unwrap();
-        assert_eq!(read(&one), read(&merged), "{f} differs");
+        assert!(read(&one) == read(&merged), "{f} differs");
     }
     // Each merged log is a complete MCAP file.
     for f in files(&merged).iter().filter(|f| f.starts_with("logs/")) {
@@ -202,6 +206,121 @@ fn shards_that_are_not_one_whole_run_are_refused() {
     assert_eq!(code, Some(1));
     assert!(err.contains("is one of the shards being merged"), "{err}");
     assert!(s[1].join("shard.cbor").exists());
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+/// A one-shard run of the small scenario in `root/name`.
+fn small_shard(root: &Path, name: &str) -> PathBuf {
+    let dir = root.join(name);
+    run_shard(&dir, "0/1", "tests/data/scenarios/good/small.toml");
+    dir
+}
+
+/// `merge dir --out out`, expected to be refused with exit 1 naming `dir` and
+/// each of `expect`, writing no report.
+fn refused_alone(dir: &Path, out: &Path, expect: &[&str]) {
+    let (code, _, err) = merge(&[dir], out);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains(&dir.display().to_string()), "{err}");
+    for e in expect {
+        assert!(err.contains(e), "expected {e:?} in: {err}");
+    }
+    assert!(
+        !out.join("report.json").exists(),
+        "a refused merge wrote a report"
+    );
+}
+
+#[test]
+fn a_tampered_shard_is_refused_and_nothing_outside_out_is_touched() {
+    let root = scratch("tampered");
+    let good = small_shard(&root, "good");
+    let out = root.join("out");
+    let bytes = std::fs::read(good.join("shard.cbor")).unwrap();
+    let tampered = root.join("tampered");
+    std::fs::create_dir_all(&tampered).unwrap();
+    let plant = |b: &[u8]| std::fs::write(tampered.join("shard.cbor"), b).unwrap();
+    // Single-byte flips anywhere, bytes appended, a float edited by hand.
+    for k in 0..40 {
+        let mut b = bytes.clone();
+        b[k * (bytes.len() - 1) / 39] ^= 1 << (k % 8);
+        plant(&b);
+        refused_alone(&tampered, &out, &["shard.cbor"]);
+    }
+    plant(&[bytes.as_slice(), b"\0"].concat());
+    refused_alone(&tampered, &out, &["checksum does not match"]);
+    let float = bytes.iter().rposition(|&b| b == 0xfb).unwrap();
+    let mut b = bytes.clone();
+    b[float + 1..float + 9].copy_from_slice(&123.456f64.to_be_bytes());
+    plant(&b);
+    refused_alone(&tampered, &out, &["checksum does not match"]);
+    // Re-sealed with valid checksums: names that leave plots/, counts and
+    // indices out of range, a record that is not its job.
+    let victim = root.join("victim.txt");
+    std::fs::write(&victim, "important").unwrap();
+    let edit = |f: &dyn Fn(&mut ShardResult)| {
+        let mut r = ShardResult::read(&good).unwrap();
+        f(&mut r);
+        r.write(&tampered).unwrap();
+    };
+    for name in [
+        "../../victim.txt",
+        "../../../../payload.txt",
+        "a/b.svg",
+        ".hidden.svg",
+        "x\u{1b}[2J.svg",
+    ] {
+        edit(&|r| r.records[0].1.plots[0] = name.into());
+        refused_alone(
+            &tampered,
+            &out,
+            &["names plot", "expected a file name inside plots/"],
+        );
+    }
+    for (index, count) in [(5, 3), (0, usize::MAX), (0, 1 << 40), (0, 0)] {
+        edit(&|r| r.shard = Shard { index, count });
+        refused_alone(
+            &tampered,
+            &out,
+            &[&format!("claims to be shard {index} of {count}")],
+        );
+    }
+    edit(&|r| r.records[0].0 = 7);
+    refused_alone(
+        &tampered,
+        &out,
+        &["record 7: expected an index below the run's 1 jobs"],
+    );
+    edit(&|r| r.records[0].1.job.scenario.duration *= 2.0);
+    refused_alone(&tampered, &out, &["is not job 0 of the run"]);
+    // A damaged log, and a plot that is a symlink out of the shard.
+    let copy = |to: &Path| {
+        let _ = std::fs::remove_dir_all(to);
+        assert!(Command::new("cp")
+            .arg("-a")
+            .arg(&good)
+            .arg(to)
+            .status()
+            .unwrap()
+            .success());
+    };
+    copy(&tampered);
+    let log = tampered.join("logs/small.mcap");
+    let mut b = std::fs::read(&log).unwrap();
+    let middle = b.len() / 2;
+    b[middle] ^= 0x10;
+    std::fs::write(&log, b).unwrap();
+    refused_alone(&tampered, &out, &["fails its check", "inspect --check"]);
+    copy(&tampered);
+    let plot = tampered.join("plots/small-path.svg");
+    std::fs::remove_file(&plot).unwrap();
+    std::os::unix::fs::symlink(&victim, &plot).unwrap();
+    refused_alone(&tampered, &out, &["is a symlink"]);
+    assert_eq!(std::fs::read_to_string(&victim).unwrap(), "important");
+    assert!(!root.parent().unwrap().join("payload.txt").exists());
+    // The untouched shard still merges.
+    let (code, _, err) = merge(&[&good], &out);
+    assert_eq!(code, Some(0), "{err}");
     std::fs::remove_dir_all(&root).unwrap();
 }
 

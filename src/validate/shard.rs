@@ -129,29 +129,202 @@ pub struct ShardResult {
     pub complete: bool,
 }
 
+/// The first bytes of [`SHARD_FILE`]; the format's version is its last byte.
+const MAGIC: &[u8; 8] = b"MDSHARD\x02";
+
+/// The largest [`SHARD_FILE`] read \[bytes\]: the main job's whole run is a few MB.
+pub const MAX_SHARD_BYTES: u64 = 1 << 30;
+
+/// The most jobs a run's key list may hold.
+const MAX_JOBS: usize = 1_000_000;
+
+/// The file's body: the result with each record sealed by its own checksum,
+/// so a damaged record is named, not merged.
+#[derive(Serialize, Deserialize)]
+struct ShardFile {
+    version: String,
+    shard: Shard,
+    run: Vec<JobKey>,
+    records: Vec<SealedRecord>,
+    wall_seconds: f64,
+    complete: bool,
+}
+
+/// A record as written: its index in the run, CRC-32 of its CBOR, the CBOR.
+#[derive(Serialize, Deserialize)]
+struct SealedRecord {
+    index: usize,
+    crc: u32,
+    cbor: ciborium::Value,
+}
+
 impl ShardResult {
-    /// Writes it to `dir/`[`SHARD_FILE`] (atomically).
+    /// Writes it to `dir/`[`SHARD_FILE`] (atomically): [`MAGIC`], the CBOR
+    /// body with every record sealed, and CRC-32 of all that before it.
     pub fn write(&self, dir: &Path) -> Result<(), Error> {
-        let mut bytes = Vec::new();
-        ciborium::into_writer(self, &mut bytes).map_err(|e| Error::Io {
-            file: dir.join(SHARD_FILE).display().to_string(),
+        let path = dir.join(SHARD_FILE);
+        let encode_error = |e: String| Error::Io {
+            file: path.display().to_string(),
             message: format!("cannot encode the shard: {e}"),
-        })?;
-        crate::output::write_atomically(&dir.join(SHARD_FILE), &bytes)
+        };
+        let records = self
+            .records
+            .iter()
+            .map(|(index, record)| {
+                let mut cbor = Vec::new();
+                ciborium::into_writer(record, &mut cbor)
+                    .map_err(|e| encode_error(e.to_string()))?;
+                Ok(SealedRecord {
+                    index: *index,
+                    crc: crc32fast::hash(&cbor),
+                    cbor: ciborium::Value::Bytes(cbor),
+                })
+            })
+            .collect::<Result<Vec<_>, Error>>()?;
+        let file = ShardFile {
+            version: self.version.clone(),
+            shard: self.shard,
+            run: self.run.clone(),
+            records,
+            wall_seconds: self.wall_seconds,
+            complete: self.complete,
+        };
+        let mut bytes = MAGIC.to_vec();
+        ciborium::into_writer(&file, &mut bytes).map_err(|e| encode_error(e.to_string()))?;
+        let crc = crc32fast::hash(&bytes);
+        bytes.extend_from_slice(&crc.to_le_bytes());
+        crate::output::write_atomically(&path, &bytes)
     }
 
-    /// Reads `dir/`[`SHARD_FILE`].
+    /// Reads `dir/`[`SHARD_FILE`] as untrusted input: its size checked before
+    /// it is read, its checksum and each record's before anything is decoded,
+    /// every count and index bounded, and every name a record gives a file
+    /// checked to stay inside its folder.
     pub fn read(dir: &Path) -> Result<Self, Error> {
         let path = dir.join(SHARD_FILE);
-        let bytes = std::fs::read(&path).map_err(|e| {
+        let bytes = crate::input::read_capped(&path, MAX_SHARD_BYTES).map_err(|e| {
             refuse(
                 dir,
                 format!("cannot read {SHARD_FILE} ({e}): expected the --out of a `validate --shard K/N` run that finished"),
             )
         })?;
-        ciborium::from_reader(bytes.as_slice())
-            .map_err(|e| refuse(dir, format!("{SHARD_FILE} is not a monodrive shard ({e})")))
+        let not_a_shard = |why: String| {
+            refuse(
+                dir,
+                format!("{SHARD_FILE} is not a monodrive shard ({why})"),
+            )
+        };
+        let body = unseal(&bytes).map_err(not_a_shard)?;
+        let mut reader = body;
+        let file: ShardFile =
+            ciborium::from_reader(&mut reader).map_err(|e| not_a_shard(e.to_string()))?;
+        if !reader.is_empty() {
+            return Err(not_a_shard(format!(
+                "{} bytes after its records",
+                reader.len()
+            )));
+        }
+        check_counts(&file).map_err(|why| refuse(dir, why))?;
+        let records = file
+            .records
+            .iter()
+            .map(|r| open_record(r, &file.run).map(|record| (r.index, record)))
+            .collect::<Result<Vec<_>, String>>()
+            .map_err(|why| refuse(dir, why))?;
+        Ok(Self {
+            version: file.version,
+            shard: file.shard,
+            run: file.run,
+            records,
+            wall_seconds: file.wall_seconds,
+            complete: file.complete,
+        })
     }
+}
+
+/// The body of a shard file: after [`MAGIC`], before the CRC-32 that must
+/// match everything before it (so a flipped or appended byte fails).
+fn unseal(bytes: &[u8]) -> Result<&[u8], String> {
+    if bytes.len() < MAGIC.len() + 4 || &bytes[..MAGIC.len()] != MAGIC {
+        return Err(format!(
+            "expected it to start with {:?}",
+            String::from_utf8_lossy(MAGIC)
+        ));
+    }
+    let (sealed, crc) = bytes.split_at(bytes.len() - 4);
+    let crc = u32::from_le_bytes(crc.try_into().expect("4 bytes"));
+    if crc32fast::hash(sealed) != crc {
+        return Err("its checksum does not match: the file was damaged or edited".into());
+    }
+    Ok(&sealed[MAGIC.len()..])
+}
+
+/// Refuses counts and indices out of range before any is used to index or allocate.
+fn check_counts(file: &ShardFile) -> Result<(), String> {
+    let Shard { index, count } = file.shard;
+    if count == 0 || count > MAX_SHARDS || index >= count {
+        return Err(format!(
+            "claims to be shard {index} of {count}: expected 0 ≤ K < N ≤ {MAX_SHARDS}"
+        ));
+    }
+    if file.run.len() > MAX_JOBS || file.records.len() > file.run.len() {
+        return Err(format!(
+            "holds {} records of a run of {} jobs: expected at most one record per job and at most {MAX_JOBS} jobs",
+            file.records.len(),
+            file.run.len()
+        ));
+    }
+    Ok(())
+}
+
+/// A sealed record, checked: its checksum, its index in `run`, that its job
+/// is the run's job there, and that the files it names stay in their folders.
+fn open_record(sealed: &SealedRecord, run: &[JobKey]) -> Result<JobRecord, String> {
+    let i = sealed.index;
+    let key = run.get(i).ok_or_else(|| {
+        format!(
+            "record {i}: expected an index below the run's {} jobs",
+            run.len()
+        )
+    })?;
+    let ciborium::Value::Bytes(cbor) = &sealed.cbor else {
+        return Err(format!(
+            "record {i} ({:?}): expected its CBOR bytes",
+            key.name
+        ));
+    };
+    if crc32fast::hash(cbor) != sealed.crc {
+        return Err(format!(
+            "record {i} ({:?}): its checksum does not match: expected an unedited shard",
+            key.name
+        ));
+    }
+    let mut reader = cbor.as_slice();
+    let record: JobRecord = ciborium::from_reader(&mut reader)
+        .map_err(|e| format!("record {i} ({:?}) does not decode: {e}", key.name))?;
+    if !reader.is_empty() || JobKey::of(&record.job) != *key || record.report.name != key.name {
+        return Err(format!(
+            "record {i} ({:?}) is not job {i} of the run: expected an unedited shard",
+            record.report.name
+        ));
+    }
+    if let Some(bad) = record.plots.iter().find(|p| !is_plain_file_name(p)) {
+        return Err(format!(
+            "record {i} ({:?}) names plot {bad:?}: expected a file name inside plots/ (no separators, `..` or control characters)",
+            key.name
+        ));
+    }
+    Ok(record)
+}
+
+/// Whether `name` is one file name of the kind the harness writes: ASCII
+/// letters, digits, `-`, `_` and `.`, not starting with a dot, 1–255 bytes.
+pub fn is_plain_file_name(name: &str) -> bool {
+    (1..=255).contains(&name.len())
+        && !name.starts_with('.')
+        && name
+            .bytes()
+            .all(|b| b.is_ascii_alphanumeric() || b"-_.".contains(&b))
 }
 
 /// The shards' records, checked to be one run: the same version, shard count
@@ -227,17 +400,8 @@ pub fn merge(shards: &[(PathBuf, ShardResult)]) -> Result<(Vec<(PathBuf, JobReco
     let mut records: Vec<Option<(PathBuf, JobRecord)>> = vec![None; first.run.len()];
     for (dir, s) in shards {
         check_complete(dir, s)?;
+        // Each index is below the run's length and names its job (`read`).
         for (i, r) in &s.records {
-            let key = first.run.get(*i).filter(|k| k.name == r.report.name);
-            if key.is_none() {
-                return Err(refuse(
-                    dir,
-                    format!(
-                        "record {i} ({:?}) is not job {i} of the run: expected an unedited shard",
-                        r.report.name
-                    ),
-                ));
-            }
             if let Some((other, _)) = records[*i].replace((dir.clone(), r.clone())) {
                 return Err(refuse(
                     dir,

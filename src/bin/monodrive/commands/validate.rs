@@ -6,7 +6,7 @@ use monodrive::output::{OutputLock, Staging};
 use monodrive::validate::shard::{self, JobKey, Shard, ShardResult};
 use monodrive::validate::{self, JobRecord};
 use monodrive::{scenario, Error};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
@@ -15,8 +15,9 @@ use std::sync::Arc;
 /// moved into `--out` together once all are written, so a failed run leaves
 /// the previous run's files as they were. On a first SIGINT or SIGTERM no new
 /// job starts, the running ones finish and the report of what finished is
-/// published, marked INTERRUPTED; a second signal exits at once with 130,
-/// leaving `--out` as the previous run left it.
+/// published, marked INTERRUPTED (unless none finished: then nothing is); a
+/// second signal exits at once with 130, leaving `--out` as the previous run
+/// left it.
 pub(crate) fn run(
     jobs: Vec<scenario::Job>,
     output: &OutputArgs,
@@ -47,6 +48,13 @@ pub(crate) fn run(
         .zip(finished)
         .filter_map(|(i, o)| Some((i, o?)))
         .unzip();
+    if outputs.is_empty() && !not_run.is_empty() {
+        eprintln!(
+            "interrupted before any scenario finished: {} left as the previous run left it",
+            output.out.display()
+        );
+        return Ok(Outcome::Interrupted);
+    }
     let records = validate::report::draw(staging.dir(), &outputs, logs.is_some())?;
     drop(outputs);
     let wall = clock.elapsed().as_secs_f64();
@@ -82,12 +90,16 @@ pub(crate) fn merge(args: &MergeArgs) -> Result<Outcome, Error> {
     let _lock = OutputLock::acquire(&args.out)?;
     let staging = Staging::start(&args.out)?;
     for (dir, r) in &held {
-        let mut files: Vec<String> = r.plots.iter().map(|p| format!("plots/{p}")).collect();
-        if r.logged {
-            files.push(format!("logs/{}.mcap", r.job.stem()));
+        for p in &r.plots {
+            let from = shard_file(dir, "plots", p)?;
+            link_or_copy(&from, &staging.dir().join("plots").join(p))?;
         }
-        for f in files {
-            link_or_copy(&dir.join(&f), &staging.dir().join(&f))?;
+        if r.logged {
+            let name = format!("{}.mcap", r.job.stem());
+            let log = checked_log(dir, &shard_file(dir, "logs", &name)?)?;
+            let to = staging.dir().join("logs").join(&name);
+            create_parent(&to)?;
+            monodrive::output::write_atomically(&to, &log)?;
         }
     }
     let records: Vec<JobRecord> = held.into_iter().map(|(_, r)| r).collect();
@@ -119,11 +131,58 @@ fn refuse_out_among_shards(out: &Path, dir: &Path) -> Result<(), Error> {
     Ok(())
 }
 
+/// `dir/folder/name` of a shard, refused unless `folder` is a directory and
+/// `name` a regular file there, neither a symlink (a shard's files are its own).
+fn shard_file(dir: &Path, folder: &str, name: &str) -> Result<PathBuf, Error> {
+    let refuse = |what: &Path, is: &str| Error::Shard {
+        dir: dir.display().to_string(),
+        message: format!("{} {is}: expected the shard's own file", what.display()),
+    };
+    let (folder, file) = (dir.join(folder), dir.join(folder).join(name));
+    for (path, want_dir) in [(&folder, true), (&file, false)] {
+        match std::fs::symlink_metadata(path) {
+            Err(e) => return Err(refuse(path, &format!("cannot be read ({e})"))),
+            Ok(m) if m.file_type().is_symlink() => return Err(refuse(path, "is a symlink")),
+            Ok(m) if want_dir && !m.is_dir() => return Err(refuse(path, "is not a directory")),
+            Ok(m) if !want_dir && !m.is_file() => {
+                return Err(refuse(path, "is not a regular file"))
+            }
+            Ok(_) => {}
+        }
+    }
+    Ok(file)
+}
+
+/// A shard's log, read (capped) and refused unless it passes the checks of
+/// `inspect --check`: a damaged log is not merged into the run's.
+fn checked_log(dir: &Path, path: &Path) -> Result<Vec<u8>, Error> {
+    use monodrive::recording::inspect;
+    let bytes = monodrive::input::read_capped(path, inspect::MAX_LOG_BYTES)
+        .map_err(|e| Error::io(path, e))?;
+    let problems = inspect::check_bytes(&bytes).problems;
+    if let Some(first) = problems.first() {
+        return Err(Error::Shard {
+            dir: dir.display().to_string(),
+            message: format!(
+                "log {} fails its check ({} problem(s), first: {first}): expected an undamaged log (`monodrive inspect --check`)",
+                path.display(),
+                problems.len()
+            ),
+        });
+    }
+    Ok(bytes)
+}
+
+fn create_parent(path: &Path) -> Result<(), Error> {
+    match path.parent() {
+        Some(parent) => std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e)),
+        None => Ok(()),
+    }
+}
+
 /// Puts `from` at `to`: a hard link where the file system allows, else a copy.
 fn link_or_copy(from: &Path, to: &Path) -> Result<(), Error> {
-    if let Some(parent) = to.parent() {
-        std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
-    }
+    create_parent(to)?;
     if std::fs::hard_link(from, to).is_ok() {
         return Ok(());
     }
