@@ -34,26 +34,43 @@ fn log_is_valid(path: &Path) -> bool {
         .success()
 }
 
+/// Holds `dir`'s lock as a run would (an OS lock on the lock file), writing
+/// `pid` in it; released when the returned file is dropped.
+fn hold_lock(dir: &Path, pid: &str) -> std::fs::File {
+    use std::os::fd::AsRawFd;
+    let file = std::fs::File::create(dir.join(".monodrive.lock")).unwrap();
+    std::fs::write(dir.join(".monodrive.lock"), format!("{pid}\n")).unwrap();
+    // SAFETY: flock on a descriptor this test owns.
+    assert_eq!(
+        unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) },
+        0
+    );
+    file
+}
+
 #[test]
-fn a_second_run_into_a_held_directory_is_refused_and_a_stale_lock_taken_over() {
+fn a_second_run_into_a_held_directory_is_refused_and_a_released_lock_taken() {
     let out = scratch("lock");
-    let lock = out.join(".monodrive.lock");
-    // Held by a running process: this test's.
-    std::fs::write(&lock, format!("{}\n", std::process::id())).unwrap();
+    let held = hold_lock(&out, "4242");
     let refused = run_small(&out);
     let stderr = String::from_utf8_lossy(&refused.stderr);
     assert_eq!(refused.status.code(), Some(1), "{stderr}");
     assert!(
-        stderr.contains("in use by another monodrive run")
-            && stderr.contains(&std::process::id().to_string()),
+        stderr.contains("in use by another monodrive run") && stderr.contains("PID 4242"),
         "{stderr}"
     );
     assert!(
         !out.join("report.md").exists(),
         "the refused run wrote a report"
     );
-    // Held by a process that no longer runs (beyond any PID the kernel hands out).
-    std::fs::write(&lock, "999999999\n").unwrap();
+    // Released (its holder exited, however): a PID left in the file, even a
+    // running one (this test's), does not hold it.
+    drop(held);
+    std::fs::write(
+        out.join(".monodrive.lock"),
+        format!("{}\n", std::process::id()),
+    )
+    .unwrap();
     let taken = run_small(&out);
     assert!(
         taken.status.success(),
@@ -61,8 +78,52 @@ fn a_second_run_into_a_held_directory_is_refused_and_a_stale_lock_taken_over() {
         String::from_utf8_lossy(&taken.stderr)
     );
     assert!(out.join("report.md").is_file());
-    assert!(!lock.exists(), "the lock outlived its run");
     std::fs::remove_dir_all(&out).unwrap();
+}
+
+/// Starts `runs` runs together on one `--out`: how many exited 0 and how
+/// many were refused as the directory being in use (anything else fails).
+fn race(out: &Path, runs: usize) -> (usize, usize) {
+    let children: Vec<_> = (0..runs)
+        .map(|_| {
+            Command::new(env!("CARGO_BIN_EXE_monodrive"))
+                .args(["run", SMALL, "--quiet", "--out", out.to_str().unwrap()])
+                .current_dir(env!("CARGO_MANIFEST_DIR"))
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    let (mut ran, mut refused) = (0, 0);
+    for child in children {
+        let done = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&done.stderr);
+        match done.status.code() {
+            Some(0) => ran += 1,
+            Some(1) if stderr.contains("in use by another monodrive run") => refused += 1,
+            other => panic!("exit {other:?}: {stderr}"),
+        }
+    }
+    (ran, refused)
+}
+
+#[test]
+fn runs_started_together_on_one_directory_run_one_at_a_time_and_publish_whole() {
+    for attempt in 0..10 {
+        let out = scratch(&format!("race-{attempt}"));
+        let (ran, refused) = race(&out, 2);
+        assert_eq!(ran + refused, 2);
+        assert!(ran >= 1, "attempt {attempt}: neither ran");
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap())
+                .unwrap();
+        assert_eq!(report["scenarios"].as_array().unwrap().len(), 1);
+        assert!(log_is_valid(&out.join("logs/small.mcap")));
+        let plots = std::fs::read_dir(out.join("plots")).unwrap().count();
+        assert_eq!(plots, 5, "attempt {attempt}: {plots} plots");
+        std::fs::remove_dir_all(&out).unwrap();
+    }
 }
 
 #[test]
@@ -73,10 +134,21 @@ fn a_run_replaces_what_runs_wrote_and_nothing_else() {
     // A file the user keeps among the plots, and one a previous run wrote.
     std::fs::write(out.join("plots/notes.txt"), "mine").unwrap();
     std::fs::write(out.join("plots/old-run.svg"), "<svg/>").unwrap();
-    // A manifest entry outside the directory is never followed.
+    // A manifest entry outside the directory is never followed, and one whose
+    // file is not the file a run published (another identity) is not removed.
     let outside = format!("monodrive-outside-{}", std::process::id());
     std::fs::write(out.parent().unwrap().join(&outside), "not ours").unwrap();
-    let manifest = format!("plots/old-run.svg\n../{outside}\n");
+    std::fs::write(out.join("precious.txt"), "mine too").unwrap();
+    let id = |p: &str| {
+        use std::os::unix::fs::MetadataExt;
+        let m = out.join(p).metadata().unwrap();
+        let mtime = m.mtime() as i128 * 1_000_000_000 + m.mtime_nsec() as i128;
+        format!("{}:{}:{}:{mtime}", m.dev(), m.ino(), m.size())
+    };
+    let manifest = format!(
+        "plots/old-run.svg\t{}\n../{outside}\nprecious.txt\t1:2:3:4\nplots/notes.txt\n",
+        id("plots/old-run.svg")
+    );
     std::fs::write(out.join(".monodrive-manifest"), manifest).unwrap();
     // The log's name is a symlink to a file elsewhere.
     let elsewhere = out.join("elsewhere.txt");
@@ -93,6 +165,10 @@ fn a_run_replaces_what_runs_wrote_and_nothing_else() {
         std::fs::read_to_string(out.join("plots/notes.txt")).unwrap(),
         "mine"
     );
+    assert_eq!(
+        std::fs::read_to_string(out.join("precious.txt")).unwrap(),
+        "mine too"
+    );
     assert!(
         !out.join("plots/old-run.svg").exists(),
         "the previous run's plot stayed"
@@ -105,17 +181,15 @@ fn a_run_replaces_what_runs_wrote_and_nothing_else() {
     assert!(!log.symlink_metadata().unwrap().file_type().is_symlink());
     assert!(log_is_valid(&log));
     let manifest = std::fs::read_to_string(out.join(".monodrive-manifest")).unwrap();
-    assert!(
-        manifest.lines().any(|l| l == "logs/small.mcap"),
-        "{manifest}"
-    );
-    assert!(manifest.lines().any(|l| l == "report.md"), "{manifest}");
+    let listed = |f: &str| manifest.lines().any(|l| l.split('\t').next() == Some(f));
+    assert!(listed("logs/small.mcap"), "{manifest}");
+    assert!(listed("report.md"), "{manifest}");
     // No temporary file is left behind.
     for dir in [&out, &out.join("logs"), &out.join("plots")] {
         for entry in std::fs::read_dir(dir).unwrap() {
             let name = entry.unwrap().file_name();
             assert!(
-                !name.to_string_lossy().ends_with(".tmp"),
+                !name.to_string_lossy().ends_with("tmp"),
                 "{name:?} left in {dir:?}"
             );
         }
@@ -178,7 +252,6 @@ fn an_interrupted_validate_leaves_valid_logs_and_an_interrupted_report() {
         assert!(log.extension().is_some_and(|e| e == "mcap"), "{log:?}");
         assert!(log_is_valid(log), "{log:?} is not a valid MCAP");
     }
-    assert!(!out.join(".monodrive.lock").exists());
     std::fs::remove_dir_all(&out).unwrap();
 }
 
@@ -215,47 +288,61 @@ impl Drop for SmallDisk {
     }
 }
 
+/// Every file under `dir` (recursively) with its bytes, lock and manifest aside.
+fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut files = Vec::new();
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            files.extend(snapshot(&path));
+        } else if !path.ends_with(".monodrive.lock") {
+            files.push((path.clone(), std::fs::read(&path).unwrap()));
+        }
+    }
+    files.sort();
+    files
+}
+
 #[test]
-fn a_full_disk_says_so_and_leaves_the_previous_run_as_it_was() {
-    let Some(disk) = SmallDisk::mount("full-disk", 400) else {
+fn a_full_disk_at_any_byte_says_so_and_leaves_the_previous_run_as_it_was() {
+    let Some(disk) = SmallDisk::mount("full-disk", 2048) else {
         eprintln!("skipped: this machine does not allow mounting a tmpfs (needs root)");
         return;
     };
     let out = disk.0.join("out");
-    let first = monodrive(&[
-        "run",
-        SMALL,
-        "--quiet",
-        "--no-logs",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let first = run_small(&out);
     assert!(
         first.status.success(),
         "{}",
         String::from_utf8_lossy(&first.stderr)
     );
-    let report = std::fs::read(out.join("report.json")).unwrap();
-    disk.fill_but(8192);
-    let second = run_small(&out);
-    let stderr = String::from_utf8_lossy(&second.stderr);
-    assert_eq!(second.status.code(), Some(1), "{stderr}");
-    assert!(stderr.contains("No space left on device"), "{stderr}");
-    assert_eq!(
-        std::fs::read(out.join("report.json")).unwrap(),
-        report,
-        "the report changed"
-    );
-    assert!(
-        !out.join("logs").exists(),
-        "a log of the failed run was published"
-    );
-    for entry in std::fs::read_dir(&out).unwrap() {
-        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+    let before = snapshot(&out);
+    // Free space from none to most of what a run writes (the log is ~340 kB,
+    // the plots and report ~150 kB): the disk fills inside the log's chunks,
+    // its summary, a plot, the report or the manifest.
+    for free in [
+        0u64, 1, 4096, 20_000, 65_536, 150_000, 250_000, 330_000, 345_000, 400_000, 450_000,
+    ] {
+        disk.fill_but(free);
+        let second = run_small(&out);
+        let stderr = String::from_utf8_lossy(&second.stderr);
+        assert_eq!(second.status.code(), Some(1), "{free} bytes free: {stderr}");
         assert!(
-            !name.ends_with(".tmp") && name != ".monodrive-staging",
-            "{name} left behind"
+            stderr.contains("No space left on device") && stderr.contains(out.to_str().unwrap()),
+            "{free} bytes free: {stderr}"
         );
+        assert!(
+            snapshot(&out) == before,
+            "{free} bytes free: the previous run's files changed"
+        );
+        for entry in std::fs::read_dir(&out).unwrap() {
+            let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+            assert!(
+                !name.ends_with("tmp") && !name.starts_with(".monodrive-staging"),
+                "{free} bytes free: {name} left behind"
+            );
+        }
+        std::fs::remove_file(disk.0.join("filler")).unwrap();
     }
 }
 

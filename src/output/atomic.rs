@@ -1,15 +1,5 @@
-//! Outputs that are never lost or half-written, even on a full disk, an
-//! interrupt or a second run into the same directory:
-//!
-//! - [`AtomicFile`] writes to a temporary name beside the destination, fsyncs and
-//!   renames it into place, so a reader sees the old file or the complete new one.
-//!   Renaming replaces a symlink at the destination instead of writing through it.
-//! - [`OutputLock`] holds an output directory for one run at a time.
-//! - [`Staging`] collects a run's files beside the output directory and moves them
-//!   into place together once the run has written them all: a run that fails (a
-//!   full disk, an error) leaves the previous run's report and logs as they were.
-//! - [`Manifest`] lists the files a run wrote, so that the next run removes only
-//!   those of them it did not write again, never a file it did not write.
+//! One file written atomically: under a temporary name beside it, fsynced,
+//! renamed into place.
 
 use crate::error::Error;
 use std::fs::File;
@@ -18,36 +8,80 @@ use std::path::{Path, PathBuf};
 
 /// A file being written under a temporary name; [`AtomicFile::commit`] puts it
 /// in place, dropping it uncommitted removes it.
+///
+/// A write that fails (a full disk) is not returned to the writer: from then on
+/// the file only counts the bytes and positions it is given, and `commit`
+/// returns the first error. Writers that cannot survive an error midway (the
+/// MCAP writer panics on a failed chunk) thus always run to their end, and the
+/// error still names the file.
 pub struct AtomicFile {
     file: Option<BufWriter<File>>,
     temp: PathBuf,
     dest: PathBuf,
+    failed: Option<std::io::Error>,
+    /// The position and length the writer has been given \[bytes\].
+    position: u64,
+    length: u64,
 }
 
 impl AtomicFile {
-    /// Starts writing `dest` (under its [`temp_path`]).
+    /// Starts writing `dest` (under a temporary name beside it).
     pub fn create(dest: &Path) -> Result<Self, Error> {
-        let temp = temp_path(dest)?;
-        let file = File::create(&temp).map_err(|e| Error::io(&temp, e))?;
+        let (temp, file) = create_temp(dest)?;
         Ok(Self {
             file: Some(BufWriter::new(file)),
             temp,
             dest: dest.to_path_buf(),
+            failed: None,
+            position: 0,
+            length: 0,
         })
     }
 
-    /// Flushes and fsyncs the file, then renames it over the destination.
-    pub fn commit(mut self) -> Result<(), Error> {
-        let file = self.file.take().expect("a file until committed");
-        let file = file
-            .into_inner()
-            .map_err(|e| Error::io(&self.dest, e.into_error()))?;
-        file.sync_all().map_err(|e| Error::io(&self.dest, e))?;
-        std::fs::rename(&self.temp, &self.dest).map_err(|e| Error::io(&self.dest, e))
+    /// Flushes and fsyncs the file, then renames it over the destination; the
+    /// first write error instead, if there was one.
+    pub fn commit(self) -> Result<(), Error> {
+        self.commit_with(|_| Ok(()))
     }
 
-    fn writer(&mut self) -> &mut BufWriter<File> {
-        self.file.as_mut().expect("a file until committed")
+    /// [`Self::commit`], once `finish` has edited the whole written file in place.
+    pub fn commit_with(
+        mut self,
+        finish: impl FnOnce(&mut File) -> std::io::Result<()>,
+    ) -> Result<(), Error> {
+        let file = self.file.take().expect("a file until committed");
+        let io = |e| Error::io(&self.dest, e);
+        if let Some(e) = self.failed.take() {
+            drop(file);
+            let _ = std::fs::remove_file(&self.temp);
+            return Err(io(e));
+        }
+        let committed = file
+            .into_inner()
+            .map_err(|e| e.into_error())
+            .and_then(|mut file| {
+                finish(&mut file)?;
+                file.sync_all()
+            })
+            .and_then(|()| std::fs::rename(&self.temp, &self.dest));
+        if committed.is_err() {
+            let _ = std::fs::remove_file(&self.temp);
+        }
+        committed.map_err(io)
+    }
+
+    /// Records the first error; the writer is told it succeeded.
+    fn record(&mut self, result: std::io::Result<()>) {
+        if let Err(e) = result {
+            self.failed.get_or_insert(e);
+        }
+    }
+
+    fn writer(&mut self) -> Option<&mut BufWriter<File>> {
+        match self.failed {
+            None => self.file.as_mut(),
+            Some(_) => None,
+        }
     }
 }
 
@@ -61,17 +95,43 @@ impl Drop for AtomicFile {
 
 impl Write for AtomicFile {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.writer().write(buf)
+        if let Some(w) = self.writer() {
+            let written = w.write_all(buf);
+            self.record(written);
+        }
+        self.position += buf.len() as u64;
+        self.length = self.length.max(self.position);
+        Ok(buf.len())
     }
 
     fn flush(&mut self) -> std::io::Result<()> {
-        self.writer().flush()
+        if let Some(w) = self.writer() {
+            let flushed = w.flush();
+            self.record(flushed);
+        }
+        Ok(())
     }
 }
 
 impl Seek for AtomicFile {
-    fn seek(&mut self, pos: SeekFrom) -> std::io::Result<u64> {
-        self.writer().seek(pos)
+    fn seek(&mut self, to: SeekFrom) -> std::io::Result<u64> {
+        let target = match to {
+            SeekFrom::Start(n) => Some(n),
+            SeekFrom::Current(d) => self.position.checked_add_signed(d),
+            SeekFrom::End(d) => self.length.checked_add_signed(d),
+        };
+        let Some(target) = target else {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "seek before the start of the file",
+            ));
+        };
+        if let Some(w) = self.writer() {
+            let sought = w.seek(SeekFrom::Start(target)).map(|_| ());
+            self.record(sought);
+        }
+        self.position = target;
+        Ok(target)
     }
 }
 
@@ -89,7 +149,8 @@ pub fn write_through(
     dest: &Path,
     write: impl FnOnce(&Path) -> Result<(), Error>,
 ) -> Result<(), Error> {
-    let temp = temp_path(dest)?;
+    let (temp, file) = create_temp(dest)?;
+    drop(file);
     let written = write(&temp).and_then(|()| {
         let file = File::open(&temp).map_err(|e| Error::io(dest, e))?;
         file.sync_all().map_err(|e| Error::io(dest, e))?;
@@ -101,181 +162,38 @@ pub fn write_through(
     written
 }
 
-/// Where `dest` is written before it is renamed into place: `.<name>.<pid>.tmp`
-/// in the same directory (so the rename stays on one file system).
-fn temp_path(dest: &Path) -> Result<PathBuf, Error> {
+/// The suffix of every temporary file: the next run into a directory removes
+/// those a killed run left.
+pub const TEMP_SUFFIX: &str = ".monodrive-tmp";
+
+/// A new file `.<name>.<pid>-<random>`[`TEMP_SUFFIX`] beside `dest` (so the
+/// rename stays on one file system), created exclusively: never an existing
+/// file, never through a symlink planted at that name, and not predictable.
+fn create_temp(dest: &Path) -> Result<(PathBuf, File), Error> {
+    use std::hash::{BuildHasher, Hasher};
     let name = dest.file_name().ok_or_else(|| Error::Io {
         file: dest.display().to_string(),
         message: "expected a file path".into(),
     })?;
-    Ok(dest.with_file_name(format!(
-        ".{}.{}.tmp",
-        name.to_string_lossy(),
-        std::process::id()
-    )))
-}
-
-/// The name of the lock file in a held output directory.
-pub const LOCK_FILE: &str = ".monodrive.lock";
-
-/// An output directory held by this process until dropped: a lock file made
-/// with `O_EXCL`, holding the holder's PID. A lock whose holder has exited
-/// (its PID is not running) is stale and taken over.
-pub struct OutputLock {
-    path: PathBuf,
-}
-
-impl OutputLock {
-    /// Creates `dir` if needed and locks it; an error naming the holder if
-    /// another running process holds it.
-    pub fn acquire(dir: &Path) -> Result<Self, Error> {
-        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-        let path = dir.join(LOCK_FILE);
-        for _ in 0..2 {
-            match File::options().write(true).create_new(true).open(&path) {
-                Ok(mut file) => {
-                    writeln!(file, "{}", std::process::id()).map_err(|e| Error::io(&path, e))?;
-                    return Ok(Self { path });
-                }
-                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                    let holder = std::fs::read_to_string(&path).unwrap_or_default();
-                    let holder = holder.trim();
-                    if holder.parse::<u32>().is_ok_and(is_running) {
-                        return Err(Error::Io {
-                            file: dir.display().to_string(),
-                            message: format!(
-                                "in use by another monodrive run (PID {holder}, lock file {LOCK_FILE}); wait for it or choose another --out"
-                            ),
-                        });
-                    }
-                    // Stale: its holder has exited.
-                    std::fs::remove_file(&path).map_err(|e| Error::io(&path, e))?;
-                }
-                Err(e) => return Err(Error::io(&path, e)),
-            }
+    loop {
+        // RandomState is seeded from the OS's randomness, per instance.
+        let random = std::collections::hash_map::RandomState::new()
+            .build_hasher()
+            .finish();
+        let temp = dest.with_file_name(format!(
+            ".{}.{}-{random:016x}{TEMP_SUFFIX}",
+            name.to_string_lossy(),
+            std::process::id()
+        ));
+        match File::options()
+            .read(true)
+            .write(true)
+            .create_new(true)
+            .open(&temp)
+        {
+            Ok(file) => return Ok((temp, file)),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(Error::io(dest, e)),
         }
-        Err(Error::Io {
-            file: path.display().to_string(),
-            message: "could not take the lock".into(),
-        })
-    }
-}
-
-impl Drop for OutputLock {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.path);
-    }
-}
-
-/// Whether process `pid` exists (Linux and other systems with `/proc`; elsewhere
-/// every lock counts as held).
-fn is_running(pid: u32) -> bool {
-    if !Path::new("/proc/self").exists() {
-        return true;
-    }
-    Path::new(&format!("/proc/{pid}")).exists()
-}
-
-/// The name of the staging directory inside an output directory.
-pub const STAGING_DIR: &str = ".monodrive-staging";
-
-/// A run's outputs, written under `out/.monodrive-staging` and moved into `out`
-/// by [`Staging::publish`]; dropped unpublished (an error), they are removed.
-/// Start it with `out` locked ([`OutputLock`]): a staging directory found then is
-/// a killed run's, and is cleared.
-pub struct Staging {
-    out: PathBuf,
-    dir: PathBuf,
-    published: bool,
-}
-
-impl Staging {
-    /// An empty staging directory for `out`.
-    pub fn start(out: &Path) -> Result<Self, Error> {
-        let dir = out.join(STAGING_DIR);
-        if dir.exists() {
-            std::fs::remove_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
-        }
-        std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
-        Ok(Self {
-            out: out.to_path_buf(),
-            dir,
-            published: false,
-        })
-    }
-
-    /// Where the run writes what will be `out`'s files.
-    pub fn dir(&self) -> &Path {
-        &self.dir
-    }
-
-    /// Moves every file of `manifest` from staging into `out` (renames, each
-    /// atomic), then makes it `out`'s manifest ([`Manifest::replace`]).
-    pub fn publish(mut self, manifest: &Manifest, complete: bool) -> Result<(), Error> {
-        for file in &manifest.files {
-            let (from, to) = (self.dir.join(file), self.out.join(file));
-            if !from.exists() {
-                continue;
-            }
-            if let Some(parent) = to.parent() {
-                std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
-            }
-            std::fs::rename(&from, &to).map_err(|e| Error::io(&to, e))?;
-        }
-        manifest.replace(&self.out, complete)?;
-        self.published = true;
-        std::fs::remove_dir_all(&self.dir).map_err(|e| Error::io(&self.dir, e))
-    }
-}
-
-impl Drop for Staging {
-    fn drop(&mut self) {
-        if !self.published {
-            let _ = std::fs::remove_dir_all(&self.dir);
-        }
-    }
-}
-
-/// The name of the manifest in an output directory.
-pub const MANIFEST_FILE: &str = ".monodrive-manifest";
-
-/// The files (relative to the output directory) one run wrote there.
-#[derive(Debug, Default)]
-pub struct Manifest {
-    files: Vec<PathBuf>,
-}
-
-impl Manifest {
-    /// Records `path` (relative to the output directory) as written.
-    pub fn add(&mut self, path: impl Into<PathBuf>) {
-        self.files.push(path.into());
-    }
-
-    /// Makes this the manifest of `dir`. With `complete`, the files the previous
-    /// run's manifest lists that this run did not write are removed; without, they
-    /// stay and stay listed, for the next complete run to remove.
-    pub fn replace(&self, dir: &Path, complete: bool) -> Result<(), Error> {
-        let path = dir.join(MANIFEST_FILE);
-        let previous = std::fs::read_to_string(&path).unwrap_or_default();
-        let mut files = self.files.clone();
-        for old in previous.lines().map(Path::new) {
-            let inside = old
-                .components()
-                .all(|c| matches!(c, std::path::Component::Normal(_)));
-            if !inside || files.iter().any(|f| f == old) {
-                continue;
-            }
-            if complete {
-                let _ = std::fs::remove_file(dir.join(old));
-            } else {
-                files.push(old.to_path_buf());
-            }
-        }
-        let mut text = String::new();
-        for f in &files {
-            text.push_str(&f.to_string_lossy());
-            text.push('\n');
-        }
-        write_atomically(&path, text.as_bytes())
     }
 }

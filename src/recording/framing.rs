@@ -14,14 +14,11 @@
 const MAX_COMPRESSION_RATIO: u64 = 256;
 const MAX_CHUNK: u64 = 1 << 30;
 
-const CHUNK: u8 = 0x06;
-const ATTACHMENT: u8 = 0x09;
-const ATTACHMENT_INDEX: u8 = 0x0A;
-const METADATA: u8 = 0x0C;
-const METADATA_INDEX: u8 = 0x0D;
-const DATA_END: u8 = 0x0F;
-const SUMMARY_OFFSET: u8 = 0x0E;
-const FOOTER: u8 = 0x02;
+use mcap::records::op::{
+    ATTACHMENT, ATTACHMENT_INDEX, CHANNEL, CHUNK, DATA_END, FOOTER, METADATA, METADATA_INDEX,
+    SCHEMA, SUMMARY_OFFSET,
+};
+use std::io::{Read, Seek, SeekFrom, Write};
 /// The footer record: opcode, length, summary_start, summary_offset_start, summary_crc.
 const FOOTER_LEN: usize = 1 + 8 + 8 + 8 + 4;
 
@@ -38,6 +35,12 @@ struct Record {
 fn u32_at(bytes: &[u8], at: usize) -> Option<u32> {
     Some(u32::from_le_bytes(
         bytes.get(at..at.checked_add(4)?)?.try_into().ok()?,
+    ))
+}
+
+fn u16_at(bytes: &[u8], at: usize) -> Option<u16> {
+    Some(u16::from_le_bytes(
+        bytes.get(at..at.checked_add(2)?)?.try_into().ok()?,
     ))
 }
 
@@ -68,6 +71,50 @@ fn records(bytes: &[u8], from: usize, to: usize) -> Result<Vec<Record>, String> 
         at = end;
     }
     Ok(out)
+}
+
+/// Puts the summary section's schema and channel records of the finished MCAP
+/// `file` in id order, in place, and recomputes the summary CRC. The mcap
+/// writer emits them in a `HashMap`'s order, so two identical runs would
+/// otherwise differ in those bytes; each group keeps its length, so the
+/// summary offsets stay true.
+pub fn sort_summary(file: &mut std::fs::File) -> std::io::Result<()> {
+    let len = file.seek(SeekFrom::End(0))?;
+    let footer_at = len
+        .checked_sub((mcap::MAGIC.len() + FOOTER_LEN) as u64)
+        .ok_or_else(|| std::io::Error::other("not a finished MCAP"))?;
+    let mut footer = [0u8; FOOTER_LEN];
+    file.seek(SeekFrom::Start(footer_at))?;
+    file.read_exact(&mut footer)?;
+    let (Some(start), Some(offsets)) = (u64_at(&footer, 9), u64_at(&footer, 17)) else {
+        unreachable!("the footer holds both fields")
+    };
+    if footer[0] != FOOTER || start == 0 || start > offsets || offsets > footer_at {
+        return Ok(());
+    }
+    let mut tail = vec![0u8; (len - start) as usize - mcap::MAGIC.len()];
+    file.seek(SeekFrom::Start(start))?;
+    file.read_exact(&mut tail)?;
+    let groups = records(&tail, 0, (offsets - start) as usize).map_err(std::io::Error::other)?;
+    let mut sorted = tail.clone();
+    let mut at = 0;
+    for group in groups.chunk_by(|a, b| a.opcode == b.opcode) {
+        let mut group = group.to_vec();
+        if matches!(group[0].opcode, SCHEMA | CHANNEL) {
+            group.sort_by_key(|r| u16_at(&tail, r.body));
+        }
+        for r in group {
+            sorted[at..at + r.end - r.at].copy_from_slice(&tail[r.at..r.end]);
+            at += r.end - r.at;
+        }
+    }
+    let crc_at = sorted.len() - 4;
+    if u32_at(&sorted, crc_at) != Some(0) {
+        let crc = crc32fast::hash(&sorted[..crc_at]);
+        sorted[crc_at..].copy_from_slice(&crc.to_le_bytes());
+    }
+    file.seek(SeekFrom::Start(start))?;
+    file.write_all(&sorted)
 }
 
 /// Everything wrong with the file's framing; empty when it is sound.

@@ -47,19 +47,11 @@ pub fn log_writer(
 }
 
 /// Writes one job's log to `path` (replacing it atomically: a reader sees the old
-/// log or the complete new one).
+/// log or the complete new one); nothing for a job that made no robot (its
+/// report says why).
 pub fn write_job(path: &Path, out: &JobOutput) -> Result<(), Error> {
     let Some(robot) = &out.robot else {
-        return Err(Error::Io {
-            file: path.display().to_string(),
-            message: format!(
-                "nothing to log: {}",
-                out.report
-                    .error
-                    .as_deref()
-                    .unwrap_or("the job made no robot")
-            ),
-        });
+        return Ok(());
     };
     let s = &out.job.scenario;
     let runs: Vec<String> = out.trajectories.iter().map(|t| t.run.name()).collect();
@@ -356,7 +348,9 @@ pub fn write_recording(path: &Path, recording: &Recording) -> Result<(), Error> 
         })
         .map_err(fox)?;
     }
-    mcap.close().map_err(fox)?.commit()
+    mcap.close()
+        .map_err(fox)?
+        .commit_with(super::framing::sort_summary)
 }
 
 /// The ground under every path (centred on them, at least 0.5 m beyond

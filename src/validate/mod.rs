@@ -527,7 +527,8 @@ pub fn validate(
 
 /// As [`validate`], but once `stop` is set no further job starts: the running
 /// ones finish (and run `after_each`), and each job that never started is
-/// `None`.
+/// `None`. An I/O error from `after_each` (a log that cannot be written) is
+/// the run's error; any other is its job's.
 pub fn validate_until(
     jobs: &[Job],
     threads: usize,
@@ -575,12 +576,14 @@ pub fn validate_until(
     // few long multibody runs, which must not start last.
     let mut order: Vec<usize> = (0..jobs.len()).collect();
     order.sort_by(|&a, &b| estimated_cost(&jobs[b]).total_cmp(&estimated_cost(&jobs[a])));
+    // A log that cannot be written (a full disk) stops the run: no new job starts.
+    let failed = std::sync::Mutex::new(None);
     let mut outputs = pool.install(|| {
         order
             .par_iter()
             .with_max_len(1)
             .map(|&i| {
-                if stop.load(Ordering::SeqCst) {
+                if stop.load(Ordering::SeqCst) || failed.lock().is_ok_and(|f| f.is_some()) {
                     return (i, None);
                 }
                 let job = &jobs[i];
@@ -589,8 +592,14 @@ pub fn validate_until(
                 bar.set_prefix("running");
                 bar.set_message(job.name.clone());
                 let mut out = run_job(job, &|f| bar.set_position((f * 1000.0) as u64));
-                if let Some(Err(e)) = after_each.map(|f| f(&out)) {
-                    out.report.error.get_or_insert(e.to_string());
+                match after_each.map(|f| f(&out)) {
+                    Some(Err(e @ Error::Io { .. })) => {
+                        failed.lock().expect("no panic holds it").get_or_insert(e);
+                    }
+                    Some(Err(e)) => {
+                        out.report.error.get_or_insert(e.to_string());
+                    }
+                    _ => {}
                 }
                 bar.finish_and_clear();
                 bars.remove(&bar);
@@ -600,6 +609,9 @@ pub fn validate_until(
             .collect::<Vec<_>>()
     });
     overall.finish_and_clear();
+    if let Some(e) = failed.into_inner().expect("no panic holds it") {
+        return Err(e);
+    }
     outputs.sort_by_key(|(i, _)| *i);
     Ok(outputs.into_iter().map(|(_, o)| o).collect())
 }
