@@ -234,10 +234,14 @@ fn meshes_that_cannot_be_found_or_read_are_errors_that_name_them() {
         ("meshes/missing.stl", "no file at"),
         (
             "meshes/not_a_mesh.stl",
-            "not a readable STL, OBJ or COLLADA mesh",
+            "a binary STL of 19 bytes: expected at least its 84-byte header",
         ),
         ("meshes/flat.obj", "convex hull has no volume"),
         ("meshes/bad_accessor.dae", "the reader failed"),
+        (
+            "meshes/lying_count.stl",
+            "header claims 4000000000 triangles (200000000084 bytes), but it is 284 bytes",
+        ),
     ];
     for (file, says) in cases {
         let e = load_error(
@@ -251,6 +255,23 @@ fn meshes_that_cannot_be_found_or_read_are_errors_that_name_them() {
             "{file}: names the path: {e}"
         );
     }
+    // Special files are refused before they are read: a device, a /proc file.
+    let links = std::env::temp_dir().join(format!("monodrive-special-{}", std::process::id()));
+    std::fs::create_dir_all(&links).unwrap();
+    for (target, says) in [
+        (
+            "/dev/zero",
+            "is a character device: expected a regular file",
+        ),
+        ("/proc/self/status", "whose size is 0"),
+    ] {
+        let link = links.join("special.stl");
+        let _ = std::fs::remove_file(&link);
+        std::os::unix::fs::symlink(target, &link).unwrap();
+        let e = load_error(&one_mesh_urdf(&link, 1.0, 1e-3), "body.urdf", &defaults);
+        assert!(e.contains(says), "{target}: {e}");
+    }
+    std::fs::remove_dir_all(&links).unwrap();
     let relative = one_mesh_urdf(Path::new("cube.obj"), 1.0, 1e-3);
     let e = load_error(&relative, "<text>", &defaults);
     assert!(e.contains("relative"), "{e}");

@@ -250,6 +250,14 @@ fn bad_urdfs_are_rejected_with_file_element_and_expectation() {
         ),
         ("deep.urdf", "deep.urdf:8: XML: elements nested more than 64 deep"),
         (
+            "many_attributes.urdf",
+            "many_attributes.urdf:5: XML: an element with more than 256 attributes",
+        ),
+        (
+            "prismatic_no_limit.urdf",
+            "prismatic_no_limit.urdf:7: <joint> \"slide\": a prismatic joint without <limit>",
+        ),
+        (
             "xmlns_prefix.urdf",
             "xmlns_prefix.urdf:2: <robot>: declares the reserved prefix xmlns",
         ),
@@ -355,6 +363,15 @@ fn oversized_urdfs_are_refused_before_they_are_built() {
     );
     let e = refusal(&deep, "deep.urdf");
     assert!(e.contains("nested more than 64 deep"), "{e}");
+    // 200,000 attributes on one tag (1.4 MB) took minutes in roxmltree's
+    // duplicate check: refused by the linear pre-scan.
+    let attributes: Vec<String> = (0..200_000).map(|i| format!("a{i}=\"1\"")).collect();
+    let many = format!(
+        "<robot name=\"m\"><link name=\"a\" {}/></robot>",
+        attributes.join(" ")
+    );
+    let e = refusal(&many, "many.urdf");
+    assert!(e.contains("more than 256 attributes"), "{e}");
     // Beyond the size bound, refused without parsing.
     let huge = format!("<robot name=\"huge\">{}</robot>", " ".repeat(65 << 20));
     let e = refusal(&huge, "huge.urdf");

@@ -397,6 +397,7 @@ pub fn load_urdf_file(path: &Path, options: &LoadOptions) -> Result<LoadedRobot,
 /// are resolved from `options.urdf_dir`.
 pub fn load_urdf_str(text: &str, file: &str, options: &LoadOptions) -> Result<LoadedRobot, Error> {
     let xml = UrdfXml::parse(text, file, options.allow_large)?;
+    xml.check_limits()?;
     let robot = urdf_rs::read_from_string(text).map_err(|e| Error::Urdf {
         file: file.to_string(),
         line: None,

@@ -107,7 +107,7 @@ impl<'a> MeshSource<'a> {
                 }
             }
         };
-        if path.is_file() {
+        if path.exists() {
             Ok(path)
         } else {
             Err(format!(

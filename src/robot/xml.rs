@@ -165,6 +165,28 @@ impl<'a> UrdfXml<'a> {
         })
     }
 
+    /// Refuses a revolute or prismatic joint without `<limit>`: URDF requires
+    /// one, and urdf-rs would read its absence as limits of zero.
+    pub fn check_limits(&self) -> Result<(), Error> {
+        let unlimited = self.doc.root_element().children().find(|n| {
+            n.has_tag_name("joint")
+                && matches!(n.attribute("type"), Some("revolute" | "prismatic"))
+                && !n.children().any(|c| c.has_tag_name("limit"))
+        });
+        match unlimited {
+            None => Ok(()),
+            Some(joint) => Err(self.error_at(
+                Some(self.doc.text_pos_at(joint.range().start).row),
+                "joint",
+                joint.attribute("name").unwrap_or_default(),
+                format!(
+                    "a {} joint without <limit>: expected <limit effort=… velocity=…> (URDF requires it; a continuous joint has none)",
+                    joint.attribute("type").unwrap_or_default()
+                ),
+            )),
+        }
+    }
+
     /// The line of `<tag name="name">`, if present.
     pub fn line_of(&self, tag: &str, name: &str) -> Option<u32> {
         self.doc
