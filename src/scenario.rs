@@ -593,6 +593,35 @@ pub fn file_stem(name: &str) -> String {
         .collect()
 }
 
+/// The largest scenario file \[bytes\] (the catalog's largest is 2.4 KiB), and
+/// the longest `thesis` or `note`: each of a grid's cells holds both, so a
+/// 4 MiB note over 1,000 cells took 7 GB.
+const MAX_SCENARIO_BYTES: usize = 256 << 10;
+const MAX_NOTE_BYTES: usize = 16 << 10;
+
+/// Refuses a scenario text over [`MAX_SCENARIO_BYTES`], and (once read) a
+/// `thesis` or `note` over [`MAX_NOTE_BYTES`].
+fn check_text_sizes(text: &str, read: Option<&Scenario>) -> Result<(), String> {
+    if text.len() > MAX_SCENARIO_BYTES {
+        return Err(format!(
+            "{} bytes: expected a scenario file of at most {MAX_SCENARIO_BYTES}",
+            text.len()
+        ));
+    }
+    for (field, value) in read
+        .iter()
+        .flat_map(|s| [("thesis", &s.thesis), ("note", &s.note)])
+    {
+        if value.len() > MAX_NOTE_BYTES {
+            return Err(format!(
+                "{field}: {} bytes, expected at most {MAX_NOTE_BYTES}",
+                value.len()
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Refuses a name with control characters (an ANSI escape would be printed raw
 /// to the terminal) or none at all.
 fn printable_name(field: &str, name: &str) -> Result<(), String> {
@@ -654,7 +683,9 @@ impl Scenario {
             file: file.to_string(),
             message,
         };
+        check_text_sizes(text, None).map_err(toml_error)?;
         let mut base: Scenario = toml::from_str(text).map_err(|e| toml_error(e.to_string()))?;
+        check_text_sizes(text, Some(&base)).map_err(toml_error)?;
         base.allow_large |= allow_large;
         base.check(file).map_err(|m| toml_error(m.to_string()))?;
         printable_name("name", &base.name).map_err(toml_error)?;

@@ -638,8 +638,13 @@ fn the_sweeps_parse_into_their_grids() {
         .iter()
         .find(|j| j.name == "sweep-speed-d-feet[feet-8-alpha_rate-10-d-0.05]")
         .unwrap();
-    // The later [[grid.where]] wins: alpha_rate = 10's 8 substeps over feet = 8's 4.
+    // alpha_rate = 10's rule gives 8 substeps; feet = 8's 4 apply at the slower rates.
     assert_eq!(fast_coarse.scenario.dynamic.as_ref().unwrap().substeps, 8);
+    let slow_coarse = jobs
+        .iter()
+        .find(|j| j.name == "sweep-speed-d-feet[feet-8-alpha_rate-3-d-0.05]")
+        .unwrap();
+    assert_eq!(slow_coarse.scenario.dynamic.as_ref().unwrap().substeps, 4);
 }
 
 #[test]

@@ -10,7 +10,15 @@
 //! [[grid.where]]                 # every cell with alpha_rate = 10
 //! alpha_rate = 10
 //! dynamic = { duration = 2.0, substeps = 8 }
+//!
+//! [[grid.where]]                 # the cells with d = 0.15 at 0.3 or 1 rad/s²
+//! d = 0.15
+//! alpha_rate = [0.3, 1]
+//! dynamic = { pgs_iterations = 8 }
 //! ```
+//!
+//! Two rules may apply to one cell, but not both set one field there: which
+//! would win is refused rather than left to the order of the file.
 //!
 //! Axes run in the file's order, the last fastest. An axis is `d`,
 //! `alpha_rate`, a `[dynamic]` solver or time field, or any robot parameter.
@@ -120,9 +128,10 @@ fn parse_axis(name: &str, value: &toml::Value, scenario: &toml::Table) -> Result
     })
 }
 
-/// A `[[grid.where]]` table: conditions on axes, and what to override there.
+/// A `[[grid.where]]` table: conditions on axes (each a value of the axis,
+/// or a list of them), and what to override there.
 struct Rule {
-    when: Vec<(usize, f64)>,
+    when: Vec<(usize, Vec<f64>)>,
     overrides: toml::Table,
     /// The dotted paths of the fields it sets (`dynamic.duration`).
     sets: Vec<String>,
@@ -158,14 +167,20 @@ fn parse_rule(i: usize, table: &toml::Value, axes: &[Axis]) -> Result<Rule, Stri
     for (key, value) in table {
         match axes.iter().position(|a| a.name == *key) {
             Some(a) => {
-                let x = number(value)
-                    .filter(|x| axes[a].values.iter().any(|v| number(v) == Some(*x)))
-                    .ok_or_else(|| {
-                        at(format!(
-                            "`{key}` = {value}: expected one of the axis' values"
-                        ))
-                    })?;
-                rule.when.push((a, x));
+                let listed = match value {
+                    toml::Value::Array(list) => list.iter().collect(),
+                    one => vec![one],
+                };
+                let on_axis = |v: &toml::Value| {
+                    number(v).filter(|x| axes[a].values.iter().any(|w| number(w) == Some(*x)))
+                };
+                let xs: Option<Vec<f64>> = listed.into_iter().map(on_axis).collect();
+                let xs = xs.filter(|xs| !xs.is_empty()).ok_or_else(|| {
+                    at(format!(
+                        "`{key}` = {value}: expected one of the axis' values, or a list of them"
+                    ))
+                })?;
+                rule.when.push((a, xs));
             }
             None if NOT_OVERRIDABLE.contains(&key.as_str()) => {
                 return Err(at(format!(
@@ -217,15 +232,18 @@ pub fn cells(grid: &toml::Table, scenario: &toml::Table, cap: usize) -> Result<V
     };
     let count = axes
         .iter()
-        .try_fold(1usize, |n, a| n.checked_mul(a.values.len()))
-        .filter(|&n| n <= cap)
-        .ok_or_else(|| {
-            let product: Vec<String> = axes.iter().map(|a| a.values.len().to_string()).collect();
-            format!(
-                "[grid]: {} cells, expected at most {cap} (allow_large = true or --allow-large lifts the cap 100-fold)",
-                product.join(" × ")
-            )
-        })?;
+        .try_fold(1usize, |n, a| n.checked_mul(a.values.len()));
+    if count.is_none_or(|n| n > cap) {
+        let product: Vec<String> = axes.iter().map(|a| a.values.len().to_string()).collect();
+        let count = count.map_or_else(
+            || format!("{} (more than {}) cells", product.join(" × "), usize::MAX),
+            |n| format!("{n} cells"),
+        );
+        return Err(format!(
+            "[grid]: {count}, expected at most {cap} (allow_large = true or --allow-large lifts the cap 100-fold)"
+        ));
+    }
+    let count = count.expect("checked");
     (0..count).map(|n| cell(&axes, &rules, n)).collect()
 }
 
@@ -249,7 +267,11 @@ fn cell(axes: &[Axis], rules: &[Rule], mut n: usize) -> Result<Cell, String> {
     let name = name.join("-");
     let mut set_by: Vec<(&str, usize)> = Vec::new();
     for (i, rule) in rules.iter().enumerate() {
-        if !rule.when.iter().all(|&(a, x)| coordinates[a].1 == x) {
+        if !rule
+            .when
+            .iter()
+            .all(|(a, xs)| xs.contains(&coordinates[*a].1))
+        {
             continue;
         }
         for field in &rule.sets {
