@@ -382,3 +382,123 @@ fn a_second_interrupt_exits_at_once_and_leaves_the_previous_run_as_it_was() {
     assert!(!out.join(".monodrive-staging").exists());
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+#[test]
+fn two_identical_runs_write_byte_identical_logs() {
+    // The mcap writer emits the summary's schemas and channels in a HashMap's
+    // order; monodrive sorts them, so the bytes depend only on the run.
+    let (a, b) = (scratch("same-a"), scratch("same-b"));
+    for out in [&a, &b] {
+        assert!(run_small(out).status.success());
+    }
+    let read = |d: &Path| std::fs::read(d.join("logs/small.mcap")).unwrap();
+    assert!(read(&a) == read(&b), "the logs differ");
+    assert!(log_is_valid(&a.join("logs/small.mcap")));
+    for d in [a, b] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
+
+/// Names of every file under `dir` (lock and manifest aside), with the bytes
+/// of the logs and plots (the reports carry wall times).
+fn published(dir: &Path) -> Vec<(PathBuf, Option<Vec<u8>>)> {
+    snapshot(dir)
+        .into_iter()
+        .filter(|(p, _)| !p.ends_with(".monodrive-manifest"))
+        .map(|(p, bytes)| {
+            let keep = p.extension().is_some_and(|e| e == "mcap" || e == "svg");
+            (
+                p.strip_prefix(dir).unwrap().to_path_buf(),
+                keep.then_some(bytes),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn a_run_killed_at_any_instant_leaves_the_old_outputs_or_the_new_ones() {
+    const OTHER: &str = "tests/data/scenarios/good/static.toml";
+    let run = |scenario: &str, out: &Path| {
+        Command::new(env!("CARGO_BIN_EXE_monodrive"))
+            .args(["run", scenario, "--quiet", "--out", out.to_str().unwrap()])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap()
+    };
+    let (old_dir, new_dir) = (scratch("kill-old"), scratch("kill-new"));
+    assert!(run(SMALL, &old_dir).wait().unwrap().success());
+    let started = std::time::Instant::now();
+    assert!(run(OTHER, &new_dir).wait().unwrap().success());
+    let took = started.elapsed();
+    let (old, new) = (published(&old_dir), published(&new_dir));
+    let mut outcomes = [0usize; 2];
+    for k in 0..24 {
+        let out = scratch("kill");
+        assert!(run(SMALL, &out).wait().unwrap().success());
+        let mut child = run(OTHER, &out);
+        std::thread::sleep(took.mul_f64(0.2 + 1.0 * k as f64 / 24.0));
+        let _ = child.kill();
+        let _ = child.wait();
+        // What the next run does first: finish a committed publish, clear the rest.
+        let lock = monodrive::output::OutputLock::acquire(&out).unwrap();
+        drop(monodrive::output::Staging::start(&out).unwrap());
+        drop(lock);
+        let now = published(&out);
+        let which = [&old, &new].iter().position(|o| **o == now);
+        let names: Vec<_> = now.iter().map(|(p, _)| p.clone()).collect();
+        let which = which
+            .unwrap_or_else(|| panic!("kill {k}: neither the old outputs nor the new: {names:?}"));
+        outcomes[which] += 1;
+        std::fs::remove_dir_all(&out).unwrap();
+    }
+    eprintln!(
+        "24 kills: {} left the old outputs, {} the new",
+        outcomes[0], outcomes[1]
+    );
+    assert!(
+        outcomes[1] > 0,
+        "no kill came after the run finished: {outcomes:?}"
+    );
+    for d in [old_dir, new_dir] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
+
+#[test]
+fn symlinked_folders_and_manifest_in_out_are_refused_and_their_targets_untouched() {
+    let out = scratch("symlinked");
+    let elsewhere = scratch("symlinked-target");
+    std::fs::write(elsewhere.join("small.mcap"), "the user's own").unwrap();
+    std::fs::write(elsewhere.join("precious.txt"), "keep").unwrap();
+    for (name, target) in [
+        ("logs", elsewhere.clone()),
+        ("plots", elsewhere.clone()),
+        (".monodrive-manifest", elsewhere.join("precious.txt")),
+    ] {
+        let link = out.join(name);
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        let refused = run_small(&out);
+        let stderr = String::from_utf8_lossy(&refused.stderr);
+        assert_eq!(refused.status.code(), Some(1), "{name}: {stderr}");
+        assert!(
+            stderr.contains(&link.display().to_string()) && stderr.contains("is a symlink"),
+            "{name}: {stderr}"
+        );
+        std::fs::remove_file(&link).unwrap();
+    }
+    assert_eq!(
+        std::fs::read_to_string(elsewhere.join("small.mcap")).unwrap(),
+        "the user's own"
+    );
+    assert_eq!(
+        std::fs::read_to_string(elsewhere.join("precious.txt")).unwrap(),
+        "keep"
+    );
+    assert_eq!(std::fs::read_dir(&elsewhere).unwrap().count(), 2);
+    assert!(run_small(&out).status.success());
+    for d in [out, elsewhere] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}

@@ -86,8 +86,10 @@ fn files(dir: &Path) -> Vec<String> {
     for sub in ["", "plots", "logs"] {
         for e in std::fs::read_dir(dir.join(sub)).unwrap() {
             let e = e.unwrap();
-            if e.file_type().unwrap().is_file() {
-                out.push(format!("{sub}/{}", e.file_name().to_string_lossy()));
+            // Dot files are the run's bookkeeping (lock, manifest), not its outputs.
+            let name = e.file_name().to_string_lossy().into_owned();
+            if e.file_type().unwrap().is_file() && !name.starts_with('.') {
+                out.push(Path::new(sub).join(name).display().to_string());
             }
         }
     }
@@ -291,7 +293,7 @@ fn a_tampered_shard_is_refused_and_nothing_outside_out_is_touched() {
         &out,
         &["record 7: expected an index below the run's 1 jobs"],
     );
-    edit(&|r| r.records[0].1.job.scenario.duration *= 2.0);
+    edit(&|r| r.records[0].1.job.scenario.note.push_str(" (edited)"));
     refused_alone(&tampered, &out, &["is not job 0 of the run"]);
     // A damaged log, and a plot that is a symlink out of the shard.
     let copy = |to: &Path| {

@@ -208,13 +208,18 @@ impl ShardResult {
                 format!("cannot read {SHARD_FILE} ({e}): expected the --out of a `validate --shard K/N` run that finished"),
             )
         })?;
+        Self::decode(&bytes, dir)
+    }
+
+    /// Decodes the bytes of `dir`'s [`SHARD_FILE`], checked as [`Self::read`] says.
+    pub fn decode(bytes: &[u8], dir: &Path) -> Result<Self, Error> {
         let not_a_shard = |why: String| {
             refuse(
                 dir,
                 format!("{SHARD_FILE} is not a monodrive shard ({why})"),
             )
         };
-        let body = unseal(&bytes).map_err(not_a_shard)?;
+        let body = unseal(bytes).map_err(not_a_shard)?;
         let mut reader = body;
         let file: ShardFile =
             ciborium::from_reader(&mut reader).map_err(|e| not_a_shard(e.to_string()))?;
