@@ -81,20 +81,22 @@ fn a_second_run_into_a_held_directory_is_refused_and_a_released_lock_taken() {
     std::fs::remove_dir_all(&out).unwrap();
 }
 
+/// `monodrive run SCENARIO --quiet --out OUT` started in the background, its
+/// stderr piped.
+fn spawn_run(scenario: &str, out: &Path) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_monodrive"))
+        .args(["run", scenario, "--quiet", "--out", out.to_str().unwrap()])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
 /// Starts `runs` runs together on one `--out`: how many exited 0 and how
 /// many were refused as the directory being in use (anything else fails).
 fn race(out: &Path, runs: usize) -> (usize, usize) {
-    let children: Vec<_> = (0..runs)
-        .map(|_| {
-            Command::new(env!("CARGO_BIN_EXE_monodrive"))
-                .args(["run", SMALL, "--quiet", "--out", out.to_str().unwrap()])
-                .current_dir(env!("CARGO_MANIFEST_DIR"))
-                .stdout(std::process::Stdio::null())
-                .stderr(std::process::Stdio::piped())
-                .spawn()
-                .unwrap()
-        })
-        .collect();
+    let children: Vec<_> = (0..runs).map(|_| spawn_run(SMALL, out)).collect();
     let (mut ran, mut refused) = (0, 0);
     for child in children {
         let done = child.wait_with_output().unwrap();
@@ -418,15 +420,7 @@ fn published(dir: &Path) -> Vec<(PathBuf, Option<Vec<u8>>)> {
 #[test]
 fn a_run_killed_at_any_instant_leaves_the_old_outputs_or_the_new_ones() {
     const OTHER: &str = "tests/data/scenarios/good/static.toml";
-    let run = |scenario: &str, out: &Path| {
-        Command::new(env!("CARGO_BIN_EXE_monodrive"))
-            .args(["run", scenario, "--quiet", "--out", out.to_str().unwrap()])
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .stdout(std::process::Stdio::null())
-            .stderr(std::process::Stdio::null())
-            .spawn()
-            .unwrap()
-    };
+    let run = spawn_run;
     let (old_dir, new_dir) = (scratch("kill-old"), scratch("kill-new"));
     assert!(run(SMALL, &old_dir).wait().unwrap().success());
     let started = std::time::Instant::now();
