@@ -23,6 +23,9 @@ fi
 if [ -z "$(ls "$SEEDS/merge")" ]; then
   cargo run --release --quiet -- validate --scenarios tests/data/scenarios/good/small.toml --shard 0/1 --quiet --out "$SEEDS/shard"
   cp "$SEEDS/shard/shard.cbor" "$SEEDS/merge/"
+  # The body alone: the target also tries each input sealed (magic and checksum put right).
+  python3 -c 'import sys; b = open(sys.argv[1], "rb").read(); open(sys.argv[2], "wb").write(b[8:-4])' \
+    "$SEEDS/shard/shard.cbor" "$SEEDS/merge/body.cbor"
 fi
 for t in $TARGETS; do
   mkdir -p "fuzz/corpus/$t"

@@ -25,7 +25,15 @@ pub fn read_capped(path: &Path, cap: u64) -> io::Result<Vec<u8>> {
         .open(path)?;
     let size = regular_size(&file.metadata()?, cap)?;
     let mut bytes = Vec::with_capacity(size as usize);
-    file.take(size + 1).read_to_end(&mut bytes)?;
+    if let Err(e) = file.take(size + 1).read_to_end(&mut bytes) {
+        // /proc/self/pagemap: size 0, and a read of one byte is EINVAL.
+        return Err(match size {
+            0 => refused(format!(
+                "cannot be read ({e}) and its size is 0: expected a regular file (a /proc file?)"
+            )),
+            _ => e,
+        });
+    }
     if bytes.len() as u64 != size {
         return Err(refused(format!(
             "read {}{} bytes from a file whose size is {size}: expected a regular file that does not change while read (a /proc file?)",
@@ -96,6 +104,10 @@ mod tests {
         for (path, says) in [
             ("/dev/zero", "a character device"),
             ("/proc/self/status", "whose size is 0"),
+            (
+                "/proc/self/pagemap",
+                "its size is 0: expected a regular file",
+            ),
             ("/", "a directory"),
         ] {
             let e = read_capped(Path::new(path), 1 << 20).unwrap_err();
