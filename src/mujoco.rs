@@ -10,11 +10,10 @@
 //! so the drive is defined once; MuJoCo steps and senses the same [`State`]
 //! fields as the Rapier multibody, in the same frames ([`crate::frames`]).
 
-use crate::control::{Inputs, MotorLaw, ServoGains};
+use crate::control::{Inputs, ServoGains};
 use crate::error::Error;
 use crate::multibody::{rest_pose, Settings};
 use crate::robot::Robot;
-use crate::scenario::DynamicSpec;
 use crate::state::State;
 use serde::Deserialize;
 use std::io::Write;
@@ -50,18 +49,6 @@ pub const MAX_STEPS: usize = 2_000_000;
 
 /// The runner: the model, the sensors and the request loop.
 const ENGINE: &str = include_str!("mujoco/engine.py");
-
-/// Why MuJoCo cannot run a dynamic job's drive, or None when it can.
-pub fn unsupported(spec: &DynamicSpec) -> Option<&'static str> {
-    if !matches!(spec.law, MotorLaw::Thesis { .. }) {
-        return Some(
-            "the runner drives the thesis' motor law only (computed torque needs γ in the loop)",
-        );
-    }
-    spec.push
-        .is_some()
-        .then_some("the runner does not apply pushes")
-}
 
 /// A Python with `mujoco`, found and probed.
 #[derive(Debug, Clone)]
@@ -177,7 +164,7 @@ impl MuJoCo {
         let (mut motor, mut slide) = (Vec::with_capacity(steps), Vec::with_capacity(steps));
         for k in 0..steps {
             let t = k as f64 * DT;
-            // The thesis' law does not read γ (`unsupported`).
+            // The thesis' law does not read γ (`DynamicSpec::mujoco_cannot_run`).
             let gains = inputs.law.gains(inputs.alpha.eval(t), 0.0, &pendulum);
             motor.push(gains.position_control());
             let carriage = inputs.carriage.eval(t);

@@ -175,6 +175,19 @@ pub struct DynamicSpec {
 }
 
 impl DynamicSpec {
+    /// Why MuJoCo's runner (`src/mujoco/engine.py`) cannot run this drive, or
+    /// None when it can: it sends the thesis' law's controls ahead, unpushed.
+    pub fn mujoco_cannot_run(&self) -> Option<&'static str> {
+        if !matches!(self.law, MotorLaw::Thesis { .. }) {
+            return Some(
+                "the runner drives the thesis' motor law only (computed torque needs γ in the loop)",
+            );
+        }
+        self.push
+            .is_some()
+            .then_some("the runner does not apply pushes")
+    }
+
     /// The spec of start phase `k` of [`Self::phases`]: the motor's ramp
     /// starts k/K of a foot pitch's time (2π/N over the ramp's rate) later,
     /// so the window ends at another point of the walk from foot to foot.
@@ -809,10 +822,10 @@ impl Scenario {
     /// the multibody, the same claim against MuJoCo, and MuJoCo against the
     /// multibody by the same bounds (the cross-engine difference), all
     /// reported and not held to a verdict ([`Expected::Report`]). Only where
-    /// MuJoCo can run the drive ([`crate::mujoco::unsupported`]).
+    /// MuJoCo can run the drive ([`DynamicSpec::mujoco_cannot_run`]).
     pub fn add_second_engine(&mut self) {
         let Some(spec) = &self.dynamic else { return };
-        if crate::mujoco::unsupported(spec).is_some() {
+        if spec.mujoco_cannot_run().is_some() {
             return;
         }
         let report = |c: &Comparison, model: &str, against: &str, why: String| Comparison {

@@ -231,7 +231,7 @@ impl BoundaryFinding {
     }
 
     /// The claim's first bounded metric at each probe: (x, mean, min, max), and its bound.
-    fn errors(&self) -> (Vec<(f64, f64, f64, f64)>, f64) {
+    pub(super) fn errors(&self) -> (Vec<(f64, f64, f64, f64)>, f64) {
         let mut bound = f64::NAN;
         let points = self
             .envelope
@@ -250,36 +250,6 @@ impl BoundaryFinding {
             })
             .collect();
         (points, bound)
-    }
-
-    /// Draws the error against the axis, the phases' range and the bound, into `dir`.
-    pub fn draw(&self, dir: &std::path::Path) -> Result<String, Error> {
-        let (points, bound) = self.errors();
-        let verdict = |x: f64| {
-            self.envelope
-                .probe(x)
-                .map_or(String::new(), |p| p.judgement.verdict.as_str().to_string())
-        };
-        let series = |label: &str, f: fn(&(f64, f64, f64, f64)) -> f64| super::plots::Series {
-            label: label.into(),
-            points: points.iter().map(|p| ((p.0, f(p)), verdict(p.0))).collect(),
-        };
-        let file = self.plot();
-        super::plots::log_x_scatter(
-            &dir.join(&file),
-            &format!(
-                "{}: {} along {}",
-                self.scenario, self.claim, self.envelope.axis
-            ),
-            (&self.envelope.axis, "error (relative)"),
-            &[
-                series("mean over the phases", |p| p.1),
-                series("smallest phase", |p| p.2),
-                series("largest phase", |p| p.3),
-            ],
-            Some(("the claim's bound", bound)),
-        )?;
-        Ok(file)
     }
 }
 

@@ -220,7 +220,7 @@ pub fn findings(outputs: &[JobRecord]) -> Findings {
         median_ratio,
         variants,
         maps: maps(outputs),
-        ledger: super::ledger::finding(outputs, &boundaries),
+        ledger: super::ledger::finding(outputs, edge_ledger(&boundaries)),
         boundaries,
     }
 }
@@ -642,4 +642,17 @@ pub fn axis_label(axis: &str) -> String {
             _ => axis.to_string(),
         },
     }
+}
+
+/// The ledger at the first boundary's far probe (the last that passes):
+/// (scenario, `axis = value`, ledger).
+fn edge_ledger(
+    boundaries: &[super::envelope::BoundaryFinding],
+) -> Option<(String, String, super::ledger::Ledger)> {
+    boundaries.iter().find_map(|b| {
+        let (_, far) = b.envelope.boundary.pass_edge?;
+        let probe = b.envelope.probe(far)?;
+        let at = format!("{} = {}", b.envelope.axis, super::format::number(far));
+        Some((b.scenario.clone(), at, probe.ledger.clone()?))
+    })
 }

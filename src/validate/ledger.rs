@@ -225,22 +225,17 @@ pub const OPERATING_POINT: &str = "fig-4.2a";
 /// How close to 1 a factor must be for its assumption to count as holding.
 pub const HOLDS: f64 = 0.05;
 
-/// The ledger finding of a run's records and boundaries.
+/// The ledger finding of a run's records, with `edge` the ledger at a
+/// boundary's far probe ([`LedgerFinding::edge`]).
 pub fn finding(
     records: &[super::JobRecord],
-    boundaries: &[super::envelope::BoundaryFinding],
+    edge: Option<(String, String, Ledger)>,
 ) -> LedgerFinding {
     let runs: Vec<(String, Ledger)> = records
         .iter()
         .filter_map(|r| Some((r.report.name.clone(), r.report.ledger.clone()?)))
         .collect();
     let operating_point = runs.iter().find(|(n, _)| n == OPERATING_POINT).cloned();
-    let edge = boundaries.iter().find_map(|b| {
-        let (_, far) = b.envelope.boundary.pass_edge?;
-        let probe = b.envelope.probe(far)?;
-        let at = format!("{} = {}", b.envelope.axis, super::format::number(far));
-        Some((b.scenario.clone(), at, probe.ledger.clone()?))
-    });
     LedgerFinding {
         operating_point,
         runs,

@@ -890,6 +890,34 @@ fn draw_ledger(path: &Path, bars: &[(String, f64, Option<f64>)]) -> Result<(), E
     root.present().map_err(e)
 }
 
+/// Draws a boundary's error against its axis, the phases' range and the claim's
+/// bound, into `dir`; returns the file name.
+pub fn boundary_plot(dir: &Path, b: &super::envelope::BoundaryFinding) -> Result<String, Error> {
+    let (points, bound) = b.errors();
+    let verdict = |x: f64| {
+        b.envelope
+            .probe(x)
+            .map_or(String::new(), |p| p.judgement.verdict.as_str().to_string())
+    };
+    let series = |label: &str, f: fn(&(f64, f64, f64, f64)) -> f64| Series {
+        label: label.into(),
+        points: points.iter().map(|p| ((p.0, f(p)), verdict(p.0))).collect(),
+    };
+    let file = b.plot();
+    log_x_scatter(
+        &dir.join(&file),
+        &format!("{}: {} along {}", b.scenario, b.claim, b.envelope.axis),
+        (&b.envelope.axis, "error (relative)"),
+        &[
+            series("mean over the phases", |p| p.1),
+            series("smallest phase", |p| p.2),
+            series("largest phase", |p| p.3),
+        ],
+        Some(("the claim's bound", bound)),
+    )?;
+    Ok(file)
+}
+
 #[cfg(test)]
 mod test {
     #[test]

@@ -113,7 +113,7 @@ pub fn write(
         manifest.add(Path::new("plots").join(chart));
     }
     for b in &findings.boundaries {
-        manifest.add(Path::new("plots").join(b.draw(&plot_dir)?));
+        manifest.add(Path::new("plots").join(plots::boundary_plot(&plot_dir, b)?));
     }
     if !findings.turn_ratios.is_empty() {
         let chart = plots::turning_chart(&plot_dir, &findings.turn_ratios)?;

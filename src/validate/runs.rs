@@ -238,7 +238,7 @@ fn run_mujoco(
     let duration = spec
         .multibody_duration
         .map_or(duration, |d| d.min(duration));
-    let run = match crate::mujoco::unsupported(spec) {
+    let run = match spec.mujoco_cannot_run() {
         Some(why) => Err(why.to_string()),
         None => crate::mujoco::MuJoCo::shared().and_then(|engine| {
             engine
