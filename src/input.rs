@@ -10,8 +10,8 @@ use std::io::{self, Read};
 use std::os::unix::fs::{FileTypeExt, OpenOptionsExt};
 use std::path::Path;
 
-/// The largest scenario, parameter, calibration or baseline file read
-/// \[bytes\]: the catalog's largest is 52 KiB.
+/// The largest parameter, calibration or baseline file read
+/// \[bytes\]: the catalog's baseline is 52 KiB.
 pub const MAX_TEXT_BYTES: u64 = 4 << 20;
 
 /// The bytes of the regular file at `path` (symlinks followed), at most `cap`.
@@ -48,13 +48,6 @@ pub fn read_capped(path: &Path, cap: u64) -> io::Result<Vec<u8>> {
 pub fn read_text_capped(path: &Path, cap: u64) -> io::Result<String> {
     String::from_utf8(read_capped(path, cap)?)
         .map_err(|e| refused(format!("expected UTF-8 text: {e}")))
-}
-
-/// The size of the regular file at `path` (symlinks followed), refused when
-/// it is another kind of file or larger than `cap`: for a reader that must
-/// open the file itself (plotters, mesh-loader's OBJ materials).
-pub fn regular_file_size(path: &Path, cap: u64) -> io::Result<u64> {
-    regular_size(&std::fs::metadata(path)?, cap)
 }
 
 fn regular_size(meta: &Metadata, cap: u64) -> io::Result<u64> {

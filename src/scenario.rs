@@ -609,7 +609,7 @@ pub fn file_stem(name: &str) -> String {
 /// The largest scenario file \[bytes\] (the catalog's largest is 2.4 KiB), and
 /// the longest `thesis` or `note`: each of a grid's cells holds both, so a
 /// 4 MiB note over 1,000 cells took 7 GB.
-const MAX_SCENARIO_BYTES: usize = 256 << 10;
+pub(crate) const MAX_SCENARIO_BYTES: usize = 256 << 10;
 const MAX_NOTE_BYTES: usize = 16 << 10;
 
 /// Refuses a scenario text over [`MAX_SCENARIO_BYTES`], and (once read) a

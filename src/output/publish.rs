@@ -243,23 +243,30 @@ fn remove_if_published(out: &Path, entry: &Entry) -> Result<(), Error> {
     }
 }
 
+/// The folders between `out` and the file `rel`, outermost first.
+fn folders_to(out: &Path, rel: &Path) -> Vec<PathBuf> {
+    let mut folders: Vec<PathBuf> = rel
+        .parent()
+        .into_iter()
+        .flat_map(Path::ancestors)
+        .filter(|p| !p.as_os_str().is_empty())
+        .map(|p| out.join(p))
+        .collect();
+    folders.reverse();
+    folders
+}
+
 /// Whether every folder between `out` and `rel` is a directory, not a symlink.
 fn parents_are_own(out: &Path, rel: &Path) -> bool {
-    let mut at = out.to_path_buf();
-    let folders: Vec<_> = rel.components().collect();
-    folders[..folders.len().saturating_sub(1)].iter().all(|c| {
-        at.push(c);
-        at.symlink_metadata().is_ok_and(|m| m.is_dir())
-    })
+    folders_to(out, rel)
+        .iter()
+        .all(|at| at.symlink_metadata().is_ok_and(|m| m.is_dir()))
 }
 
 /// Creates the folders between `out` and `rel` that are missing; an error if
 /// one is a symlink or not a directory.
 fn own_parent(out: &Path, rel: &Path) -> Result<(), Error> {
-    let mut at = out.to_path_buf();
-    let folders: Vec<_> = rel.components().collect();
-    for c in &folders[..folders.len().saturating_sub(1)] {
-        at.push(c);
+    for at in folders_to(out, rel) {
         match at.symlink_metadata() {
             Ok(m) if m.is_dir() => {}
             Ok(_) => return Err(not_own(&at)),

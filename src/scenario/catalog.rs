@@ -164,7 +164,7 @@ pub fn select(pattern: Option<&str>, options: Options) -> Result<Vec<Job>, Error
 pub fn load_files(paths: &[std::path::PathBuf], options: Options) -> Result<Vec<Job>, Error> {
     let mut jobs = Vec::new();
     for path in paths {
-        let text = crate::input::read_text_capped(path, crate::input::MAX_TEXT_BYTES)
+        let text = crate::input::read_text_capped(path, super::MAX_SCENARIO_BYTES as u64)
             .map_err(|e| Error::io(path, e))?;
         jobs.extend(Scenario::parse_with(
             &text,
