@@ -429,11 +429,18 @@ fn a_run_killed_at_any_instant_leaves_the_old_outputs_or_the_new_ones() {
     let took = started.elapsed();
     let (old, new) = (published(&old_dir), published(&new_dir));
     let mut outcomes = [0usize; 2];
-    for k in 0..24 {
+    // 24 instants spread over the run as timed once, then later ones until a
+    // kill lands after the publish: a loaded machine runs slower than it timed.
+    let fractions = (0..24).map(|k| 0.2 + k as f64 / 24.0);
+    let later = (1..=8).map(|k| 1.2 * 1.5f64.powi(k));
+    for (k, fraction) in fractions.chain(later).enumerate() {
+        if k >= 24 && outcomes[1] > 0 {
+            break;
+        }
         let out = scratch("kill");
         assert!(run(SMALL, &out).wait().unwrap().success());
         let mut child = run(OTHER, &out);
-        std::thread::sleep(took.mul_f64(0.2 + 1.0 * k as f64 / 24.0));
+        std::thread::sleep(took.mul_f64(fraction));
         let _ = child.kill();
         let _ = child.wait();
         // What the next run does first: finish a committed publish, clear the rest.
@@ -449,12 +456,14 @@ fn a_run_killed_at_any_instant_leaves_the_old_outputs_or_the_new_ones() {
         std::fs::remove_dir_all(&out).unwrap();
     }
     eprintln!(
-        "24 kills: {} left the old outputs, {} the new",
-        outcomes[0], outcomes[1]
+        "{} kills: {} left the old outputs, {} the new",
+        outcomes[0] + outcomes[1],
+        outcomes[0],
+        outcomes[1]
     );
     assert!(
-        outcomes[1] > 0,
-        "no kill came after the run finished: {outcomes:?}"
+        outcomes[0] > 0 && outcomes[1] > 0,
+        "the kills did not span the publish: {outcomes:?}"
     );
     for d in [old_dir, new_dir] {
         std::fs::remove_dir_all(d).unwrap();
