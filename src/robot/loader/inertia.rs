@@ -1,0 +1,99 @@
+//! `<inertial>` and `<origin>` as Rapier wants them: URDF poses, rpy
+//! rotations, inertia tensors and their principal axes.
+
+use rapier3d_f64::math::{Pose, Rotation, Vector};
+use rapier3d_f64::prelude::*;
+
+/// A URDF `<inertia>` as the rows of its symmetric tensor.
+pub(super) fn inertia_rows(t: &urdf_rs::Inertia) -> [[f64; 3]; 3] {
+    [
+        [t.ixx, t.ixy, t.ixz],
+        [t.ixy, t.iyy, t.iyz],
+        [t.ixz, t.iyz, t.izz],
+    ]
+}
+
+/// Mass, COM and inertia tensor (about the COM, in the link frame):
+/// I_link = R · I_inertial · Rᵀ with R from `<inertial><origin rpy>`.
+pub(super) fn link_inertial(link: &urdf_rs::Link) -> (f64, Vector, [[f64; 3]; 3]) {
+    let i = &link.inertial;
+    let local = inertia_rows(&i.inertia);
+    let r = rpy_matrix(i.origin.rpy.0);
+    let mut out = [[0.0; 3]; 3];
+    for a in 0..3 {
+        for b in 0..3 {
+            let mut s = 0.0;
+            for c in 0..3 {
+                for d in 0..3 {
+                    s += r[a][c] * local[c][d] * r[b][d];
+                }
+            }
+            out[a][b] = s;
+        }
+    }
+    (i.mass.value, Vector::from_array(i.origin.xyz.0), out)
+}
+
+/// URDF's fixed-axis roll-pitch-yaw: R = Rz(yaw) · Ry(pitch) · Rx(roll).
+pub(super) fn rpy_rotation([roll, pitch, yaw]: [f64; 3]) -> Rotation {
+    Rotation::from_rotation_z(yaw)
+        * Rotation::from_rotation_y(pitch)
+        * Rotation::from_rotation_x(roll)
+}
+
+pub(super) fn rpy_matrix(rpy: [f64; 3]) -> [[f64; 3]; 3] {
+    let m = rapier3d_f64::math::Matrix::from_quat(rpy_rotation(rpy));
+    let c = m.to_cols_array_2d();
+    // to_cols_array_2d gives columns; transpose to rows.
+    [
+        [c[0][0], c[1][0], c[2][0]],
+        [c[0][1], c[1][1], c[2][1]],
+        [c[0][2], c[1][2], c[2][2]],
+    ]
+}
+
+/// Mass properties from a COM, a mass and an inertia tensor about the COM (link
+/// frame), diagonalised by nalgebra. Parry's `MassProperties::with_inertia_matrix`
+/// (glamx's eigensolver) pairs the moments with the wrong axes when two are equal:
+/// the Franka Panda fingers' diag(a, a, b) came out as diag(b, a, a).
+pub(super) fn principal_mass_properties(
+    com: Vector,
+    mass: f64,
+    rows: [[f64; 3]; 3],
+) -> MassProperties {
+    let diagonal = rows[0][1] == 0.0 && rows[0][2] == 0.0 && rows[1][2] == 0.0;
+    if diagonal {
+        // Already principal: nothing to diagonalise, nothing to round.
+        let moments = Vector::new(rows[0][0], rows[1][1], rows[2][2]).max(Vector::ZERO);
+        return MassProperties::with_principal_inertia_frame(
+            com,
+            mass,
+            moments,
+            Rotation::IDENTITY,
+        );
+    }
+    let eigen = nalgebra::Matrix3::from_fn(|r, c| rows[r][c]).symmetric_eigen();
+    let (mut axes, mut moments) = (eigen.eigenvectors, eigen.eigenvalues);
+    if axes.determinant() < 0.0 {
+        axes.swap_columns(1, 2);
+        moments.swap_rows(1, 2);
+    }
+    let q = nalgebra::UnitQuaternion::from_rotation_matrix(
+        &nalgebra::Rotation3::from_matrix_unchecked(axes),
+    );
+    MassProperties::with_principal_inertia_frame(
+        com,
+        mass,
+        Vector::new(
+            moments[0].max(0.0),
+            moments[1].max(0.0),
+            moments[2].max(0.0),
+        ),
+        Rotation::from_xyzw(q.i, q.j, q.k, q.w),
+    )
+}
+
+/// A URDF `<origin>` as a pose.
+pub(super) fn urdf_pose(origin: &urdf_rs::Pose) -> Pose {
+    Pose::from_parts(Vector::from_array(origin.xyz.0), rpy_rotation(origin.rpy.0))
+}
