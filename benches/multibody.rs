@@ -35,7 +35,10 @@ fn bench_steps(
     };
     group.bench_function(name, |b| {
         b.iter_batched(
-            || MultibodySim::new(&urdf, "<generated>", settings.clone(), inputs.clone()).unwrap(),
+            || {
+                let settings = settings.clone();
+                MultibodySim::new(&urdf, "<generated>", settings, params.g, inputs.clone()).unwrap()
+            },
             |mut sim| {
                 for _ in 0..STEPS {
                     sim.step().unwrap();

@@ -317,7 +317,7 @@ pub fn read(path: &std::path::Path) -> Result<Linear, Error> {
     let table: toml::Table = toml::from_str(&text).map_err(|e| bad(e.to_string()))?;
     let value = |key: &str| {
         table
-            .get("calibrated")
+            .get(&RunId::CALIBRATED.name())
             .and_then(|t| t.get(key))
             .and_then(toml::Value::as_float)
             .filter(|x| x.is_finite() && *x > 0.0)

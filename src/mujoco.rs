@@ -150,10 +150,7 @@ impl MuJoCo {
     ) -> Result<Vec<u8>, Error> {
         let description = &robot.description;
         let rest = rest_pose(description, robot.g)?;
-        let settings = Settings {
-            g: robot.g,
-            ..Settings::default()
-        };
+        let settings = Settings::default();
         let pendulum = description.pendulum(robot.g);
         let steps = (duration / DT).round() as usize;
         if steps > MAX_STEPS {
@@ -177,7 +174,7 @@ impl MuJoCo {
             "urdf": robot.urdf,
             "dt": DT,
             "g": robot.g,
-            "servos": crate::multibody::servo_gains(description, inputs.law, &settings),
+            "servos": crate::multibody::servo_gains(description, inputs.law, &settings, robot.g),
             "friction": FRICTION,
             "rest": { "r1": rest.r1, "q1": rest.q1 },
             "every": ((every / DT).round() as usize).max(1),

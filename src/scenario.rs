@@ -100,6 +100,17 @@ pub struct StaticSpec {
     pub dt: f64,
 }
 
+impl StaticSpec {
+    /// The multibody's settings for this table: the statics' ([`Settings::statics`])
+    /// at its dt.
+    pub fn settings(&self) -> Settings {
+        Settings {
+            dt: self.dt,
+            ..Settings::statics()
+        }
+    }
+}
+
 /// A range a thesis figure shows: `quantity` over the γ range at the carriage positions `d`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -175,6 +186,12 @@ pub struct DynamicSpec {
 }
 
 impl DynamicSpec {
+    /// The multibody's solver settings for this table's dt, substeps and
+    /// PGS iterations.
+    pub fn settings(&self) -> Settings {
+        Settings::with_steps(self.dt, self.substeps, self.pgs_iterations)
+    }
+
     /// Why MuJoCo's runner (`src/mujoco/engine.py`) cannot run this drive, or
     /// None when it can: it sends the thesis' law's controls ahead, unpushed.
     pub fn mujoco_cannot_run(&self) -> Option<&'static str> {
@@ -293,13 +310,19 @@ pub enum RunId {
 }
 
 impl RunId {
+    /// The multibody's name, and the prefix of the runs on it.
+    const MULTIBODY: &'static str = "multibody";
+
     /// The name used in files and reports.
     pub fn name(&self) -> String {
         match self {
-            RunId::Multibody => "multibody".into(),
+            RunId::Multibody => Self::MULTIBODY.into(),
             RunId::MultibodyOn(v) => format!("multibody/{}", v.as_str()),
             RunId::Tracking(plant) => {
-                format!("{}/tracking", plant.map_or("multibody", Variant::as_str))
+                format!(
+                    "{}/tracking",
+                    plant.map_or(Self::MULTIBODY, Variant::as_str)
+                )
             }
             RunId::Reduced { variant, perfect } => {
                 format!(
@@ -316,7 +339,7 @@ impl RunId {
     /// Parses a name for a scenario of the given kind.
     fn parse(s: &str, kinetostatic: bool) -> Option<Self> {
         let variant = |v: &str| Variant::ALL.into_iter().find(|x| x.as_str() == v);
-        if s == "multibody" {
+        if s == Self::MULTIBODY {
             return Some(RunId::Multibody);
         }
         if s == MUJOCO && !kinetostatic {
@@ -329,9 +352,9 @@ impl RunId {
                 .map(RunId::Static);
         }
         match s.split_once('/') {
-            Some(("multibody", "tracking")) => Some(RunId::Tracking(None)),
+            Some((Self::MULTIBODY, "tracking")) => Some(RunId::Tracking(None)),
             Some((v, "tracking")) => variant(v).map(|v| RunId::Tracking(Some(v))),
-            Some(("multibody", v)) => variant(v)
+            Some((Self::MULTIBODY, v)) => variant(v)
                 .filter(|v| *v != Variant::Derived)
                 .map(RunId::MultibodyOn),
             Some((v, "perfect")) => variant(v).map(|variant| RunId::Reduced {
@@ -357,23 +380,72 @@ impl RunId {
     }
 }
 
-/// The colour (RGB) a run is drawn in, the same in the report's plots and
-/// in the logs' 3D scenes; chosen apart from the URDF's own materials.
-pub fn run_colour(run: &str) -> [u8; 3] {
-    match run {
-        "multibody" => [0xe6, 0x80, 0x1a],
-        "multibody/calibrated" => [0x99, 0x33, 0x00],
-        "multibody/tracking" => [0xc0, 0x00, 0x30],
-        "calibrated/tracking" => [0x00, 0x90, 0x60],
-        "calibrated" => [0x00, 0x60, 0xa0],
-        "derived" => [0x00, 0xc8, 0xff],
-        "as_printed" => [0xff, 0x00, 0xc8],
-        "derived/perfect" => [0x2c, 0xa0, 0x2c],
-        "as_printed/perfect" => [0xd4, 0xb0, 0x00],
-        "exact" => [0x94, 0x67, 0xbd],
-        "two_feet" => [0x8c, 0x56, 0x4b],
-        MUJOCO => [0x6a, 0x3d, 0x9a],
-        _ => [0x7f, 0x7f, 0x7f],
+/// The colour of what is no run, or of a run given none of its own.
+const GREY: [u8; 3] = [0x7f, 0x7f, 0x7f];
+
+/// The colour (RGB) of the run named `name` ([`RunId::colour`]), grey for
+/// a name that is no run.
+pub fn run_colour(name: &str) -> [u8; 3] {
+    RunId::from_name(name).map_or(GREY, RunId::colour)
+}
+
+impl RunId {
+    /// `derived`, the reduced model re-derived from the thesis' assumptions.
+    pub const DERIVED: RunId = RunId::Reduced {
+        variant: Variant::Derived,
+        perfect: false,
+    };
+    /// `as_printed`, the thesis' formulas literally.
+    pub const AS_PRINTED: RunId = RunId::Reduced {
+        variant: Variant::AsPrinted,
+        perfect: false,
+    };
+    /// `calibrated`, derived's equations on the multibody's fitted radii.
+    pub const CALIBRATED: RunId = RunId::Reduced {
+        variant: Variant::Calibrated,
+        perfect: false,
+    };
+    /// `derived/perfect`, derived on perfect carriage steps.
+    pub const DERIVED_PERFECT: RunId = RunId::Reduced {
+        variant: Variant::Derived,
+        perfect: true,
+    };
+
+    /// The run a name (dynamic or kinetostatic) names.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::parse(name, false).or_else(|| Self::parse(name, true))
+    }
+
+    /// Whether `name` names a multibody run ([`Self::is_multibody`]).
+    pub fn names_multibody(name: &str) -> bool {
+        Self::from_name(name).is_some_and(Self::is_multibody)
+    }
+
+    /// The colour (RGB) the run is drawn in, the same in the report's plots
+    /// and in the logs' 3D scenes; chosen apart from the URDF's own materials.
+    /// A kinetostatic model and the reduced variant of its name share one.
+    pub fn colour(self) -> [u8; 3] {
+        use Variant::{AsPrinted, Calibrated, Derived};
+        match self {
+            RunId::Multibody => [0xe6, 0x80, 0x1a],
+            RunId::MultibodyOn(Calibrated) => [0x99, 0x33, 0x00],
+            RunId::Tracking(None) => [0xc0, 0x00, 0x30],
+            RunId::Tracking(Some(Calibrated)) => [0x00, 0x90, 0x60],
+            RunId::Reduced { variant, perfect } => match (variant, perfect) {
+                (Calibrated, false) => [0x00, 0x60, 0xa0],
+                (Derived, false) => [0x00, 0xc8, 0xff],
+                (AsPrinted, false) => [0xff, 0x00, 0xc8],
+                (Derived, true) => [0x2c, 0xa0, 0x2c],
+                (AsPrinted, true) => [0xd4, 0xb0, 0x00],
+                (Calibrated, true) => GREY,
+            },
+            RunId::MultibodyOn(_) | RunId::Tracking(Some(_)) => GREY,
+            RunId::Static(StaticModel::Exact) => [0x94, 0x67, 0xbd],
+            RunId::Static(StaticModel::TwoFeet) => [0x8c, 0x56, 0x4b],
+            RunId::Static(StaticModel::AsPrinted) => Self::AS_PRINTED.colour(),
+            RunId::Static(StaticModel::Derived) => Self::DERIVED.colour(),
+            RunId::MuJoCo => [0x6a, 0x3d, 0x9a],
+        }
     }
 }
 
@@ -551,7 +623,7 @@ fn real() -> Transitions {
     Transitions::Real
 }
 fn multibody() -> String {
-    "multibody".into()
+    RunId::Multibody.name()
 }
 
 /// A scenario ready to run: one file, or one case of a file.
@@ -838,7 +910,7 @@ impl Scenario {
         let on_multibody: Vec<Comparison> = self
             .compare
             .iter()
-            .filter(|c| c.against == "multibody" && c.model != MUJOCO)
+            .filter(|c| c.against == RunId::Multibody.name() && c.model != MUJOCO)
             .cloned()
             .collect();
         for c in &on_multibody {
@@ -847,7 +919,8 @@ impl Scenario {
         }
         if let Some(c) = on_multibody.first() {
             let why = "the cross-engine difference: MuJoCo against Rapier on the same URDF and drive, by the bounds of the first claim".into();
-            self.compare.push(report(c, MUJOCO, "multibody", why));
+            self.compare
+                .push(report(c, MUJOCO, &RunId::Multibody.name(), why));
         }
     }
 

@@ -292,6 +292,7 @@ fn mujoco_and_rapier_drive_the_same_way_in_the_same_frames() {
         robot.load().unwrap(),
         robot.description.clone(),
         settings,
+        robot.g,
         inputs,
     )
     .unwrap();

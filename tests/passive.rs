@@ -5,6 +5,9 @@ use monodrive::multibody::{simulate_passive, Settings};
 use monodrive::robot::{load_urdf_file, LoadOptions};
 use std::path::Path;
 
+/// Standard gravity \[m/s²\], the pendulum's.
+const G: f64 = 9.81;
+
 fn pendulum(damping: Option<f64>, swing: f64) -> monodrive::robot::LoadedRobot {
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/fixed_base/world_root.urdf");
     let mut robot = load_urdf_file(&file, &LoadOptions::default()).unwrap();
@@ -24,13 +27,13 @@ fn a_passive_pendulum_keeps_its_energy_and_a_damped_one_loses_it() {
     // Released at 0.5 rad it swings with T + V constant; its lowest kinetic
     // energy is 0 and its highest m·g·l·(1 − cos 0.5) = 0.5773 J.
     let settings = Settings::default();
-    let run = simulate_passive(pendulum(None, 0.5), 4.0, &settings, 10).unwrap();
+    let run = simulate_passive(pendulum(None, 0.5), 4.0, &settings, G, 10).unwrap();
     let total: Vec<f64> = run.energy.iter().map(|[_, t, v]| t + v).collect();
     let drift = total
         .iter()
         .map(|e| (e - total[0]).abs())
         .fold(0.0, f64::max);
-    let swing = 9.81 * 0.5 * (1.0 - 0.5f64.cos());
+    let swing = G * 0.5 * (1.0 - 0.5f64.cos());
     assert!(
         drift < 0.01 * swing,
         "T + V drifts {drift:.2e} J of a {swing:.4} J swing"
@@ -42,7 +45,7 @@ fn a_passive_pendulum_keeps_its_energy_and_a_damped_one_loses_it() {
     );
 
     // Hinge damping 0.05 N·m·s/rad: the energy only goes down, and most of it goes.
-    let run = simulate_passive(pendulum(Some(0.05), 0.5), 4.0, &settings, 10).unwrap();
+    let run = simulate_passive(pendulum(Some(0.05), 0.5), 4.0, &settings, G, 10).unwrap();
     let total: Vec<f64> = run.energy.iter().map(|[_, t, v]| t + v).collect();
     assert!(
         total.windows(2).all(|w| w[1] <= w[0] + 1e-6 * swing),
@@ -71,7 +74,7 @@ fn a_passive_panda_logs_its_collision_meshes_where_its_visual_meshes_are_missing
     let file = others.join("panda.urdf");
     let robot = load_urdf_file(&file, &options).unwrap();
     let settings = Settings::default();
-    let run = simulate_passive(robot, 0.2, &settings, 10).unwrap();
+    let run = simulate_passive(robot, 0.2, &settings, G, 10).unwrap();
     let log = std::env::temp_dir().join(format!("monodrive-panda-{}.mcap", std::process::id()));
     let urdf = std::fs::read_to_string(&file).unwrap();
     monodrive::recording::write_passive(&log, &urdf, "panda.urdf", &options, &settings, &run)

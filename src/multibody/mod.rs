@@ -4,12 +4,14 @@
 mod energy;
 mod indicators;
 mod passive;
+mod settings;
 mod simulate;
 mod summary;
 
 pub use energy::{EnergyAudit, EnergyGuard};
 pub use indicators::{Indicators, Mechanism};
 pub use passive::{simulate_passive, PassiveRun};
+pub use settings::{Field, Settings};
 pub use simulate::{simulate, SimRequest, SimRun};
 pub use summary::{summarise, Summary};
 
@@ -26,113 +28,6 @@ use crate::tracking::Tracker;
 use rapier3d_f64::math::{Pose, Vector};
 use rapier3d_f64::prelude::*;
 use std::collections::HashMap;
-
-/// Solver and world settings of the multibody model. The defaults are chosen
-/// by `monodrive speed-accuracy` (README, "Speed and accuracy").
-#[derive(Debug, Clone)]
-pub struct Settings {
-    /// Time step \[s\].
-    pub dt: f64,
-    /// Gravity \[m/s²\] (along −z on level ground).
-    pub g: f64,
-    /// Slope s of the ground about the y axis \[rad\], as gravity tilted in
-    /// the ground's frame, g·(sin s, 0, −cos s): positive s runs downhill
-    /// ahead (+x). 0 is level ground.
-    pub slope: f64,
-    /// Rapier solver iterations per step (substeps of its TGS-soft solver).
-    /// Each substep rebuilds and factors the multibody's mass matrix (in tree
-    /// order, `vendor/PATCHES.md`), most of the cost, so the step rate scales
-    /// as about 1/substeps.
-    pub solver_iterations: usize,
-    /// PGS iterations inside each substep; `None`: [`Settings::DEFAULT_PGS_ITERATIONS`].
-    pub internal_pgs_iterations: Option<usize>,
-    /// Natural frequency of contacts with the ground \[Hz\]. Rapier's default (60 Hz)
-    /// scales with the light foot's mass and lets feet sink; 1000 Hz chatters at dt = 1 ms;
-    /// 300 Hz holds the robot still with loads exact to 1e-5 (measured).
-    pub contact_frequency: f64,
-    /// Natural frequency of joint limits \[Hz\] (damping ratio 1). Rapier's default
-    /// (10⁶ Hz, rigid) blows up at the carriage's end stop once a substep is
-    /// 125 µs or shorter; 1000 Hz holds the stop without that (measured).
-    pub limit_frequency: f64,
-    /// Penetration the contact solver leaves uncorrected \[m\].
-    pub allowed_penetration: f64,
-    /// Natural frequency of the carriage servo \[rad/s\].
-    pub carriage_w: f64,
-}
-
-impl Default for Settings {
-    /// For trajectories: 1 ms × 2 substeps × 4 PGS, at 1.6× the step rate of 4
-    /// substeps. Against a 0.25 ms × 2 reference on α_d = 1·t, d = 0.3 it walks
-    /// 14.6 mm RMS off, within 1.3× of the noise floor (11.2 mm, how far the walk
-    /// on discrete feet amplifies any perturbation), as 4 substeps do (14.5 mm).
-    /// 1 substep is as close there (10.9 mm, 1.46× the step rate) but not on the
-    /// other jobs measured: 23 against 9 mm at α_d = 3·t (floor 0.08 mm), 16
-    /// against 14 mm at 0.3·t, d = 0.15 (`monodrive speed-accuracy`; no setting
-    /// creates energy once the servo work is Rapier's own).
-    fn default() -> Self {
-        Self {
-            dt: 1e-3,
-            g: 9.81,
-            slope: 0.0,
-            solver_iterations: 2,
-            internal_pgs_iterations: None,
-            contact_frequency: 300.0,
-            limit_frequency: 1000.0,
-            allowed_penetration: 1e-5,
-            carriage_w: 60.0,
-        }
-    }
-}
-
-impl Settings {
-    /// For static equilibria: 4 substeps. With 2 the ground loads read from
-    /// Rapier's contact impulses are up to 7 % off the weight the robot carries
-    /// (fig-3.2 at d = 0: 21.0 N per wheel against 19.62 N; 0.1 % with 4,
-    /// measured) while its radii agree. A robot at rest cannot carry more than
-    /// its weight on average, so it is the reported impulse that is off.
-    pub fn statics() -> Self {
-        Self {
-            solver_iterations: 4,
-            ..Self::default()
-        }
-    }
-
-    /// PGS iterations per substep whatever the feet per wheel. While the mimic
-    /// couplings were velocity constraints, each leader foot carried a star of
-    /// N − 1 of them and needed max(4, N/2 − 4) iterations (24 feet blew up on
-    /// 4, 32 on 8). Exact couplings leave PGS only the contacts, limits and
-    /// servos: 24 and 32 feet walk at α̇_d = 1 rad/s, d = 0.3 on 4 iterations,
-    /// and on 2 their heading change moves by under 0.1 % (measured).
-    pub const DEFAULT_PGS_ITERATIONS: usize = 4;
-
-    /// The time steps a run may take \[s\]: beyond 10 ms the feet tunnel, and below
-    /// 1 µs a run of any length takes hours. Scenarios and `sim` check against it.
-    pub const DT_RANGE: std::ops::RangeInclusive<f64> = 1e-6..=0.01;
-
-    /// The most steps one run may take (about 2.5 h of wall time at the default
-    /// settings); 100 times that where a run says it is meant to be large.
-    pub const MAX_STEPS: f64 = 1e8;
-
-    /// What [`Self::DT_RANGE`] expects, for error messages.
-    pub fn dt_expected() -> String {
-        format!(
-            "a time step in [{:e}, {}] s",
-            Self::DT_RANGE.start(),
-            Self::DT_RANGE.end()
-        )
-    }
-
-    /// Gravity in the ground's frame: g·(sin s, 0, −cos s) for slope s.
-    pub fn gravity(&self) -> Vector {
-        self.g * Vector::new(self.slope.sin(), 0.0, -self.slope.cos())
-    }
-
-    /// The PGS iterations these settings use.
-    pub fn pgs_iterations(&self) -> usize {
-        self.internal_pgs_iterations
-            .unwrap_or(Self::DEFAULT_PGS_ITERATIONS)
-    }
-}
 
 struct Wheel {
     hub: RigidBodyHandle,
@@ -205,7 +100,7 @@ pub fn rest_pose(d: &Description, g: f64) -> Result<Equilibrium, Error> {
         })
 }
 
-/// The two servos' gains (K, D) under `law` and `settings`, as the multibody
+/// The two servos' gains (K, D) under `law`, `settings` and gravity `g`, as the multibody
 /// applies them and as the second engine's PD actuators take them
 /// ([`crate::mujoco`]): the motor's ([`crate::control::MotorLaw::gains`]) and
 /// the carriage's ([`ServoGains::carriage`]).
@@ -213,8 +108,9 @@ pub fn servo_gains(
     d: &Description,
     law: crate::control::MotorLaw,
     settings: &Settings,
+    g: f64,
 ) -> serde_json::Value {
-    let motor = law.gains((0.0, 0.0, 0.0), 0.0, &d.pendulum(settings.g));
+    let motor = law.gains((0.0, 0.0, 0.0), 0.0, &d.pendulum(g));
     let carriage = ServoGains::carriage(d.m2, settings.carriage_w, (0.0, 0.0));
     serde_json::json!({
         "motor": [motor.stiffness, motor.damping],
@@ -279,7 +175,7 @@ impl LinkTrack {
 /// Lays flat ground under `robot` (its top face at z = 0) and sets gravity, the
 /// step, the solver and the contact and limit softness of `settings`;
 /// returns the ground's collider.
-fn put_on_ground(robot: &mut LoadedRobot, settings: &Settings) -> ColliderHandle {
+fn put_on_ground(robot: &mut LoadedRobot, settings: &Settings, g: f64) -> ColliderHandle {
     let ground_body = robot.world.insert_body(RigidBodyBuilder::fixed());
     let ground = robot.world.insert_collider(
         ColliderBuilder::cuboid(1000.0, 1000.0, 0.5)
@@ -292,7 +188,7 @@ fn put_on_ground(robot: &mut LoadedRobot, settings: &Settings) -> ColliderHandle
     );
 
     let w = &mut robot.world;
-    w.gravity = settings.gravity();
+    w.gravity = settings.gravity(g);
     let p = &mut w.integration_parameters;
     p.dt = settings.dt;
     p.num_solver_iterations = settings.solver_iterations;
@@ -318,6 +214,8 @@ pub struct MultibodySim {
     /// What the URDF says the robot is.
     pub description: Description,
     settings: Settings,
+    /// Gravity \[m/s²\], the robot's.
+    g: f64,
     inputs: Inputs,
     wheels: [Wheel; 2],
     collider_wheel: HashMap<ColliderHandle, usize>,
@@ -340,11 +238,17 @@ pub struct MultibodySim {
 
 impl MultibodySim {
     /// Loads the URDF text (`file` names it in errors), puts the robot on the
-    /// ground in its static stance, and sets up the controllers.
-    pub fn new(urdf: &str, file: &str, settings: Settings, inputs: Inputs) -> Result<Self, Error> {
+    /// ground in its static stance under gravity `g`, and sets up the controllers.
+    pub fn new(
+        urdf: &str,
+        file: &str,
+        settings: Settings,
+        g: f64,
+        inputs: Inputs,
+    ) -> Result<Self, Error> {
         let robot = load_urdf_str(urdf, file, &LoadOptions::default())?;
         let description = Description::from_loaded(&robot, file)?;
-        Self::from_loaded(robot, description, settings, inputs)
+        Self::from_loaded(robot, description, settings, g, inputs)
     }
 
     /// As [`Self::new`], from a robot fresh from the loader (zero configuration)
@@ -353,10 +257,11 @@ impl MultibodySim {
         mut robot: LoadedRobot,
         description: Description,
         settings: Settings,
+        g: f64,
         inputs: Inputs,
     ) -> Result<Self, Error> {
         let d = &description;
-        let rest = rest_pose(d, settings.g)?;
+        let rest = rest_pose(d, g)?;
         robot.set_root_pose(Pose::from_translation(Vector::new(
             0.0,
             0.0,
@@ -390,7 +295,7 @@ impl MultibodySim {
         }
         robot.displace(&disp);
 
-        let ground = put_on_ground(&mut robot, &settings);
+        let ground = put_on_ground(&mut robot, &settings, g);
 
         let actuated = |robot: &mut LoadedRobot, name: &str, axis: JointAxis| {
             let index = joint_index(robot, name);
@@ -421,7 +326,7 @@ impl MultibodySim {
         let pendulum = (0..robot.links.len())
             .filter(|&l| robot.in_subtree(l, motor_link))
             .collect();
-        let pendulum_model = description.pendulum(settings.g);
+        let pendulum_model = description.pendulum(g);
         let mut wheels = wheels.into_iter();
         let (w1, w2) = (
             wheels.next().expect("wheel 1"),
@@ -431,6 +336,7 @@ impl MultibodySim {
             robot,
             description,
             settings,
+            g,
             inputs,
             wheels: [w1, w2],
             collider_wheel,
@@ -622,7 +528,7 @@ impl MultibodySim {
             mz += b.mass() * b.center_of_mass().z;
         }
         let h = (mz / m).max(f64::MIN_POSITIVE);
-        v.x.hypot(v.y) * wz.abs() * h / (self.settings.g * self.description.ls / 2.0)
+        v.x.hypot(v.y) * wz.abs() * h / (self.g * self.description.ls / 2.0)
     }
 
     /// N·|φ̇| over the robot's bounce frequency on its springs, √(2k/(M1 + M2))
@@ -691,7 +597,7 @@ impl MultibodySim {
             }
         }
 
-        let (kinetic, potential) = self.robot.energies(self.settings.gravity());
+        let (kinetic, potential) = self.robot.energies(self.settings.gravity(self.g));
         let q = |w: usize| {
             self.robot
                 .joint_position(&self.robot.joints[self.wheels[w].feet[0]])

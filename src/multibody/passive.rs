@@ -20,18 +20,22 @@ pub struct PassiveRun {
     /// How far a floating root was raised so that no collider starts below
     /// the ground \[m\].
     pub lifted: f64,
+    /// Gravity it ran under \[m/s²\].
+    pub g: f64,
 }
 
-/// Runs `robot` passively for `duration` seconds with `settings`, sampling
+/// Runs `robot` passively for `duration` seconds with `settings` under
+/// gravity `g` \[m/s²\], sampling
 /// every `sample_every` steps; a non-finite pose stops it as diverged.
 pub fn simulate_passive(
     mut robot: LoadedRobot,
     duration: f64,
     settings: &Settings,
+    g: f64,
     sample_every: usize,
 ) -> Result<PassiveRun, Error> {
     let lifted = lift_above_ground(&mut robot);
-    put_on_ground(&mut robot, settings);
+    put_on_ground(&mut robot, settings, g);
     let steps = (duration / settings.dt).round() as usize;
     let mut links = LinkTrack::of(&robot);
     let mut energy = Vec::new();
@@ -39,7 +43,7 @@ pub fn simulate_passive(
         let t = k as f64 * settings.dt;
         if k % sample_every.max(1) == 0 || k == steps {
             links.record(t, &robot);
-            let (kinetic, potential) = robot.energies(settings.gravity());
+            let (kinetic, potential) = robot.energies(settings.gravity(g));
             energy.push([t, kinetic, potential]);
             let finite = links
                 .poses
@@ -67,6 +71,7 @@ pub fn simulate_passive(
         links,
         energy,
         lifted,
+        g,
     })
 }
 

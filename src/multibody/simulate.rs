@@ -1,7 +1,7 @@
 //! One `monodrive sim` run: the carriage ramps to d at d_dot, settles, then
 //! the motor follows α_d = rate·(t − t_drive) (the thesis: α_d = 0.1 t).
 
-use super::{summarise, Inputs, LinkTrack, MultibodySim, Settings, Summary};
+use super::{summarise, Field, Inputs, LinkTrack, MultibodySim, Settings, Summary};
 use crate::control::{AlphaProfile, CarriagePlan, MotorLaw};
 use crate::error::Error;
 use crate::robot::{Description, Robot};
@@ -74,36 +74,23 @@ impl SimRequest {
         if !(w.is_finite() && w > 0.0) {
             return bad("w", w, "a finite number > 0 [rad/s]".into());
         }
-        let dt = self.settings.dt;
-        if !Settings::DT_RANGE.contains(&dt) {
-            return bad("dt", dt, Settings::dt_expected());
-        }
-        let max_steps = if self.allow_large {
-            100.0 * Settings::MAX_STEPS
-        } else {
-            Settings::MAX_STEPS
-        };
-        let steps = self.duration / self.settings.dt;
-        if steps > max_steps {
-            return bad(
+        let s = &self.settings;
+        let max_steps = Settings::max_steps(self.allow_large);
+        match s.check(self.duration, max_steps) {
+            Ok(()) => Ok(()),
+            Err((Field::Dt, expected)) => bad("dt", s.dt, expected),
+            Err((Field::Substeps, expected)) => {
+                bad("substeps", s.solver_iterations as f64, expected)
+            }
+            Err((Field::PgsIterations, expected)) => {
+                bad("pgs", s.pgs_iterations() as f64, expected)
+            }
+            Err((Field::Duration, expected)) => bad(
                 "duration",
                 self.duration,
-                format!(
-                    "at most {max_steps:e} steps of dt = {} s, {:.0} s (a run that long takes hours; --allow-large lifts the cap)",
-                    self.settings.dt,
-                    max_steps * self.settings.dt
-                ),
-            );
+                format!("{expected} (a run that long takes hours; --allow-large lifts the cap)"),
+            ),
         }
-        for (name, n) in [
-            ("substeps", Some(self.settings.solver_iterations)),
-            ("pgs", self.settings.internal_pgs_iterations),
-        ] {
-            if let Some(n) = n.filter(|n| !(1..=64).contains(n)) {
-                return bad(name, n as f64, "a whole number in 1..=64".into());
-            }
-        }
-        Ok(())
     }
 }
 
@@ -128,13 +115,13 @@ impl SimRun {
     pub fn samples_json(&self, robot: &Robot, request: &SimRequest) -> serde_json::Value {
         let settings = &request.settings;
         serde_json::json!({
-            "servos": super::servo_gains(&robot.description, request.law, settings),
+            "servos": super::servo_gains(&robot.description, request.law, settings, robot.g),
             "d": request.d,
             "alpha_rate": request.alpha_rate,
             "law": request.law,
             "drive_start": self.drive_start,
             "dt": settings.dt,
-            "g": settings.g,
+            "g": robot.g,
             "carriage_w": settings.carriage_w,
             "samples": self.samples,
         })
@@ -210,9 +197,14 @@ pub fn simulate(robot: &Robot, request: &SimRequest) -> Result<SimRun, Error> {
         law: request.law,
         carriage,
     };
-    let mut settings = request.settings.clone();
-    settings.g = robot.g;
-    let mut sim = MultibodySim::from_loaded(robot.load()?, description.clone(), settings, inputs)?;
+    let settings = request.settings.clone();
+    let mut sim = MultibodySim::from_loaded(
+        robot.load()?,
+        description.clone(),
+        settings,
+        robot.g,
+        inputs,
+    )?;
     let mut samples = Vec::new();
     let mut links = LinkTrack::of(sim.robot());
     sim.run(

@@ -183,7 +183,7 @@ pub fn ghost(run: &str, frame: &str, s: &State, ls: f64, lp: f64, time: Timestam
 /// hidden under theirs), with a dot and a label where the run ends.
 pub fn path(run: &str, samples: &[State], time: Timestamp) -> SceneEntity {
     let stride = (samples.len() / 500).max(1);
-    let reference = run.starts_with("multibody");
+    let reference = crate::scenario::RunId::names_multibody(run);
     let (z, thickness) = if reference {
         (0.003, 4.0)
     } else {

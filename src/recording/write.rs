@@ -169,7 +169,7 @@ pub fn write_passive(
         ("urdf", file.to_string()),
         ("mode", "passive".to_string()),
         ("dt", settings.dt.to_string()),
-        ("g", settings.g.to_string()),
+        ("g", run.g.to_string()),
     ]);
     let recording = Recording {
         urdf,
@@ -178,7 +178,7 @@ pub fn write_passive(
         trajectories: std::slice::from_ref(&trajectory),
         preamble: vec![format!(
             "passive run of {file} ({:?}): joints free, gravity {} m/s², on the ground",
-            run.name, settings.g
+            run.name, run.g
         )],
         closing: closing(&summary),
         metadata: vec![("sim", metadata)],

@@ -5,7 +5,7 @@
 use super::{CarriageSpec, DynamicSpec, Metric, RunId, Scenario, StaticSpec, THESIS};
 use crate::control::AlphaProfile;
 use crate::motion::Command;
-use crate::multibody::Settings;
+use crate::multibody::{Field, Settings};
 use crate::planning::Transitions;
 use std::fmt;
 
@@ -91,7 +91,7 @@ impl Scenario {
             && self
                 .compare
                 .iter()
-                .any(|c| c.model.starts_with("multibody") || c.against.starts_with("multibody"))
+                .any(|c| RunId::names_multibody(&c.model) || RunId::names_multibody(&c.against))
         {
             return bad(
                 "dynamic.carriage.transitions",
@@ -186,7 +186,7 @@ impl Caps {
         Self {
             duration: 3600.0 * scale as f64,
             points: 10_000 * scale,
-            steps: Settings::MAX_STEPS * scale as f64,
+            steps: Settings::max_steps(allow_large),
             cells: 1000 * scale,
         }
     }
@@ -223,18 +223,16 @@ fn check_kinetostatic(
             ),
         ));
     }
-    if !Settings::DT_RANGE.contains(&s.dt) {
-        return Err(("dt", Settings::dt_expected()));
-    }
-    let steps = (s.d.len() * s.gamma.len()) as f64 * s.hold / s.dt;
-    if steps > caps.steps {
-        return Err((
-            "hold",
-            format!(
-                "at most {:e} steps in all, points × hold / dt (allow_large = true or --allow-large lifts the cap)",
-                caps.steps
+    // Every point holds for `hold`: the steps in all are points × hold / dt.
+    let held = (s.d.len() * s.gamma.len()) as f64 * s.hold;
+    if let Err((field, expected)) = s.settings().check(held, caps.steps) {
+        return Err(match field {
+            Field::Duration => (
+                "hold",
+                format!("{expected} in all, points × hold (allow_large = true or --allow-large lifts the cap)"),
             ),
-        ));
+            _ => (field.scenario_name(), expected),
+        });
     }
     let [lo, hi] = s.gamma_range;
     if !(lo.is_finite() && hi.is_finite() && lo < hi) {
@@ -272,8 +270,12 @@ fn check_dynamic(s: &DynamicSpec, travel: f64, caps: Caps) -> Result<(), (&'stat
             ));
         }
     }
-    if !Settings::DT_RANGE.contains(&s.dt) {
-        return Err(("dt", Settings::dt_expected()));
+    if let Err((field, expected)) = s.settings().check(s.duration, caps.steps) {
+        let lifts = "(allow_large = true or --allow-large lifts the cap)";
+        return Err(match field {
+            Field::Duration => (field.scenario_name(), format!("{expected} {lifts}")),
+            _ => (field.scenario_name(), expected),
+        });
     }
     if !(1..=64).contains(&s.phases) {
         return Err(("phases", "a whole number in 1..=64".into()));
@@ -297,23 +299,6 @@ fn check_dynamic(s: &DynamicSpec, travel: f64, caps: Caps) -> Result<(), (&'stat
         }
         if !(p.torque.is_finite() && p.torque.abs() <= 100.0) {
             return Err(("push.torque", "a finite torque within ±100 N·m".into()));
-        }
-    }
-    if s.duration / s.dt > caps.steps {
-        return Err((
-            "duration",
-            format!(
-                "at most {:e} steps of dt = {} s (allow_large = true or --allow-large lifts the cap)",
-                caps.steps, s.dt
-            ),
-        ));
-    }
-    for (field, n) in [
-        ("substeps", Some(s.substeps)),
-        ("pgs_iterations", s.pgs_iterations),
-    ] {
-        if n.is_some_and(|n| !(1..=64).contains(&n)) {
-            return Err((field, "a whole number in 1..=64".into()));
         }
     }
     if !(positive(s.log_rate) && s.log_rate * s.dt <= 1.0 + 1e-12) {

@@ -6,7 +6,7 @@
 use super::compare::{Judgement, Verdict};
 use super::format::{percent, table, value};
 use super::{JobRecord, Kind};
-use crate::scenario::Metric;
+use crate::scenario::{Metric, RunId};
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -146,7 +146,7 @@ pub struct Findings {
 
 /// The judgement of `model` against the multibody.
 fn judgement<'a>(o: &'a JobRecord, model: &str) -> Option<&'a Judgement> {
-    judgement_against(o, model, "multibody")
+    judgement_against(o, model, &RunId::Multibody.name())
 }
 
 /// The judgement of `model` against `against`.
@@ -170,7 +170,10 @@ fn headline(o: &JobRecord) -> Vec<Metric> {
 pub fn findings(outputs: &[JobRecord]) -> Findings {
     let mut variants = Vec::new();
     for o in outputs {
-        let (Some(d), Some(p)) = (judgement(o, "derived"), judgement(o, "as_printed")) else {
+        let (Some(d), Some(p)) = (
+            judgement(o, &RunId::DERIVED.name()),
+            judgement(o, &RunId::AS_PRINTED.name()),
+        ) else {
             continue;
         };
         for metric in headline(o) {
@@ -200,7 +203,7 @@ pub fn findings(outputs: &[JobRecord]) -> Findings {
     let derived_failures = outputs
         .iter()
         .filter_map(|o| {
-            let j = judgement(o, "derived").filter(|j| j.verdict == Verdict::Fail)?;
+            let j = judgement(o, &RunId::DERIVED.name()).filter(|j| j.verdict == Verdict::Fail)?;
             let beyond = j.beyond(value);
             Some((o.report.name.clone(), beyond))
         })
@@ -232,15 +235,15 @@ fn engines(outputs: &[JobRecord]) -> Vec<EngineFinding> {
     outputs
         .iter()
         .filter_map(|o| {
-            let rapier = judgement(o, "derived")?;
+            let rapier = judgement(o, &RunId::DERIVED.name())?;
             let metric = *rapier.tolerances.keys().next()?;
             let value = |j: &Judgement| j.metrics.get(&metric).copied();
             Some(EngineFinding {
                 scenario: o.report.name.clone(),
                 metric,
                 against_rapier: value(rapier)?,
-                against_mujoco: value(judgement_against(o, "derived", mujoco)?)?,
-                between_engines: value(judgement_against(o, mujoco, "multibody")?)?,
+                against_mujoco: value(judgement_against(o, &RunId::DERIVED.name(), mujoco)?)?,
+                between_engines: value(judgement_against(o, mujoco, &RunId::Multibody.name())?)?,
             })
         })
         .collect()
@@ -255,7 +258,10 @@ fn hold_d(o: &JobRecord) -> Option<f64> {
 fn parameters(outputs: &[JobRecord]) -> Vec<ParameterFinding> {
     let mut rows = Vec::new();
     for o in outputs {
-        let (Some(d), Some(c)) = (judgement(o, "derived"), judgement(o, "calibrated")) else {
+        let (Some(d), Some(c)) = (
+            judgement(o, &RunId::DERIVED.name()),
+            judgement(o, &RunId::CALIBRATED.name()),
+        ) else {
             continue;
         };
         for metric in headline(o) {
@@ -279,7 +285,8 @@ fn plans(outputs: &[JobRecord]) -> Vec<PlanFinding> {
     outputs
         .iter()
         .filter_map(|o| {
-            let mb = judgement_against(o, "multibody", "derived/perfect")?;
+            let mb =
+                judgement_against(o, &RunId::Multibody.name(), &RunId::DERIVED_PERFECT.name())?;
             let calibrated = judgement_against(o, "multibody/calibrated", "calibrated/perfect");
             let tracking = judgement_against(o, "multibody/tracking", "calibrated/perfect");
             Some(PlanFinding {
@@ -287,7 +294,7 @@ fn plans(outputs: &[JobRecord]) -> Vec<PlanFinding> {
                 multibody_miss: *mb.metrics.get(&Metric::GoalMiss)?,
                 multibody_heading_error: *mb.metrics.get(&Metric::GoalHeading)?,
                 derived_miss: metric(
-                    judgement_against(o, "derived", "derived/perfect"),
+                    judgement_against(o, &RunId::DERIVED.name(), &RunId::DERIVED_PERFECT.name()),
                     Metric::GoalMiss,
                 ),
                 calibrated_plan_miss: metric(calibrated, Metric::GoalMiss),
@@ -356,7 +363,7 @@ fn map(
     let values: Vec<(f64, f64, f64, Verdict)> = cases
         .iter()
         .filter_map(|o| {
-            let j = judgement(o, "derived")?;
+            let j = judgement(o, &RunId::DERIVED.name())?;
             let value = if hold_d(o) == Some(0.0) {
                 *j.metrics.get(&Metric::PositionFinalRelative)?
             } else {

@@ -269,7 +269,7 @@ fn calibrated_if_needed(mut robot: Robot, job: &Job) -> Result<Robot, Error> {
 /// multibody diverged.
 fn turn_ratio(trajectories: &[Trajectory]) -> Option<f64> {
     let run = |name: &str| trajectories.iter().find(|t| t.run.name() == name);
-    let (mb, derived) = (run("multibody")?, run("derived")?);
+    let (mb, derived) = (run(&RunId::Multibody.name())?, run(&RunId::DERIVED.name())?);
     let end = mb.samples.last()?.t;
     let change = |t: &Trajectory| {
         let last = t.samples.iter().take_while(|s| s.t <= end + 1e-9).last()?;

@@ -5,6 +5,7 @@
 
 use super::JobOutput;
 use crate::error::Error;
+use crate::scenario::RunId;
 use crate::state::State;
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::{CoordTranslate, Shift};
@@ -163,7 +164,12 @@ fn draw_chart(
     // The multibody last, so that no reduced model's line hides it.
     // Bands first, under every line.
     let mut ordered: Vec<&Line> = lines.iter().collect();
-    ordered.sort_by_key(|l| (l.stroke != Stroke::Band, l.label.starts_with("multibody")));
+    ordered.sort_by_key(|l| {
+        (
+            l.stroke != Stroke::Band,
+            l.label.starts_with(&RunId::Multibody.name()),
+        )
+    });
     for l in &ordered {
         draw_line(&mut c, l).map_err(&err)?;
     }
@@ -174,7 +180,8 @@ fn draw_chart(
 /// Whether a line is a multibody's, drawn with [`MARKERS`] markers (in the
 /// chart and in its legend).
 fn marked(l: &Line) -> bool {
-    l.label.starts_with("multibody") && matches!(l.stroke, Stroke::Solid | Stroke::Dashed)
+    l.label.starts_with(&RunId::Multibody.name())
+        && matches!(l.stroke, Stroke::Solid | Stroke::Dashed)
 }
 
 /// One line in its stroke; a multibody's also with [`MARKERS`] markers.
@@ -409,7 +416,9 @@ fn dynamic_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
     // The multibody's window, when it is much shorter than the reduced runs.
     let end = |t: &super::Trajectory| t.samples.last().map_or(0.0, |s| s.t);
     let longest = o.trajectories.iter().map(end).fold(0.0, f64::max);
-    let window = run("multibody").map(end).filter(|&t| t < 0.8 * longest);
+    let window = run(&RunId::Multibody.name())
+        .map(end)
+        .filter(|&t| t < 0.8 * longest);
     let views = [
         View {
             suffix: "path",
@@ -453,18 +462,20 @@ fn dynamic_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
             )?;
         }
     }
-    if let (Some(plan), Some(reduced), Some(mb)) =
-        (run("derived/perfect"), run("derived"), run("multibody"))
-    {
+    if let (Some(plan), Some(reduced), Some(mb)) = (
+        run(&RunId::DERIVED_PERFECT.name()),
+        run(&RunId::DERIVED.name()),
+        run(&RunId::Multibody.name()),
+    ) {
         // Chapter 5: the plan, the reduced model driving it, the multibody driving it.
         let lines = [
-            (plan, "plan (derived on perfect steps)"),
-            (reduced, "derived"),
-            (mb, "multibody"),
+            (plan, "plan (derived on perfect steps)".to_string()),
+            (reduced, RunId::DERIVED.name()),
+            (mb, RunId::Multibody.name()),
         ]
         .into_iter()
         .map(|(t, label)| Line {
-            label: label.into(),
+            label,
             colour: colour(&t.run.name()),
             points: series(&t.samples, |s| (s.x, s.y)),
             stroke: Stroke::Solid,
@@ -481,11 +492,11 @@ fn dynamic_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
             true,
         )?;
     }
-    if let Some(mb) = run("multibody") {
+    if let Some(mb) = run(&RunId::Multibody.name()) {
         let errors = o
             .trajectories
             .iter()
-            .filter(|t| t.run.name() != "multibody")
+            .filter(|t| t.run != RunId::Multibody)
             .map(|t| Line {
                 label: format!("{} − multibody", t.run.name()),
                 colour: colour(&t.run.name()),
@@ -537,10 +548,10 @@ fn dynamic_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
 /// A kinetostatic job's charts: r1, r2 and the height against d and against
 /// γ, each model's curve with the multibody's measured points.
 fn static_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
-    let measured = o.report.points.get("multibody");
+    let measured = o.report.points.get(&RunId::Multibody.name());
     let multibody = |points: Vec<(f64, f64)>| Line {
-        label: "multibody".into(),
-        colour: colour("multibody"),
+        label: RunId::Multibody.name(),
+        colour: colour(&RunId::Multibody.name()),
         points,
         stroke: Stroke::Markers,
     };
@@ -621,10 +632,7 @@ fn static_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
 /// The multibody's heading over an ensemble's start phases as a band, min to
 /// max at each sample time (None without an ensemble).
 fn phase_band(o: &JobOutput) -> Option<Line> {
-    let first = o
-        .trajectories
-        .iter()
-        .find(|t| t.run.name() == "multibody")?;
+    let first = o.trajectories.iter().find(|t| t.run == RunId::Multibody)?;
     let members: Vec<&[State]> = std::iter::once(first.samples.as_slice())
         .chain(o.ensemble.iter().map(Vec::as_slice))
         .collect();
@@ -639,7 +647,7 @@ fn phase_band(o: &JobOutput) -> Option<Line> {
         .map(|k| (members[0][k].t, at(k).fold(f64::INFINITY, f64::min)));
     Some(Line {
         label: format!("multibody, {} phases' range", members.len()),
-        colour: colour("multibody"),
+        colour: colour(&RunId::Multibody.name()),
         points: upper.chain(lower).collect(),
         stroke: Stroke::Band,
     })
@@ -814,9 +822,9 @@ fn draw_turning(path: &Path, ratios: &[(String, f64)]) -> Result<(), Error> {
         .map_err(e)?;
     let bar = |(k, r): (usize, &(String, f64))| {
         let fill = if r.1 < 1.0 {
-            colour("multibody")
+            colour(&RunId::Multibody.name())
         } else {
-            colour("derived")
+            colour(&RunId::DERIVED.name())
         };
         let y = k as f64;
         Rectangle::new([(0.0, y - 0.35), (100.0 * r.1, y + 0.35)], fill.filled())
@@ -879,13 +887,13 @@ fn draw_ledger(path: &Path, bars: &[(String, f64, Option<f64>)]) -> Result<(), E
         .iter()
         .enumerate()
         .filter(|(_, b)| b.1.is_finite())
-        .map(|(k, b)| rect(k as f64 - 0.32, b.1, colour("derived")));
+        .map(|(k, b)| rect(k as f64 - 0.32, b.1, colour(&RunId::DERIVED.name())));
     c.draw_series(operating_point).map_err(e)?;
     let boundary = bars
         .iter()
         .enumerate()
         .filter_map(|(k, b)| b.2.filter(|v| v.is_finite()).map(|v| (k, v)))
-        .map(|(k, v)| rect(k as f64 + 0.02, v, colour("multibody")));
+        .map(|(k, v)| rect(k as f64 + 0.02, v, colour(&RunId::Multibody.name())));
     c.draw_series(boundary).map_err(e)?;
     root.present().map_err(e)
 }

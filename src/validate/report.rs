@@ -7,6 +7,7 @@ use super::format::{number, value};
 use super::{plots, JobOutput, JobRecord};
 use crate::error::Error;
 use crate::output::{write_atomically, Manifest};
+use crate::scenario::RunId;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -327,7 +328,7 @@ fn scenario_section(md: &mut String, o: &JobRecord) {
         }
         md.push('\n');
     }
-    if let Some(points) = r.points.get("multibody") {
+    if let Some(points) = r.points.get(&RunId::Multibody.name()) {
         let _ = writeln!(md, "| d | γ | multibody r1 | r2 | h | two_feet r1 | r2 | exact r1 | r2 | derived r1 | r2 |");
         let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|");
         let col = |name: &str, i: usize| r.points.get(name).and_then(|p| p.get(i)).copied();
@@ -347,7 +348,7 @@ fn scenario_section(md: &mut String, o: &JobRecord) {
                 number(p.height),
                 pair("two_feet"),
                 pair("exact"),
-                pair("derived")
+                pair(&RunId::DERIVED.name())
             );
         }
         md.push('\n');

@@ -150,13 +150,7 @@ pub fn run_dynamic(
     let every = 1.0 / spec.log_rate;
     let (samples, links, outcome) = match id {
         RunId::Multibody | RunId::MultibodyOn(_) | RunId::Tracking(None) => {
-            let settings = Settings {
-                dt: spec.dt,
-                solver_iterations: spec.substeps,
-                internal_pgs_iterations: spec.pgs_iterations,
-                g: robot.g,
-                ..Settings::default()
-            };
+            let settings = spec.settings();
             let duration = spec
                 .multibody_duration
                 .map_or(duration, |d| d.min(duration));
@@ -337,7 +331,8 @@ fn run_multibody(
     } = run;
     let loaded = robot.load()?;
     let stride = ((every / settings.dt).round() as usize).max(1);
-    let mut sim = MultibodySim::from_loaded(loaded, robot.description.clone(), settings, inputs)?;
+    let description = robot.description.clone();
+    let mut sim = MultibodySim::from_loaded(loaded, description, settings, robot.g, inputs)?;
     if let Some(tracker) = tracker {
         sim.track(tracker);
     }
@@ -448,11 +443,7 @@ pub fn run_static_multibody(
         law: crate::control::THESIS_DRIVE.1,
         carriage: CarriagePlan { targets, d_dot },
     };
-    let settings = Settings {
-        dt: spec.dt,
-        g: robot.g,
-        ..Settings::statics()
-    };
+    let settings = spec.settings();
     let run = MultibodyRun {
         inputs,
         duration: t,

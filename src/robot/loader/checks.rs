@@ -11,14 +11,14 @@ use std::collections::HashMap;
 /// Bounds on a URDF's numbers, beyond which it describes no robot this harness
 /// can simulate: masses \[kg\], coordinates, lengths and inertias (in m and
 /// kg·m²), mimic multipliers.
-pub(super) const MAX_MASS: f64 = 1e6;
-pub(super) const MAX_COORDINATE: f64 = 1e6;
-pub(super) const MAX_MIMIC: f64 = 1e6;
+const MAX_MASS: f64 = 1e6;
+const MAX_COORDINATE: f64 = 1e6;
+const MAX_MIMIC: f64 = 1e6;
 
 /// The most links a URDF may have (a 10,000-link chain took 4.7 GB), and with
 /// [`LoadOptions::allow_large`].
-pub(super) const MAX_LINKS: usize = 1000;
-pub(super) const MAX_LINKS_LARGE: usize = 100_000;
+const MAX_LINKS: usize = 1000;
+const MAX_LINKS_LARGE: usize = 100_000;
 
 /// A URDF's checked topology: links and joints by name, each link's parent joint,
 /// the root, each link's child joints, the joints in depth-first order from the
@@ -142,7 +142,7 @@ impl<'a> Tree<'a> {
 
 /// The one root link, each link's child joints, and the joints in depth-first order
 /// from the root; a link never reached sits on a loop.
-pub(super) fn depth_first_order(
+fn depth_first_order(
     robot: &urdf_rs::Robot,
     xml: &UrdfXml,
     index: &HashMap<&str, usize>,
@@ -209,7 +209,7 @@ pub(super) fn depth_first_order(
 }
 
 /// What [`depth_first_order`] finds.
-pub(super) struct DepthFirst {
+struct DepthFirst {
     root: usize,
     children: Vec<Vec<usize>>,
     order: Vec<usize>,
@@ -365,7 +365,7 @@ pub(super) fn kind(t: &urdf_rs::JointType) -> Result<JointKind, String> {
     })
 }
 
-pub(super) fn check_joint_numbers(joint: &urdf_rs::Joint) -> Result<(), String> {
+fn check_joint_numbers(joint: &urdf_rs::Joint) -> Result<(), String> {
     let numbers = joint
         .origin
         .xyz
@@ -413,7 +413,7 @@ pub(super) fn check_joint_numbers(joint: &urdf_rs::Joint) -> Result<(), String> 
     Ok(())
 }
 
-pub(super) fn check_inertial(link: &urdf_rs::Link) -> Result<(), String> {
+fn check_inertial(link: &urdf_rs::Link) -> Result<(), String> {
     let i = &link.inertial;
     let numbers = [
         i.mass.value,
@@ -506,7 +506,7 @@ pub(super) fn check_inertial(link: &urdf_rs::Link) -> Result<(), String> {
     Ok(())
 }
 
-pub(super) fn geometry_name(g: &urdf_rs::Geometry) -> String {
+fn geometry_name(g: &urdf_rs::Geometry) -> String {
     match g {
         urdf_rs::Geometry::Box { .. } => "box".into(),
         urdf_rs::Geometry::Cylinder { .. } => "cylinder".into(),

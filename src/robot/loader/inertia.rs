@@ -35,13 +35,13 @@ pub(super) fn link_inertial(link: &urdf_rs::Link) -> (f64, Vector, [[f64; 3]; 3]
 }
 
 /// URDF's fixed-axis roll-pitch-yaw: R = Rz(yaw) · Ry(pitch) · Rx(roll).
-pub(super) fn rpy_rotation([roll, pitch, yaw]: [f64; 3]) -> Rotation {
+fn rpy_rotation([roll, pitch, yaw]: [f64; 3]) -> Rotation {
     Rotation::from_rotation_z(yaw)
         * Rotation::from_rotation_y(pitch)
         * Rotation::from_rotation_x(roll)
 }
 
-pub(super) fn rpy_matrix(rpy: [f64; 3]) -> [[f64; 3]; 3] {
+fn rpy_matrix(rpy: [f64; 3]) -> [[f64; 3]; 3] {
     let m = rapier3d_f64::math::Matrix::from_quat(rpy_rotation(rpy));
     let c = m.to_cols_array_2d();
     // to_cols_array_2d gives columns; transpose to rows.

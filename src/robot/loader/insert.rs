@@ -40,7 +40,7 @@ pub fn load_urdf_str(text: &str, file: &str, options: &LoadOptions) -> Result<Lo
 
 /// Builds the multibody in phases: the checks, the bodies, the joints, then DoF
 /// offsets, couplings, springs, damping and friction.
-pub(super) fn build(
+fn build(
     robot: &urdf_rs::Robot,
     xml: &UrdfXml,
     options: &LoadOptions,
@@ -86,7 +86,7 @@ pub(super) fn build(
 
 /// Each link's collision shapes, in the link's `<collision>` order; a mesh that
 /// cannot be found or read is an error naming the link.
-pub(super) fn collision_shapes(
+fn collision_shapes(
     robot: &urdf_rs::Robot,
     xml: &UrdfXml,
     meshes: &mut MeshSource,
@@ -105,7 +105,7 @@ pub(super) fn collision_shapes(
 
 /// One dynamic (or, for a fixed base, fixed) body per link at its zero-configuration
 /// world pose, with its `<inertial>` and its colliders (`shapes`, per link).
-pub(super) fn insert_bodies(
+fn insert_bodies(
     robot: &urdf_rs::Robot,
     tree: &Tree,
     gazebo: &crate::robot::xml::Gazebo,
@@ -173,7 +173,7 @@ pub(super) fn insert_bodies(
 }
 
 /// The multibody joints, parents before children.
-pub(super) fn insert_joints(
+fn insert_joints(
     robot: &urdf_rs::Robot,
     xml: &UrdfXml,
     tree: &Tree,
@@ -211,7 +211,7 @@ pub(super) fn insert_joints(
 
 /// Resolves the DoF offsets, then the couplings, springs, damping and friction of a
 /// robot that has a multibody.
-pub(super) fn configure_multibody(
+fn configure_multibody(
     robot: &urdf_rs::Robot,
     tree: &Tree,
     gazebo: &crate::robot::xml::Gazebo,
@@ -312,10 +312,7 @@ pub(super) fn configure_multibody(
 /// The multibody joint of a URDF joint: frame 1 = `<origin>` rotated so that
 /// x runs along `<axis>`, frame 2 = the same rotation in the child (whose frame
 /// is the joint frame, URDF's convention).
-pub(super) fn generic_joint(
-    joint: &urdf_rs::Joint,
-    kind: JointKind,
-) -> Result<GenericJoint, String> {
+fn generic_joint(joint: &urdf_rs::Joint, kind: JointKind) -> Result<GenericJoint, String> {
     let axis = Vector::from_array(joint.axis.xyz.0);
     let norm = axis.length();
     if kind != JointKind::Fixed && kind != JointKind::Floating && norm < 1e-9 {
@@ -356,10 +353,7 @@ pub(super) fn generic_joint(
 }
 
 /// A `<geometry>` as a parry shape (along parry's axes: see [`shape_frame`]).
-pub(super) fn collision_shape(
-    g: &urdf_rs::Geometry,
-    meshes: &mut MeshSource,
-) -> Result<SharedShape, String> {
+fn collision_shape(g: &urdf_rs::Geometry, meshes: &mut MeshSource) -> Result<SharedShape, String> {
     Ok(match g {
         urdf_rs::Geometry::Box { size } => {
             SharedShape::cuboid(size.0[0] / 2.0, size.0[1] / 2.0, size.0[2] / 2.0)
@@ -378,7 +372,7 @@ pub(super) fn collision_shape(
 }
 
 /// Parry's cylinders and capsules run along y, URDF's along z.
-pub(super) fn shape_frame(g: &urdf_rs::Geometry) -> Pose {
+fn shape_frame(g: &urdf_rs::Geometry) -> Pose {
     match g {
         urdf_rs::Geometry::Cylinder { .. } | urdf_rs::Geometry::Capsule { .. } => {
             Pose::from_rotation(Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2))

@@ -41,7 +41,7 @@ pub(crate) fn run(a: &SimArgs) -> Result<(), Error> {
         allow_large: a.allow_large,
         ..SimRequest::default()
     };
-    request.settings = settings(a, robot.g);
+    request.settings = settings(a);
     let run = simulate(&robot, &request)?;
     if let Some(path) = &a.samples {
         let json = run.samples_json(&robot, &request).to_string();
@@ -58,15 +58,9 @@ pub(crate) fn run(a: &SimArgs) -> Result<(), Error> {
     Ok(())
 }
 
-/// The solver settings of the command line, under gravity `g`.
-fn settings(a: &SimArgs, g: f64) -> Settings {
-    Settings {
-        dt: a.dt,
-        solver_iterations: a.substeps,
-        internal_pgs_iterations: a.pgs,
-        g,
-        ..Settings::default()
-    }
+/// The solver settings of the command line.
+fn settings(a: &SimArgs) -> Settings {
+    Settings::with_steps(a.dt, a.substeps, a.pgs)
 }
 
 /// Runs a URDF that is not a monodrive robot (`why`) passively, logs it if
@@ -82,7 +76,7 @@ fn passive(a: &SimArgs, path: &Path, mut options: LoadOptions, why: &str) -> Res
     let request = SimRequest {
         duration: a.duration,
         allow_large: a.allow_large,
-        settings: settings(a, Params::default().g),
+        settings: settings(a),
         ..SimRequest::default()
     };
     request.validate_run()?;
@@ -91,7 +85,14 @@ fn passive(a: &SimArgs, path: &Path, mut options: LoadOptions, why: &str) -> Res
     options.urdf_dir = path.parent().map(Path::to_path_buf);
     let loaded = load_urdf_str(&urdf, &file, &options)?;
     println!("{file} is not a monodrive robot ({why}): it runs passively");
-    let run = simulate_passive(loaded, a.duration, &request.settings, request.sample_every)?;
+    let g = Params::default().g;
+    let run = simulate_passive(
+        loaded,
+        a.duration,
+        &request.settings,
+        g,
+        request.sample_every,
+    )?;
     if let Some(log) = &a.log {
         monodrive::recording::write_passive(log, &urdf, &file, &options, &request.settings, &run)?;
     }
