@@ -4,11 +4,17 @@
 
 use serde::{Deserialize, Serialize};
 
+/// The foot pitch of a wheel of `feet` feet: the angle 2π/N between
+/// neighbouring feet \[rad\].
+pub fn foot_pitch(feet: u32) -> f64 {
+    std::f64::consts::TAU / f64::from(feet)
+}
+
 /// The time a motor ramp of slope `rate` \[rad/s\] takes to turn the wheels
 /// by one foot pitch, 2π/N of `feet` feet \[s\]: the period of the walk from
 /// foot to foot, over which start phases are spread.
 pub fn foot_pitch_time(feet: u32, rate: f64) -> f64 {
-    std::f64::consts::TAU / f64::from(feet) / rate.abs()
+    foot_pitch(feet) / rate.abs()
 }
 
 /// What drives the robot, on either model.

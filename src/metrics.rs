@@ -17,7 +17,7 @@ pub fn whole_cycles(samples: &[State], t_from: f64, feet: u32) -> (usize, usize,
     if samples.is_empty() {
         return (0, 0, 0);
     }
-    let cycle = 2.0 * std::f64::consts::PI / f64::from(feet);
+    let cycle = crate::control::foot_pitch(feet);
     let phi0 = samples[start].phi;
     let travelled = samples[end].phi - phi0;
     let cycles = (travelled.abs() / cycle).floor() as u32;

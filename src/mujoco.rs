@@ -177,6 +177,7 @@ impl MuJoCo {
             "servos": crate::multibody::servo_gains(description, inputs.law, &settings, robot.g),
             "friction": FRICTION,
             "rest": { "r1": rest.r1, "q1": rest.q1 },
+            "names": crate::robot::names::as_json(description.feet),
             "every": ((every / DT).round() as usize).max(1),
             "motor_ctrl": motor,
             "slide_ctrl": slide,

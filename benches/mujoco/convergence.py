@@ -74,12 +74,12 @@ def run_mujoco(text, extras, drive, rest, dt, eq_tc, contact_tc, duration, optio
     and `options` set on its model.opt (the friction cone, impratio, no-slip
     iterations)."""
     drive = dict(drive, dt=dt)
-    model, data = build(text, extras, drive, rest)
+    model, data = build(text, extras, drive, rest, drive["names"])
     for name, value in (options or {}).items():
         setattr(model.opt, name, value)
     model.eq_solref[:, 0] = eq_tc
     model.geom_solref[:, 0] = contact_tc
-    ids = sensors(model, extras)
+    ids = sensors(model, extras, drive["names"])
     control = sbs.controller(model, drive, extras)
     every = max(1, round(0.01 / dt))
     track = {}
@@ -120,7 +120,9 @@ def main():
     p.add_argument("--friction", action="store_true", help="with --one: from MuJoCo's soft friction to the second engine's hard friction")
     args = p.parse_args()
     text = open(args.urdf).read()
-    extras = urdf_extras(text)
+    # The mechanism's names, as every `sim --samples` file carries them.
+    names = json.load(open(args.rapier[0].split("=", 1)[1]))["names"]
+    extras = urdf_extras(text, names)
     rest = json.load(open(args.rest))[0]
     ls = abs(extras["hubs"][1] - extras["hubs"][0])
     rows = []

@@ -50,7 +50,7 @@ def controller(model, drive, extras):
 
 
 def run(model, data, drive, extras, sample_every):
-    ids = sensors(model, extras)
+    ids = sensors(model, extras, drive["names"])
     control = controller(model, drive, extras)
     t_drive = drive["drive_start"]
     steps = round(drive["samples"][-1]["t"] / drive["dt"])
@@ -108,19 +108,19 @@ def main():
     args = p.parse_args()
 
     text = open(args.urdf).read()
-    extras = urdf_extras(text)
     rest = json.load(open(args.rest))[0]
     drive = json.load(open(args.rapier_samples))
+    extras = urdf_extras(text, drive["names"])
     if drive["law"]["kind"] != "thesis":
         sys.exit(f"{args.rapier_samples}: law {drive['law']['kind']}; this script drives the thesis law only")
     rapier = drive["samples"]
     walls, samples = [], None
     for _ in range(args.repeat):
-        model, data = build(text, extras, drive, rest)
+        model, data = build(text, extras, drive, rest, drive["names"])
         every = round((rapier[1]["t"] - rapier[0]["t"]) / drive["dt"])
         samples, steps, wall, t_drive = run(model, data, drive, extras, every)
         walls.append(wall)
-    raw = [raw_rate(*build(text, extras, drive, rest), steps) for _ in range(args.repeat)]
+    raw = [raw_rate(*build(text, extras, drive, rest, drive["names"]), steps) for _ in range(args.repeat)]
     rapier_rate = [steps / s for s in args.rapier_seconds]
     mujoco_rate = [steps / w for w in walls]
 

@@ -34,7 +34,7 @@ def row(engine, samples, t0):
 def mujoco_run(text, drive, rest):
     """MuJoCo's samples, every 10 ms, on the drive of a Rapier run (`convergence.run_mujoco`)."""
     duration = drive["samples"][-1]["t"]
-    return run_mujoco(text, urdf_extras(text), drive, rest, DT, 2 * DT, 2 * DT, duration, HARD_FRICTION)
+    return run_mujoco(text, urdf_extras(text, drive["names"]), drive, rest, DT, 2 * DT, 2 * DT, duration, HARD_FRICTION)
 
 
 def main():

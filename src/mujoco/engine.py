@@ -30,8 +30,9 @@ import numpy as np
 HARD_FRICTION = {"cone": mujoco.mjtCone.mjCONE_ELLIPTIC, "impratio": 100.0, "noslip_iterations": 10}
 
 
-def urdf_extras(text):
-    """Springs, friction, the carriage's speed, efforts, hub offsets from the URDF."""
+def urdf_extras(text, names):
+    """Springs, friction, the carriage's speed, efforts, hub offsets from the URDF
+    (`names`: the mechanism's link and joint names, as the request gives them)."""
     root = ET.fromstring(text)
     springs, friction = {}, {}
     for g in root.findall("gazebo"):
@@ -43,11 +44,11 @@ def urdf_extras(text):
             )
         if g.find("mu1") is not None:
             friction[ref] = float(g.find("mu1").text)
-    slide = root.find("joint[@name='carriage_slide']/limit")
-    motor = root.find("joint[@name='motor']/limit")
+    slide = root.find(f"joint[@name='{names['carriage_slide']}']/limit")
+    motor = root.find(f"joint[@name='{names['motor']}']/limit")
     hubs = [
-        float(root.find(f"joint[@name='hub_{w}_mount']/origin").get("xyz").split()[1])
-        for w in (1, 2)
+        float(root.find(f"joint[@name='{mount}']/origin").get("xyz").split()[1])
+        for mount in names["hub_mounts"]
     ]
     return {
         "hubs": hubs,
@@ -59,7 +60,7 @@ def urdf_extras(text):
     }
 
 
-def build(text, extras, drive, rest):
+def build(text, extras, drive, rest, names):
     """The MuJoCo model of the URDF, completed as the module docstring says.
 
     `drive`: dt and g, the two servos' gains `servos` (name -> [K, D], as
@@ -72,7 +73,7 @@ def build(text, extras, drive, rest):
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.gravity = [0.0, 0.0, -drive["g"]]
     stiff = [2.0 * drive["dt"], 1.0]  # the stiffest MuJoCo recommends: time constant 2 dt
-    shaft = spec.body("shaft")
+    shaft = spec.body(names["shaft"])
     shaft.add_freejoint()
     shaft.pos = [0.0, 0.0, rest["r1"] + 1e-5]
     for name, (k, ref) in extras["springs"].items():
@@ -96,7 +97,10 @@ def build(text, extras, drive, rest):
     )
     # A PD position actuator: force = kp (ctrl - q) - kv q'; with
     # ctrl = target + (kv/kp) target' it is kp (target - q) + kv (target' - q').
-    efforts = {"motor": extras["motor_effort"], "carriage_slide": extras["carriage_effort"]}
+    efforts = {
+        names["motor"]: extras["motor_effort"],
+        names["carriage_slide"]: extras["carriage_effort"],
+    }
     for name, (kp, kv) in drive["servos"].items():
         effort = efforts[name]
         act = spec.add_actuator(
@@ -116,45 +120,37 @@ def build(text, extras, drive, rest):
         for name, value in HARD_FRICTION.items():
             setattr(model.opt, name, value)
     data = mujoco.MjData(model)
-    for j in range(model.njnt):
-        name = model.joint(j).name
-        if name.startswith("foot_"):
-            data.qpos[model.jnt_qposadr[j]] = rest["q1"]
+    for joint in (j for wheel in names["foot_joints"] for j in wheel):
+        data.qpos[model.jnt_qposadr[model.joint(joint).id]] = rest["q1"]
     mujoco.mj_forward(model, data)
     return model, data
 
 
-def foot_joints(model):
-    """Per wheel, the qpos addresses of its feet's slides, the leader first."""
-    wheels = {1: [], 2: []}
-    for j in range(model.njnt):
-        name = model.joint(j).name
-        if name.startswith("foot_") and name.endswith("_slide"):
-            _, w, i, _ = name.split("_")
-            wheels[int(w)].append((int(i), model.jnt_qposadr[j]))
-    return {w: [a for _, a in sorted(v)] for w, v in wheels.items()}
+def foot_joints(model, names):
+    """Per wheel (1, 2), the qpos addresses of its feet's slides, the leader first."""
+    return {
+        w: [model.jnt_qposadr[model.joint(j).id] for j in joints]
+        for w, joints in enumerate(names["foot_joints"], 1)
+    }
 
 
-def wheel_of_geoms(model):
+def wheel_of_geoms(model, names):
     """Each geom's wheel (1, 2), or 0 when it is not on a wheel's foot."""
-    out = []
-    for g in range(model.ngeom):
-        name = model.body(model.geom_bodyid[g]).name
-        out.append(int(name.split("_")[1]) if name.startswith("foot_") else 0)
-    return out
+    wheel_of = {link: w for w, links in enumerate(names["foot_links"], 1) for link in links}
+    return [wheel_of.get(model.body(model.geom_bodyid[g]).name, 0) for g in range(model.ngeom)]
 
 
-def sensors(model, extras):
+def sensors(model, extras, names):
     """What `sense` reads: bodies, hub offsets, qpos addresses, feet and geoms."""
     return {
-        "shaft": model.body("shaft").id,
-        "pendulum": [model.body("frame").id, model.body("carriage").id],
+        "shaft": model.body(names["shaft"]).id,
+        "pendulum": [model.body(names["frame"]).id, model.body(names["carriage"]).id],
         "hubs": extras["hubs"],
-        "carriage": model.jnt_qposadr[model.joint("carriage_slide").id],
-        "motor": model.jnt_qposadr[model.joint("motor").id],
-        "motor_actuator": model.actuator("motor").id,
-        "feet": foot_joints(model),
-        "wheel_of": wheel_of_geoms(model),
+        "carriage": model.jnt_qposadr[model.joint(names["carriage_slide"]).id],
+        "motor": model.jnt_qposadr[model.joint(names["motor"]).id],
+        "motor_actuator": model.actuator(names["motor"]).id,
+        "feet": foot_joints(model, names),
+        "wheel_of": wheel_of_geoms(model, names),
     }
 
 
@@ -237,10 +233,12 @@ def sense(model, data, ids, track):
 def serve(request):
     """Runs the request's steps; returns the samples and when the state went non-finite."""
     text = request["urdf"]
-    extras = urdf_extras(text)
-    model, data = build(text, extras, request, request["rest"])
-    ids = sensors(model, extras)
-    motor, slide = model.actuator("motor").id, model.actuator("carriage_slide").id
+    names = request["names"]
+    extras = urdf_extras(text, names)
+    model, data = build(text, extras, request, request["rest"], names)
+    ids = sensors(model, extras, names)
+    motor = model.actuator(names["motor"]).id
+    slide = model.actuator(names["carriage_slide"]).id
     every = request["every"]
     track = {}
     samples, diverged_at = [sense(model, data, ids, track)], None

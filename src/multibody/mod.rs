@@ -20,9 +20,7 @@ use crate::control::{Pendulum, Push, ServoGains};
 use crate::error::Error;
 use crate::frames;
 use crate::reduced::kinetostatic::{Equilibrium, Kinetostatic, Stance};
-use crate::robot::{
-    foot_joint, foot_link, leader_joint, load_urdf_str, Description, LoadOptions, LoadedRobot,
-};
+use crate::robot::{load_urdf_str, Description, LoadOptions, LoadedRobot};
 use crate::state::State;
 use crate::tracking::Tracker;
 use rapier3d_f64::math::{Pose, Vector};
@@ -113,8 +111,8 @@ pub fn servo_gains(
     let motor = law.gains((0.0, 0.0, 0.0), 0.0, &d.pendulum(g));
     let carriage = ServoGains::carriage(d.m2, settings.carriage_w, (0.0, 0.0));
     serde_json::json!({
-        "motor": [motor.stiffness, motor.damping],
-        "carriage_slide": [carriage.stiffness, carriage.damping],
+        (crate::robot::MOTOR): [motor.stiffness, motor.damping],
+        (crate::robot::CARRIAGE_SLIDE): [carriage.stiffness, carriage.damping],
     })
 }
 
@@ -268,37 +266,29 @@ impl MultibodySim {
             rest.r1 + 1e-5,
         )));
 
-        let joint_index = |robot: &LoadedRobot, name: &str| {
-            robot
-                .joints
-                .iter()
-                .position(|j| j.name == name)
-                .expect("described joint")
-        };
+        let parts = &d.parts;
         let mut disp = vec![0.0; robot.ndofs()];
         let mut wheels = Vec::new();
         let mut collider_wheel = HashMap::new();
-        for w in 1..=2u32 {
-            let hub = robot.links[robot.link(&format!("hub_{w}")).expect("hub")].body;
-            let mut feet = Vec::new();
-            for i in 0..d.feet {
-                let j = joint_index(&robot, &foot_joint(w, i));
+        for (w, (&hub, feet)) in parts.hubs.iter().zip(&parts.feet).enumerate() {
+            for &j in feet {
                 disp[robot.joints[j].dof] = rest.q1;
-                let body = robot.links[robot.link(&foot_link(w, i)).expect("foot")].body;
+                let body = robot.links[robot.joints[j].child].body;
                 for &c in robot.world.bodies[body].colliders() {
-                    collider_wheel.insert(c, w as usize - 1);
+                    collider_wheel.insert(c, w);
                 }
-                feet.push(j);
             }
-            debug_assert_eq!(robot.joints[feet[0]].name, leader_joint(w));
-            wheels.push(Wheel { hub, feet });
+            let hub = robot.links[hub].body;
+            wheels.push(Wheel {
+                hub,
+                feet: feet.clone(),
+            });
         }
         robot.displace(&disp);
 
         let ground = put_on_ground(&mut robot, &settings, g);
 
-        let actuated = |robot: &mut LoadedRobot, name: &str, axis: JointAxis| {
-            let index = joint_index(robot, name);
+        let actuated = |robot: &mut LoadedRobot, index: usize, axis: JointAxis| {
             let joint = &robot.joints[index];
             let (handle, effort) = (joint.handle, joint.effort);
             // Rapier's motor clamps its impulse to effort · substep.
@@ -319,8 +309,8 @@ impl MultibodySim {
                 work: 0.0,
             }
         };
-        let motor = actuated(&mut robot, "motor", JointAxis::AngX);
-        let carriage = actuated(&mut robot, "carriage_slide", JointAxis::LinX);
+        let motor = actuated(&mut robot, parts.motor, JointAxis::AngX);
+        let carriage = actuated(&mut robot, parts.carriage, JointAxis::LinX);
         let shaft = robot.links[robot.root].body;
         let motor_link = robot.joints[motor.index].child;
         let pendulum = (0..robot.links.len())

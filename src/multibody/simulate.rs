@@ -110,7 +110,8 @@ impl SimRun {
     /// The run of `robot` as `sim --samples FILE` writes it, the input of
     /// `benches/mujoco/side_by_side.py`: the request's drive (`d` \[m\],
     /// `alpha_rate` \[rad/s\], `law`, `drive_start`, `dt` \[s\], `g` \[m/s²\],
-    /// `carriage_w` \[rad/s\], the servos' gains [`super::servo_gains`]) and
+    /// `carriage_w` \[rad/s\], the servos' gains [`super::servo_gains`], the mechanism's
+    /// `names` [`crate::robot::names::as_json`]) and
     /// every sample ([`State`], SI units).
     pub fn samples_json(&self, robot: &Robot, request: &SimRequest) -> serde_json::Value {
         let settings = &request.settings;
@@ -123,6 +124,7 @@ impl SimRun {
             "dt": settings.dt,
             "g": robot.g,
             "carriage_w": settings.carriage_w,
+            "names": crate::robot::names::as_json(robot.description.feet),
             "samples": self.samples,
         })
     }

@@ -40,7 +40,7 @@ impl Stance {
     fn lean(self) -> f64 {
         match self {
             Stance::OneFoot => 1.0,
-            Stance::TwoFeet { feet, .. } => (std::f64::consts::PI / f64::from(feet)).cos(),
+            Stance::TwoFeet { feet, .. } => (crate::control::foot_pitch(feet) / 2.0).cos(),
         }
     }
     fn foot_radius(self) -> f64 {

@@ -2,8 +2,8 @@
 //! the reduced model's M1, M2, lp, ls, r0, k (thesis Table 3.1) and the
 //! multibody's feet, foot radius and carriage limits.
 
-use super::generate::{foot_joint, foot_link, leader_joint};
 use super::loader::LoadedRobot;
+use super::names::{foot_joint, foot_link, hub_link, leader_joint, CARRIAGE_SLIDE, MOTOR, SHAFT};
 use crate::error::Error;
 use rapier3d_f64::math::Vector;
 use serde::Serialize;
@@ -49,6 +49,24 @@ pub struct Description {
     /// Radii r1,2 = c2 ± c1·d fitted to the multibody (`monodrive calibrate`);
     /// not in the URDF, so None until a calibration sets it.
     pub calibrated: Option<crate::reduced::kinetostatic::Linear>,
+    /// Where the mechanism's parts are in the loaded robot.
+    #[serde(skip)]
+    pub parts: Parts,
+}
+
+/// Where the mechanism's parts are in a loaded robot: indices into
+/// [`LoadedRobot::joints`] and [`LoadedRobot::links`], the same for every
+/// load of the same URDF, found once by name ([`super::names`]).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Parts {
+    /// The motor joint.
+    pub motor: usize,
+    /// The carriage's slide joint.
+    pub carriage: usize,
+    /// Each wheel's hub link.
+    pub hubs: [usize; 2],
+    /// Each wheel's foot joints, the leader first.
+    pub feet: [Vec<usize>; 2],
 }
 
 impl Description {
@@ -99,9 +117,9 @@ impl Description {
                 .link(name)
                 .ok_or_else(|| missing(&format!("no link named {name:?}")))
         };
-        let motor = joint("motor")?;
-        let carriage = joint("carriage_slide")?;
-        let shaft = link("shaft")?;
+        let motor = joint(MOTOR)?;
+        let carriage = joint(CARRIAGE_SLIDE)?;
+        let shaft = link(SHAFT)?;
         if robot.root != shaft {
             return Err(missing("the root link is not \"shaft\""));
         }
@@ -145,7 +163,7 @@ impl Description {
             ));
         }
         let hub = |w: u32| -> Result<Vector, Error> {
-            let l = link(&format!("hub_{w}"))?;
+            let l = link(&hub_link(w))?;
             Ok(root_pose
                 .inverse_transform_point(robot.world.bodies[robot.links[l].body].translation()))
         };
@@ -169,6 +187,19 @@ impl Description {
         if feet < 3 {
             return Err(missing("fewer than 3 feet on wheel 1"));
         }
+        let joint_index = |name: &str| {
+            (robot.joints.iter().position(|j| j.name == name))
+                .ok_or_else(|| missing(&format!("no joint named {name:?}")))
+        };
+        let wheel_feet = |w: u32| -> Result<Vec<usize>, Error> {
+            (0..feet).map(|i| joint_index(&foot_joint(w, i))).collect()
+        };
+        let parts = Parts {
+            motor: joint_index(MOTOR)?,
+            carriage: joint_index(CARRIAGE_SLIDE)?,
+            hubs: [link(&hub_link(1))?, link(&hub_link(2))?],
+            feet: [wheel_feet(1)?, wheel_feet(2)?],
+        };
         let mut foot_mass = 0.0;
         for w in [1, 2] {
             for i in 0..feet {
@@ -209,6 +240,7 @@ impl Description {
             yaw_inertia,
             foot_mass,
             calibrated: None,
+            parts,
         })
     }
 }
