@@ -93,10 +93,10 @@ pub enum Error {
     },
     /// The kinetostatic equations have no solution.
     #[error(transparent)]
-    NoEquilibrium(#[from] crate::reduced::kinetostatic::NoEquilibrium),
+    NoEquilibrium(#[from] NoEquilibrium),
     /// No Dubins path exists for the request.
     #[error(transparent)]
-    NoPath(#[from] crate::planning::dubins::NoPath),
+    NoPath(#[from] NoPath),
     /// An external engine (MuJoCo's Python) could not run or answer.
     #[error("{engine}: {message}")]
     Engine {
@@ -107,7 +107,7 @@ pub enum Error {
     },
     /// A reduced model's integration failed.
     #[error("reduced model: {0}")]
-    Integration(#[from] crate::reduced::ode::OdeError),
+    Integration(#[from] OdeError),
 }
 
 /// A number as a person reads it: plain, or in exponent form when very large or
@@ -128,4 +128,67 @@ impl Error {
             message: e.to_string(),
         }
     }
+}
+
+/// Why no equilibrium exists.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NoEquilibrium {
+    /// The calibrated variant was asked for radii nobody fitted.
+    #[error("the calibrated variant needs the radii fitted to the multibody (monodrive calibrate); none were given")]
+    NotCalibrated,
+    /// A wheel would shrink to zero radius (or below).
+    #[error("at d = {d} m, γ = {gamma} rad wheel {wheel} would reach radius {radius:.4} m ≤ 0: no equilibrium")]
+    WheelCollapses {
+        /// d.
+        d: f64,
+        /// γ.
+        gamma: f64,
+        /// 1 or 2.
+        wheel: u32,
+        /// The radius Newton reached.
+        radius: f64,
+    },
+    /// Newton did not converge.
+    #[error(
+        "at d = {d} m, γ = {gamma} rad Newton's method did not converge (residual {residual:e})"
+    )]
+    NoConvergence {
+        /// d.
+        d: f64,
+        /// γ.
+        gamma: f64,
+        /// Last residual norm.
+        residual: f64,
+    },
+}
+
+/// Why no path was found.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "no Dubins path for turning radius {radius} m: expected a finite radius > 0 and finite poses"
+)]
+pub struct NoPath {
+    /// The radius asked for.
+    pub radius: f64,
+}
+
+/// Why an integration stopped early.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OdeError {
+    /// The step size fell below what the time resolution allows.
+    #[error(
+        "the step size fell to {h:e} s at t = {t} s: the problem is too stiff or singular there"
+    )]
+    StepTooSmall {
+        /// Time \[s\].
+        t: f64,
+        /// Step \[s\].
+        h: f64,
+    },
+    /// The state became NaN or infinite.
+    #[error("the state became non-finite at t = {t} s")]
+    NonFinite {
+        /// Time \[s\].
+        t: f64,
+    },
 }

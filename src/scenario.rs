@@ -31,7 +31,7 @@ pub mod grid;
 
 pub use catalog::{catalog, catalog_with, load_files, select, CATALOG};
 use checks::Caps;
-pub use envelope::EnvelopeSpec;
+pub use envelope::{EnvelopeSpec, Scale, Search};
 
 /// One scenario as written in its file.
 #[derive(Debug, Clone, Serialize, Deserialize)]

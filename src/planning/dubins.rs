@@ -33,15 +33,7 @@ pub struct DubinsPlan {
     pub commands: Vec<Command>,
 }
 
-/// Why no path was found.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error(
-    "no Dubins path for turning radius {radius} m: expected a finite radius > 0 and finite poses"
-)]
-pub struct NoPath {
-    /// The radius asked for.
-    pub radius: f64,
-}
+pub use crate::error::NoPath;
 
 /// The shortest Dubins path from `from` to `to` for turning radius `radius`.
 pub fn shortest(from: Pose, to: Pose, radius: f64) -> Result<DubinsPlan, NoPath> {

@@ -36,8 +36,7 @@
 //! thesis' remark on J1 leaves out but its p2 keeps.
 
 use super::kinetostatic::NoEquilibrium;
-use super::run::ReducedModel;
-use super::{ReducedRobot, Variant};
+use super::{ReducedModel, ReducedRobot, Variant};
 use crate::control::Inputs;
 use crate::motion::Pose;
 use crate::robot::Description;

@@ -215,53 +215,8 @@ pub fn solutions(
     ])
 }
 
-/// The linearised wheel radii r1 = c2 + c1·d, r2 = c2 − c1·d (thesis 3.2).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Linear {
-    /// c1: radius change per metre of carriage travel (a length as printed).
-    pub c1: f64,
-    /// c2: both radii at d = 0 \[m\].
-    pub c2: f64,
-}
-
-impl Linear {
-    /// (r1, r2) at carriage position d.
-    pub fn radii(&self, d: f64) -> (f64, f64) {
-        (self.c2 + self.c1 * d, self.c2 - self.c1 * d)
-    }
-}
-
-/// Why no equilibrium exists.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum NoEquilibrium {
-    /// The calibrated variant was asked for radii nobody fitted.
-    #[error("the calibrated variant needs the radii fitted to the multibody (monodrive calibrate); none were given")]
-    NotCalibrated,
-    /// A wheel would shrink to zero radius (or below).
-    #[error("at d = {d} m, γ = {gamma} rad wheel {wheel} would reach radius {radius:.4} m ≤ 0: no equilibrium")]
-    WheelCollapses {
-        /// d.
-        d: f64,
-        /// γ.
-        gamma: f64,
-        /// 1 or 2.
-        wheel: u32,
-        /// The radius Newton reached.
-        radius: f64,
-    },
-    /// Newton did not converge.
-    #[error(
-        "at d = {d} m, γ = {gamma} rad Newton's method did not converge (residual {residual:e})"
-    )]
-    NoConvergence {
-        /// d.
-        d: f64,
-        /// γ.
-        gamma: f64,
-        /// Last residual norm.
-        residual: f64,
-    },
-}
+pub use crate::error::NoEquilibrium;
+pub use crate::robot::Linear;
 
 impl Kinetostatic {
     /// The model of the robot a URDF describes.

@@ -50,26 +50,7 @@ impl std::ops::AddAssign for Stats {
     }
 }
 
-/// Why an integration stopped early.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum OdeError {
-    /// The step size fell below what the time resolution allows.
-    #[error(
-        "the step size fell to {h:e} s at t = {t} s: the problem is too stiff or singular there"
-    )]
-    StepTooSmall {
-        /// Time \[s\].
-        t: f64,
-        /// Step \[s\].
-        h: f64,
-    },
-    /// The state became NaN or infinite.
-    #[error("the state became non-finite at t = {t} s")]
-    NonFinite {
-        /// Time \[s\].
-        t: f64,
-    },
-}
+pub use crate::error::OdeError;
 
 /// The solution over one accepted step, interpolated to 4th order.
 #[derive(Debug, Clone, Copy)]

@@ -19,8 +19,7 @@
 //! same system, which a test checks.
 
 use super::kinetostatic::NoEquilibrium;
-use super::run::ReducedModel;
-use super::{ReducedRobot, Variant};
+use super::{ReducedModel, ReducedRobot, Variant};
 use crate::control::Inputs;
 use crate::motion::Pose;
 use crate::robot::Description;

@@ -12,24 +12,7 @@ use crate::motion::{Command, Pose};
 use crate::state::State;
 use crate::tracking::Tracker;
 
-/// What the runner needs of a model whose state is `[f64; N]`.
-pub trait ReducedModel<const N: usize> {
-    /// The state at rest at `start` with the motor at angle α.
-    fn initial(&self, start: Pose, alpha: f64) -> [f64; N];
-    /// dy/dt at time t with the carriage at (d, ḋ).
-    fn rhs(&self, t: f64, y: &[f64; N], carriage: (f64, f64), inputs: &Inputs) -> [f64; N];
-    /// The state just after d jumps to `d` (perfect steps). Identity by default.
-    fn carriage_jump(&self, y: &[f64; N], d: f64) -> [f64; N] {
-        let _ = d;
-        *y
-    }
-    /// θ at y.
-    fn heading(&self, y: &[f64; N]) -> f64;
-    /// Path length of the shaft centre at y.
-    fn path(&self, y: &[f64; N]) -> f64;
-    /// The shared record at y.
-    fn record(&self, t: f64, y: &[f64; N], carriage: (f64, f64), inputs: &Inputs) -> State;
-}
+pub use super::ReducedModel;
 
 /// The default integration tolerance of the reduced models.
 pub const DEFAULT_STEPPING: Stepping = Stepping::Adaptive {

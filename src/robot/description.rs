@@ -48,10 +48,26 @@ pub struct Description {
     pub foot_mass: f64,
     /// Radii r1,2 = c2 ± c1·d fitted to the multibody (`monodrive calibrate`);
     /// not in the URDF, so None until a calibration sets it.
-    pub calibrated: Option<crate::reduced::kinetostatic::Linear>,
+    pub calibrated: Option<Linear>,
     /// Where the mechanism's parts are in the loaded robot.
     #[serde(skip)]
     pub parts: Parts,
+}
+
+/// The linearised wheel radii r1 = c2 + c1·d, r2 = c2 − c1·d (thesis 3.2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Linear {
+    /// c1: radius change per metre of carriage travel (a length as printed).
+    pub c1: f64,
+    /// c2: both radii at d = 0 \[m\].
+    pub c2: f64,
+}
+
+impl Linear {
+    /// (r1, r2) at carriage position d.
+    pub fn radii(&self, d: f64) -> (f64, f64) {
+        (self.c2 + self.c1 * d, self.c2 - self.c1 * d)
+    }
 }
 
 /// Where the mechanism's parts are in a loaded robot: indices into
@@ -121,7 +137,7 @@ impl Description {
         let carriage = joint(CARRIAGE_SLIDE)?;
         let shaft = link(SHAFT)?;
         if robot.root != shaft {
-            return Err(missing("the root link is not \"shaft\""));
+            return Err(missing(&format!("the root link is not {SHAFT:?}")));
         }
         let root_pose = *robot.world.bodies[robot.links[shaft].body].position();
         let local_com = |l: usize| -> Vector {
@@ -211,7 +227,7 @@ impl Description {
             .colliders()
             .first()
             .and_then(|&c| robot.world.colliders[c].shape().as_ball().map(|b| b.radius))
-            .ok_or_else(|| missing("foot_1_0 has no ball collider"))?;
+            .ok_or_else(|| missing(&format!("{} has no ball collider", foot_link(1, 0))))?;
         let limits = robot
             .world
             .multibody_joints

@@ -12,7 +12,7 @@ mod xml;
 
 pub use built::Robot;
 pub use check::{CheckReport, TreeEntry};
-pub use description::{Description, Parts};
+pub use description::{Description, Linear, Parts};
 pub use generate::generate_urdf;
 pub use loader::{
     load_urdf_file, load_urdf_str, Base, Coupling, JointKind, LoadOptions, LoadedJoint, LoadedLink,

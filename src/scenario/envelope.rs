@@ -12,7 +12,6 @@
 //! ```
 
 use super::{grid, Scenario};
-use crate::validate::bisect::{Scale, Search};
 use serde::{Deserialize, Serialize};
 
 /// The `[envelope]` table.
@@ -125,4 +124,31 @@ impl Scenario {
             .map_err(|e| format!("envelope at {} = {x}: {e}", spec.axis))?;
         Ok(scenario)
     }
+}
+
+/// How the probes are spaced along the axis.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Scale {
+    /// The middle of a bracket is its arithmetic mean.
+    #[default]
+    Linear,
+    /// The middle is the geometric mean (an axis over decades, > 0).
+    Log,
+}
+
+/// What the search may do.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Search {
+    /// The axis' lowest and highest value probed.
+    pub range: [f64; 2],
+    /// Probe spacing.
+    pub scale: Scale,
+    /// An edge is found once its bracket is at most this wide relative to
+    /// its upper end (integer axes: once its ends are neighbours).
+    pub resolution: f64,
+    /// The most probes, the two ends included.
+    pub max_probes: usize,
+    /// Whether the axis takes whole numbers only (feet per wheel).
+    pub integer: bool,
 }

@@ -7,34 +7,8 @@
 //! only on the verdicts.
 
 use super::compare::Verdict;
+pub use crate::scenario::{Scale, Search};
 use serde::{Deserialize, Serialize};
-
-/// How the probes are spaced along the axis.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Scale {
-    /// The middle of a bracket is its arithmetic mean.
-    #[default]
-    Linear,
-    /// The middle is the geometric mean (an axis over decades, > 0).
-    Log,
-}
-
-/// What the search may do.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Search {
-    /// The axis' lowest and highest value probed.
-    pub range: [f64; 2],
-    /// Probe spacing.
-    pub scale: Scale,
-    /// An edge is found once its bracket is at most this wide relative to
-    /// its upper end (integer axes: once its ends are neighbours).
-    pub resolution: f64,
-    /// The most probes, the two ends included.
-    pub max_probes: usize,
-    /// Whether the axis takes whole numbers only (feet per wheel).
-    pub integer: bool,
-}
 
 /// One probe: a value and the claim's verdict there.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
