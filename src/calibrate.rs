@@ -21,8 +21,8 @@ use crate::reduced::kinetostatic::{Kinetostatic, Linear};
 use crate::reduced::steering::Steering;
 use crate::reduced::Variant;
 use crate::robot::Robot;
+use crate::run::run_dynamic;
 use crate::scenario::{CarriageSpec, DynamicSpec, ReducedKind, RunId};
-use crate::validate::runs::run_dynamic;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -176,7 +176,7 @@ fn measure(robot: &Robot, plan: &Plan, d: f64, rate: f64, phase: usize) -> Resul
         phases: 1,
     };
     let run = run_dynamic(robot, &spec, RunId::Multibody, &|_| {})?;
-    if let crate::validate::runs::Outcome::Diverged { time, message } = run.outcome {
+    if let crate::run::Outcome::Diverged { time, message } = run.outcome {
         return Err(Error::Diverged { time, message });
     }
     let s = &run.samples;

@@ -21,6 +21,7 @@ pub mod planning;
 pub mod recording;
 pub mod reduced;
 pub mod robot;
+pub mod run;
 pub mod scenario;
 pub mod state;
 pub mod tracking;

@@ -111,8 +111,8 @@ fn tipping_gamma(params: &Params) -> f64 {
 /// |γ| the multibody measures after the motor swings the pendulum to `gamma`
 /// at d = 0 and holds it for 1 s.
 fn held_gamma(gamma: f64) -> f64 {
+    use monodrive::run::run_static_multibody;
     use monodrive::scenario::StaticSpec;
-    use monodrive::validate::runs::run_static_multibody;
     let robot = Robot::new(&Params::default()).unwrap();
     let spec = StaticSpec {
         d: vec![0.0],

@@ -3,10 +3,10 @@
 //! divergence, and determinism across runs and thread counts.
 
 use monodrive::metrics::{fit_circle, path_length, rms};
+use monodrive::run::{Outcome, Trajectory};
 use monodrive::scenario::{catalog, load_files, Job, Metric, RunId, Scenario};
 use monodrive::state::State;
 use monodrive::validate::compare::{trajectory_metrics, RunFigures, Verdict};
-use monodrive::validate::runs::{Outcome, Trajectory};
 use monodrive::validate::{run_job, validate};
 use std::path::{Path, PathBuf};
 

@@ -7,9 +7,9 @@ use super::{error_topic, scene, state_topic, Errors, RobotDescription, EPOCH_NS}
 use crate::error::Error;
 use crate::multibody::{PassiveRun, Settings, SimRequest, SimRun};
 use crate::robot::{Description, LoadOptions, Robot};
+use crate::run::{Outcome, Trajectory};
 use crate::scenario::RunId;
 use crate::state::State;
-use crate::validate::runs::{Outcome, Trajectory};
 use crate::validate::JobOutput;
 use foxglove::messages::{log::Level, FrameTransforms, Log, SceneEntity, SceneUpdate};
 use foxglove::{Channel, Context, McapAttachment, McapCompression, McapWriteOptions};

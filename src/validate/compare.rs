@@ -1,8 +1,8 @@
 //! Metrics between two runs of a scenario, and the verdicts they give
 //! against the scenario's tolerances.
 
-use super::runs::{Outcome, StaticPoint, Trajectory};
 use crate::metrics::{fit_circle, path_length, rms, whole_cycles, Spread};
+use crate::run::{Outcome, StaticPoint, Trajectory};
 use crate::scenario::{Claim, Expected, Metric};
 use crate::state::State;
 use serde::Serialize;

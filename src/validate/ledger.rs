@@ -185,7 +185,7 @@ pub fn chain(
 pub(super) fn of_job(
     robot: &crate::robot::Robot,
     spec: &crate::scenario::DynamicSpec,
-    members: &[Vec<super::runs::Trajectory>],
+    members: &[Vec<crate::run::Trajectory>],
 ) -> Option<Ledger> {
     spec.held_d().filter(|d| *d != 0.0)?;
     let d = &robot.description;

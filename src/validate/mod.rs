@@ -11,7 +11,6 @@ pub mod format;
 pub mod ledger;
 pub mod plots;
 pub mod report;
-pub mod runs;
 pub mod shard;
 pub mod speed_accuracy;
 
@@ -20,11 +19,11 @@ use crate::motion::Pose;
 use crate::multibody::{EnergyAudit, Indicators};
 use crate::reduced::kinetostatic::Model as StaticModel;
 use crate::robot::Robot;
+use crate::run::{self as runs, Outcome, StaticPoint, Trajectory};
 use crate::scenario::{Claim, Job, Metric, RunId, StaticSpec};
 use crate::state::State;
 use compare::{diverged, static_metrics, trajectory_metrics, Judgement, RunFigures, Verdict};
 use rayon::prelude::*;
-use runs::{Outcome, StaticPoint, Trajectory};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 

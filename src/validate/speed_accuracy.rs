@@ -9,9 +9,9 @@
 
 use super::compare::trajectory_metrics;
 use super::plots;
-use super::runs::{run_dynamic, Outcome, Trajectory};
 use crate::error::Error;
 use crate::multibody::{EnergyAudit, Settings};
+use crate::run::{run_dynamic, Outcome, Trajectory};
 use crate::scenario::{DynamicSpec, Job, Metric, RunId};
 use serde::Serialize;
 use std::collections::BTreeMap;
