@@ -1,4 +1,4 @@
-//! MCAP logging (issue 5): the cost of writing a job's log against the cost of
+//! MCAP logging: the cost of writing a job's log against the cost of
 //! running it. `small.toml` (1.5 s of multibody and two reduced variants at
 //! 100 Hz) is run once; the bench then times `run_job` and `write_job` alone.
 //! Throughput of the writer is reported in bytes written per second.

@@ -1,4 +1,4 @@
-//! Accuracy baselines (issue 6): a fast subset of the catalog against the
+//! Accuracy baselines: a fast subset of the catalog against the
 //! committed `baselines/catalog.json`, so a physics regression fails CI; and a
 //! deliberately perturbed baseline that the check must catch, by name.
 
@@ -32,7 +32,7 @@ fn the_fast_subset_matches_the_committed_baseline_and_a_perturbation_is_caught()
     assert_eq!(jobs.len(), SUBSET.len());
     let outputs = validate(&jobs, 2, false, None).unwrap();
     let records = monodrive::validate::records(&outputs);
-    // Exact couplings: every follower foot sits on its leader to rounding (issue 12).
+    // Exact couplings: every follower foot sits on its leader to rounding.
     for o in &outputs {
         for run in o.report.runs.iter().filter(|r| r.run == "multibody") {
             assert!(

@@ -1,4 +1,4 @@
-//! `monodrive calibrate` (issue 13): the radii fitted to the multibody give the
+//! `monodrive calibrate`: the radii fitted to the multibody give the
 //! turning radius the multibody drives, which derived's do not.
 
 use monodrive::calibrate::{calibrate, Plan};

@@ -1,4 +1,4 @@
-//! MuJoCo as the second multibody engine (issue 14): which claims it adds,
+//! MuJoCo as the second multibody engine: which claims it adds,
 //! how its verdicts are counted, what a missing or broken engine gives, and
 //! (where a Python with `mujoco` is found) its physics against Rapier's.
 

@@ -1,4 +1,4 @@
-//! The multibody's mechanical energy (issue 12), on the default robot with its
+//! The multibody's mechanical energy, on the default robot with its
 //! shaft held, in the air, every joint's damping and dry friction removed:
 //!
 //! - the pendulum's free swing conserves T + V in the exact dynamics; Rapier's

@@ -1,4 +1,4 @@
-//! Nothing lost, nothing half-written (issue 15): `--out` is locked for one run,
+//! Nothing lost, nothing half-written: `--out` is locked for one run,
 //! a run replaces only what runs wrote, never writes through a symlink, and an
 //! interrupted run leaves valid logs and a report that says INTERRUPTED.
 

@@ -1,4 +1,4 @@
-//! Robot parameters: defaults, TOML, `--set`, and rejected values (issue 2).
+//! Robot parameters: defaults, TOML, `--set`, and rejected values.
 
 use monodrive::params::Params;
 use std::path::Path;

@@ -1,4 +1,4 @@
-//! MCAP logs (issue 5): every written file read back with the `mcap` crate,
+//! MCAP logs: every written file read back with the `mcap` crate,
 //! every message decoded with its schema; counts, time range, metadata and
 //! attachments against the run; a diverged run's file; reproducible bytes;
 //! `inspect --check` on damaged files.

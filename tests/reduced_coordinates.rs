@@ -1,4 +1,4 @@
-//! Exact `<mimic>` couplings (issue 12): the patched Rapier multibody solves with
+//! Exact `<mimic>` couplings: the patched Rapier multibody solves with
 //! `T·(Tᵀ·M·T)⁻¹·Tᵀ`, where `M = Σ Jᵀ·Mᵢ·J` is the dense joint-space mass matrix
 //! rebuilt here over every column from the body Jacobians and the bodies' inertias,
 //! on random configurations of the project's robot and of a third-party URDF with

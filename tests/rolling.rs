@@ -1,4 +1,4 @@
-//! Rolling and steering of the multibody robot under the thesis' inputs (issue 2).
+//! Rolling and steering of the multibody robot under the thesis' inputs.
 
 use monodrive::multibody::{simulate, SimRequest};
 use monodrive::params::Params;

@@ -1,4 +1,4 @@
-//! Hooke's law and static balance of the multibody robot (issue 2): the
+//! Hooke's law and static balance of the multibody robot: the
 //! wheels' radii at rest against eq. 3.1–3.5, the loads against the weight.
 
 use monodrive::multibody::{simulate, Settings, SimRequest, Summary};
@@ -126,7 +126,7 @@ fn held_gamma(gamma: f64) -> f64 {
     points[0].gamma.abs()
 }
 
-/// Why the multibody does not run the γ sweeps of Figs. 3.3–3.4 (issue 13):
+/// Why the multibody does not run the γ sweeps of Figs. 3.3–3.4:
 /// a held γ can be posed only over the support, 0.41 rad at d = 0 for Table
 /// 3.1 (less towards the travel's ends, where the small wheel's feet are
 /// closer), and within it the statics' γ effect is below the multibody's

@@ -1,4 +1,4 @@
-//! The URDF generator and the general loader (issue 2): the committed robot,
+//! The URDF generator and the general loader: the committed robot,
 //! the mass audit, URDFs written by others, and every bad URDF we reject.
 
 use monodrive::params::Params;
@@ -400,7 +400,7 @@ fn oversized_urdfs_are_refused_before_they_are_built() {
     assert_eq!(robot.links.len(), 1001);
 }
 
-/// The fixed-base conventions of ROS and PyBullet (issue 16): a root with no
+/// The fixed-base conventions of ROS and PyBullet: a root with no
 /// mass, or one named `world`, is fixed; `Base::Floating` refuses a massless
 /// root by name. On its fixed mount the `world`-rooted pendulum swings with
 /// the period of a compound pendulum, 2π·√((I + m·l²)/(m·g·l)).

@@ -1,4 +1,4 @@
-//! `monodrive validate` (issue 4): scenario files good and bad, metric
+//! `monodrive validate`: scenario files good and bad, metric
 //! functions on hand-computed cases, a small end-to-end run with its report,
 //! divergence, and determinism across runs and thread counts.
 
@@ -710,7 +710,7 @@ fn full_claims_run_only_with_full_and_the_goal_miss_is_the_distance_between_the_
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// A start-phase ensemble's verdict (issue 14): PASS only when every phase is
+/// A start-phase ensemble's verdict: PASS only when every phase is
 /// within every bound, FAIL when some metric is beyond its bound in every
 /// phase, and INCONCLUSIVE when a bound lies inside a metric's spread; the
 /// metrics become the means, with their spread.
@@ -801,7 +801,7 @@ fn phases_from_the_command_line_reach_every_ramped_dynamic_job() {
     }
 }
 
-/// Cycle-averaged metrics (issue 14): a walk whose heading wobbles once per
+/// Cycle-averaged metrics: a walk whose heading wobbles once per
 /// foot pitch of φ, θ = 0.1·t + 0.02·(1 − cos(2π·φ/pitch)), against the smooth
 /// θ = 0.1·t. Over the whole window, which ends half a pitch into a step, the
 /// heading change is 0.04/1.04 off; over the whole cycles it is exact, to

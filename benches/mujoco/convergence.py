@@ -1,4 +1,4 @@
-"""Convergence of Rapier and MuJoCo on the same URDF and drive (issue 14).
+"""Convergence of Rapier and MuJoCo on the same URDF and drive.
 
 Each engine drives the robot as `monodrive sim` does (carriage held at d,
 alpha_d = rate * (t - t_drive), the thesis' law), at a ladder of settings:

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The convergence study of issue 14: Rapier and MuJoCo on the same URDF and
+# The convergence study: Rapier and MuJoCo on the same URDF and
 # drive (d = 0.3 m, alpha_d = 0.5 t, 30 s), each at a ladder of settings; writes
 # target/mujoco/convergence.{json,md}, the table docs/convergence.md quotes.
 # Installs the PyPI `mujoco` into a virtual environment under target/ (as run.sh).

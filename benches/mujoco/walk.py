@@ -1,4 +1,4 @@
-"""The slow walk in both engines (issue 14): where their heading rates part.
+"""The slow walk in both engines: where their heading rates part.
 
 Runs MuJoCo, with the second engine's hard friction, on the drive of one
 `monodrive sim --samples` run and prints, for both engines over the window from
