@@ -162,7 +162,7 @@ fn measure(robot: &Robot, plan: &Plan, d: f64, rate: f64, phase: usize) -> Resul
     let from = settle + start + Plan::SKIPPED_PITCHES * pitch_time;
     let spec = DynamicSpec {
         alpha: AlphaProfile::Ramp { rate, start },
-        law: THESIS_DRIVE.1,
+        law: THESIS_DRIVE.law,
         carriage: CarriageSpec::Hold { d },
         start: Pose::default(),
         duration: from + plan.pitches * pitch_time,

@@ -116,14 +116,23 @@ pub struct Pendulum {
 /// The slope of the thesis' motor drive of ch. 4–5, α_d = 0.1·t \[rad/s\].
 pub const THESIS_ALPHA_RATE: f64 = 0.1;
 
+/// A motor drive: the desired angle α_d(t) and the law that follows it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MotorDrive {
+    /// α_d(t).
+    pub alpha: AlphaProfile,
+    /// The torque law.
+    pub law: MotorLaw,
+}
+
 /// The thesis' motor drive of ch. 4–5: α_d = 0.1·t and its motor law at w = 10 rad/s.
-pub const THESIS_DRIVE: (AlphaProfile, MotorLaw) = (
-    AlphaProfile::Ramp {
+pub const THESIS_DRIVE: MotorDrive = MotorDrive {
+    alpha: AlphaProfile::Ramp {
         rate: THESIS_ALPHA_RATE,
         start: 0.0,
     },
-    MotorLaw::Thesis { w: 10.0 },
-);
+    law: MotorLaw::Thesis { w: 10.0 },
+};
 
 /// A torque law as a spring-damper: τ = K(α_target − α) + D(α̇_target − α̇).
 /// This is exactly what Rapier's ForceBased joint motor applies, implicitly.

@@ -617,7 +617,7 @@ fn default_log_rate() -> f64 {
     100.0
 }
 fn thesis_law() -> MotorLaw {
-    crate::control::THESIS_DRIVE.1
+    crate::control::THESIS_DRIVE.law
 }
 fn real() -> Transitions {
     Transitions::Real

@@ -167,7 +167,7 @@ fn drive(d: f64, rate: f64) -> Inputs {
         } else {
             AlphaProfile::Ramp { rate, start: 2.5 }
         },
-        law: THESIS_DRIVE.1,
+        law: THESIS_DRIVE.law,
         carriage: CarriagePlan::hold(d, Robot::new(&Params::default()).unwrap().description.d_dot),
     }
 }

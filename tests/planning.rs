@@ -36,7 +36,7 @@ fn execute(
         commands,
         transitions,
         variant,
-        (&THESIS_DRIVE.0, THESIS_DRIVE.1),
+        (&THESIS_DRIVE.alpha, THESIS_DRIVE.law),
         20_000.0,
     )
     .unwrap();

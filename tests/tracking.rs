@@ -57,7 +57,7 @@ fn drive_from(start: Pose, closed: bool) -> (Pose, Pose) {
             rate: 0.1,
             start: 0.0,
         },
-        law: THESIS_DRIVE.1,
+        law: THESIS_DRIVE.law,
         carriage: CarriagePlan::hold(0.0, desc.d_dot),
     };
     let tracker = Tracker::new(path, steering, desc.carriage_travel, DEFAULT_LAMBDA);

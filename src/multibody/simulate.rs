@@ -35,7 +35,7 @@ impl Default for SimRequest {
             duration: 20.0,
             d: 0.0,
             alpha_rate: crate::control::THESIS_ALPHA_RATE,
-            law: crate::control::THESIS_DRIVE.1,
+            law: crate::control::THESIS_DRIVE.law,
             settings: Settings::default(),
             sample_every: 10,
             allow_large: false,

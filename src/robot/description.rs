@@ -70,6 +70,66 @@ impl Linear {
     }
 }
 
+/// The loaded robot's masses, moments and inertias in the shaft's frame at
+/// the zero configuration, summed link by link (parallel-axis theorem):
+/// what moves with the pendulum (the `pendulum` link's subtree) and with the
+/// carriage (the `carriage` link's), and the rest, which rolls.
+struct Masses {
+    total: f64,
+    m2: f64,
+    /// Σ m·c over the pendulum \[kg·m\].
+    moment: Vector,
+    pendulum_inertia: f64,
+    rolling_inertia: f64,
+    yaw_inertia: f64,
+}
+
+impl Masses {
+    fn of(robot: &LoadedRobot, pendulum: usize, carriage: usize) -> Self {
+        let root_pose = *robot.world.bodies[robot.links[robot.root].body].position();
+        let local_com = |l: usize| -> Vector {
+            let b = &robot.world.bodies[robot.links[l].body];
+            root_pose.inverse_transform_point(b.position().transform_point(robot.links[l].com))
+        };
+        // I_aa of link l about axis `a` of the shaft frame, through the link's COM.
+        let central = |l: usize, a: Vector| -> f64 {
+            let rel =
+                root_pose.rotation.inverse() * *robot.world.bodies[robot.links[l].body].rotation();
+            let a = rel.inverse() * a;
+            let i = robot.links[l].inertia;
+            (0..3)
+                .map(|r| (0..3).map(|c| a[r] * i[r][c] * a[c]).sum::<f64>())
+                .sum()
+        };
+        let mut m = Masses {
+            total: 0.0,
+            m2: 0.0,
+            moment: Vector::ZERO,
+            pendulum_inertia: 0.0,
+            rolling_inertia: 0.0,
+            yaw_inertia: 0.0,
+        };
+        // Inertias about the shaft axis (y) and the vertical (z) through the shaft
+        // midpoint.
+        for (l, info) in robot.links.iter().enumerate() {
+            let c = local_com(l);
+            let about_shaft = central(l, Vector::Y) + info.mass * (c.x * c.x + c.z * c.z);
+            m.total += info.mass;
+            if robot.in_subtree(l, pendulum) {
+                m.moment += info.mass * c;
+                m.pendulum_inertia += about_shaft;
+                if robot.in_subtree(l, carriage) {
+                    m.m2 += info.mass;
+                }
+            } else {
+                m.rolling_inertia += about_shaft;
+                m.yaw_inertia += central(l, Vector::Z) + info.mass * (c.x * c.x + c.y * c.y);
+            }
+        }
+        m
+    }
+}
+
 /// Where the mechanism's parts are in a loaded robot: indices into
 /// [`LoadedRobot::joints`] and [`LoadedRobot::links`], the same for every
 /// load of the same URDF, found once by name ([`super::names`]).
@@ -140,39 +200,14 @@ impl Description {
             return Err(missing(&format!("the root link is not {SHAFT:?}")));
         }
         let root_pose = *robot.world.bodies[robot.links[shaft].body].position();
-        let local_com = |l: usize| -> Vector {
-            let b = &robot.world.bodies[robot.links[l].body];
-            root_pose.inverse_transform_point(b.position().transform_point(robot.links[l].com))
-        };
-        // I_aa of link l about axis `a` of the shaft frame, through the link's COM.
-        let central = |l: usize, a: Vector| -> f64 {
-            let rel =
-                root_pose.rotation.inverse() * *robot.world.bodies[robot.links[l].body].rotation();
-            let a = rel.inverse() * a;
-            let i = robot.links[l].inertia;
-            (0..3)
-                .map(|r| (0..3).map(|c| a[r] * i[r][c] * a[c]).sum::<f64>())
-                .sum()
-        };
-        let (mut total, mut m2, mut moment) = (0.0, 0.0, Vector::ZERO);
-        // Inertias about the shaft axis (y) and the vertical (z) through the shaft
-        // midpoint, summed link by link with the parallel-axis theorem.
-        let (mut pendulum_inertia, mut rolling_inertia, mut yaw_inertia) = (0.0, 0.0, 0.0);
-        for (l, info) in robot.links.iter().enumerate() {
-            let c = local_com(l);
-            let about_shaft = central(l, Vector::Y) + info.mass * (c.x * c.x + c.z * c.z);
-            total += info.mass;
-            if robot.in_subtree(l, motor.child) {
-                moment += info.mass * c;
-                pendulum_inertia += about_shaft;
-                if robot.in_subtree(l, carriage.child) {
-                    m2 += info.mass;
-                }
-            } else {
-                rolling_inertia += about_shaft;
-                yaw_inertia += central(l, Vector::Z) + info.mass * (c.x * c.x + c.y * c.y);
-            }
-        }
+        let Masses {
+            total,
+            m2,
+            moment,
+            pendulum_inertia,
+            rolling_inertia,
+            yaw_inertia,
+        } = Masses::of(robot, motor.child, carriage.child);
         if m2 <= 0.0 {
             return Err(missing(
                 "the carriage (the carriage_slide joint's subtree) has no mass",

@@ -113,7 +113,7 @@ pub fn run_static_multibody(
     }
     let inputs = Inputs {
         alpha: AlphaProfile::Piecewise { points: alpha },
-        law: crate::control::THESIS_DRIVE.1,
+        law: crate::control::THESIS_DRIVE.law,
         carriage: CarriagePlan { targets, d_dot },
     };
     let settings = spec.settings();

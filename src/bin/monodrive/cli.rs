@@ -392,7 +392,7 @@ pub(crate) struct SimArgs {
     #[arg(long, value_enum, default_value_t = Law::Thesis)]
     pub(crate) law: Law,
     /// Controller gain w [rad/s] (the thesis' drive).
-    #[arg(long, default_value_t = monodrive::control::THESIS_DRIVE.1.w())]
+    #[arg(long, default_value_t = monodrive::control::THESIS_DRIVE.law.w())]
     pub(crate) w: f64,
     /// Time step [s].
     #[arg(long, default_value_t = Settings::default().dt)]

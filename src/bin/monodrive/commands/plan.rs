@@ -40,7 +40,7 @@ pub(crate) fn run(a: &PlanArgs) -> Result<(), Error> {
         &plan.commands,
         transitions,
         variant,
-        (&THESIS_DRIVE.0, THESIS_DRIVE.1),
+        (&THESIS_DRIVE.alpha, THESIS_DRIVE.law),
         1e5,
     )?;
     if a.json {
