@@ -5,7 +5,8 @@
 
 use super::bisect::Boundary;
 use super::compare::{Judgement, Verdict};
-use super::{run_dynamic_job, JobReport, JobRuns};
+use super::dynamic_job::{run_dynamic_job, JobRuns};
+use super::JobReport;
 use crate::error::Error;
 use crate::multibody::{Indicators, Mechanism};
 use crate::scenario::{Expected, Job, RunId};

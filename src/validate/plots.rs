@@ -402,7 +402,7 @@ type Emit<'a> = dyn FnMut(&str, String, (&str, &str), Vec<Line>, bool) -> Result
 /// them), chapter 5's plan, errors against the multibody, the wheel radii.
 fn dynamic_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
     // A run's line over its samples up to `t_end`.
-    let until = |t: &super::Trajectory, f: &dyn Fn(&State) -> (f64, f64), t_end: f64| Line {
+    let until = |t: &crate::run::Trajectory, f: &dyn Fn(&State) -> (f64, f64), t_end: f64| Line {
         label: t.run.name(),
         colour: colour(&t.run.name()),
         points: series(
@@ -411,10 +411,11 @@ fn dynamic_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
         ),
         stroke: Stroke::Solid,
     };
-    let line = |t: &super::Trajectory, f: &dyn Fn(&State) -> (f64, f64)| until(t, f, f64::INFINITY);
+    let line =
+        |t: &crate::run::Trajectory, f: &dyn Fn(&State) -> (f64, f64)| until(t, f, f64::INFINITY);
     let run = |name: &str| o.trajectories.iter().find(|t| t.run.name() == name);
     // The multibody's window, when it is much shorter than the reduced runs.
-    let end = |t: &super::Trajectory| t.samples.last().map_or(0.0, |s| s.t);
+    let end = |t: &crate::run::Trajectory| t.samples.last().map_or(0.0, |s| s.t);
     let longest = o.trajectories.iter().map(end).fold(0.0, f64::max);
     let window = run(&RunId::Multibody.name())
         .map(end)
@@ -559,7 +560,7 @@ fn static_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
     // scenario, the other models at its first d.
     let mut ds: Vec<f64> = o.curves.over_gamma.iter().map(|c| c.0).collect();
     ds.dedup();
-    type Of = fn(&super::StaticPoint) -> f64;
+    type Of = fn(&crate::run::StaticPoint) -> f64;
     let quantities: [(&str, Of); 3] =
         [("r1", |p| p.r1), ("r2", |p| p.r2), ("height", |p| p.height)];
     for (quantity, f) in quantities {
@@ -655,7 +656,7 @@ fn phase_band(o: &JobOutput) -> Option<Line> {
 
 /// The exact model's curves over γ, each as its change from its value at the
 /// γ nearest 0 \[mm\], one line per d.
-fn gamma_change(o: &JobOutput, f: fn(&super::StaticPoint) -> f64) -> Vec<Line> {
+fn gamma_change(o: &JobOutput, f: fn(&crate::run::StaticPoint) -> f64) -> Vec<Line> {
     let exact = o.curves.over_gamma.iter().filter(|c| c.1 == "exact");
     exact
         .enumerate()

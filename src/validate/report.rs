@@ -240,8 +240,8 @@ fn scenario_section(md: &mut String, o: &JobRecord) {
         let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|");
         for run in &r.runs {
             let outcome = match &run.outcome {
-                super::Outcome::Finished => "finished".to_string(),
-                super::Outcome::Diverged { time, message } => {
+                crate::run::Outcome::Finished => "finished".to_string(),
+                crate::run::Outcome::Diverged { time, message } => {
                     format!("DIVERGED at {time:.3} s: {message}")
                 }
             };
