@@ -284,7 +284,7 @@ fn cell(axes: &[Axis], rules: &[Rule], mut n: usize) -> Result<Cell, String> {
             }
             set_by.push((field, i));
         }
-        super::merge(&mut overrides, rule.overrides.clone());
+        merge(&mut overrides, rule.overrides.clone());
     }
     Ok(Cell {
         name,
@@ -305,4 +305,16 @@ pub(super) fn set(table: &mut toml::Table, path: &[&str], value: toml::Value) {
             .expect("grid paths run through tables");
     }
     t.insert(last.to_string(), value);
+}
+
+/// Merges `over` into `base`: tables recursively, anything else replaced.
+pub(super) fn merge(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
 }
