@@ -7,7 +7,7 @@ extension (`springStiffness`, `springReference`), the feet's friction (`mu1`)
 and the ground. The motor and the carriage are PD position actuators with the
 gains monodrive's servos use.
 
-Run by monodrive (`validate --engines rapier,mujoco`, `src/mujoco.rs`) as
+Run by monodrive (`validate --engines rapier,mujoco`, `src/mujoco/runner.rs`) as
 `python -c <this file>`: it reads one JSON request on stdin (the URDF, the
 settings, the rest pose, the two servos' gains and their controls for every
 step) and writes one JSON document on stdout: a sample of monodrive's `State`

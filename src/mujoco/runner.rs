@@ -1,7 +1,6 @@
-//! MuJoCo as a second multibody engine, to bound the reference's own error: the robot's URDF and drive,
-//! run by the PyPI `mujoco` package in a child Python process
-//! (`src/mujoco/engine.py`, embedded in the binary), so that each multibody
-//! metric can be read against two engines.
+//! The robot's URDF and drive run by the PyPI `mujoco` package in a child
+//! Python process (`engine.py` beside this file, embedded in the binary), so
+//! that each multibody metric can be read against two engines.
 //!
 //! The Python is [`PYTHON_VARIABLE`] when set, else the virtual environment
 //! that `benches/mujoco/setup.sh` makes ([`VENV_PYTHON`], relative to the
@@ -48,7 +47,7 @@ pub const FRICTION: &str = "hard";
 pub const MAX_STEPS: usize = 2_000_000;
 
 /// The runner: the model, the sensors and the request loop.
-const ENGINE: &str = include_str!("mujoco/engine.py");
+const ENGINE: &str = include_str!("engine.py");
 
 /// A Python with `mujoco`, found and probed.
 #[derive(Debug, Clone)]
