@@ -2,7 +2,7 @@
 //! the shortest of the six words LSL, LSR, RSL, RSR, RLR, LRL between two
 //! poses for a turning radius ρ, turned into [`Command`]s.
 
-use super::Command;
+use crate::motion::Command;
 use crate::motion::Pose;
 use dubins_paths::f64::{DubinsPath, PosRot};
 use dubins_paths::SegmentType;

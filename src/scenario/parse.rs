@@ -287,4 +287,3 @@ impl Scenario {
 
 /// A case name, the table it merges over the scenario's, its grid coordinates.
 pub(super) type Variation = (String, toml::Table, Vec<(String, f64)>);
-
