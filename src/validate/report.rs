@@ -4,7 +4,7 @@
 
 use super::findings::{self, Findings};
 use super::format::{number, value};
-use super::{plots, JobOutput, JobRecord};
+use super::{plots, JobOutput, JobRecord, JobReport};
 use crate::error::Error;
 use crate::output::{write_atomically, Manifest};
 use crate::scenario::RunId;
@@ -232,51 +232,67 @@ fn scenario_section(md: &mut String, o: &JobRecord) {
         let _ = writeln!(md, "**Error:** {e}\n");
         return;
     }
-    if !r.runs.is_empty() {
+    runs_table(md, r);
+    judgements(md, r);
+    ranges_table(md, r);
+    points_table(md, r);
+    folded_plots(md, &o.plots);
+}
+
+/// Each run's outcome, path, heading change, radius, end pose, energy books,
+/// drift, slip and wall time.
+fn runs_table(md: &mut String, r: &JobReport) {
+    if r.runs.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "| run | outcome | simulated [s] | path [m] | Δθ [rad] | R = Δs/Δθ [m] | end (x, y, θ) | energy in / Δ(T+V) / dissipated [J] | drift | slip max / mean [m/s] | wall [s] |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|");
+    for run in &r.runs {
+        let outcome = match &run.outcome {
+            crate::run::Outcome::Finished => "finished".to_string(),
+            crate::run::Outcome::Diverged { time, message } => {
+                format!("DIVERGED at {time:.3} s: {message}")
+            }
+        };
+        let f = run.figures.as_ref();
         let _ = writeln!(
             md,
-            "| run | outcome | simulated [s] | path [m] | Δθ [rad] | R = Δs/Δθ [m] | end (x, y, θ) | energy in / Δ(T+V) / dissipated [J] | drift | slip max / mean [m/s] | wall [s] |"
+            "| {} | {outcome} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {:.2} |",
+            run.run,
+            run.simulated,
+            f.map_or("–".into(), |f| number(f.path_length)),
+            f.map_or("–".into(), |f| number(f.heading_change)),
+            f.and_then(|f| f.turning_radius).map_or("–".into(), number),
+            run.final_pose.map_or("–".into(), |p| format!(
+                "({}, {}, {})",
+                number(p.x),
+                number(p.y),
+                number(p.theta)
+            )),
+            run.energy.map_or("–".into(), |e| format!(
+                "{} / {} / {}",
+                number(e.motor_work + e.carriage_work + e.push_work),
+                number(e.energy_change),
+                number(e.dissipated)
+            )),
+            number(run.constraint_drift),
+            run.slip.map_or("–".into(), |(m, a)| format!(
+                "{} / {}",
+                number(m),
+                number(a)
+            )),
+            run.wall_seconds
         );
-        let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|");
-        for run in &r.runs {
-            let outcome = match &run.outcome {
-                crate::run::Outcome::Finished => "finished".to_string(),
-                crate::run::Outcome::Diverged { time, message } => {
-                    format!("DIVERGED at {time:.3} s: {message}")
-                }
-            };
-            let f = run.figures.as_ref();
-            let _ = writeln!(
-                md,
-                "| {} | {outcome} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {:.2} |",
-                run.run,
-                run.simulated,
-                f.map_or("–".into(), |f| number(f.path_length)),
-                f.map_or("–".into(), |f| number(f.heading_change)),
-                f.and_then(|f| f.turning_radius).map_or("–".into(), number),
-                run.final_pose.map_or("–".into(), |p| format!(
-                    "({}, {}, {})",
-                    number(p.x),
-                    number(p.y),
-                    number(p.theta)
-                )),
-                run.energy.map_or("–".into(), |e| format!(
-                    "{} / {} / {}",
-                    number(e.motor_work + e.carriage_work + e.push_work),
-                    number(e.energy_change),
-                    number(e.dissipated)
-                )),
-                number(run.constraint_drift),
-                run.slip.map_or("–".into(), |(m, a)| format!(
-                    "{} / {}",
-                    number(m),
-                    number(a)
-                )),
-                run.wall_seconds
-            );
-        }
-        md.push('\n');
     }
+    md.push('\n');
+}
+
+/// Each claim's verdict and its metrics against their bounds (with the
+/// ensemble's spread where there is one).
+fn judgements(md: &mut String, r: &JobReport) {
     for j in &r.judgements {
         let _ = writeln!(
             md,
@@ -314,6 +330,10 @@ fn scenario_section(md: &mut String, o: &JobRecord) {
         }
         md.push('\n');
     }
+}
+
+/// A kinetostatic job's thesis ranges against the exact model's.
+fn ranges_table(md: &mut String, r: &JobReport) {
     if !r.ranges.is_empty() {
         let _ = writeln!(
             md,
@@ -328,6 +348,10 @@ fn scenario_section(md: &mut String, o: &JobRecord) {
         }
         md.push('\n');
     }
+}
+
+/// A kinetostatic job's measured points beside each model's.
+fn points_table(md: &mut String, r: &JobReport) {
     if let Some(points) = r.points.get(&RunId::Multibody.name()) {
         let _ = writeln!(md, "| d | γ | multibody r1 | r2 | h | two_feet r1 | r2 | exact r1 | r2 | derived r1 | r2 |");
         let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|");
@@ -353,11 +377,15 @@ fn scenario_section(md: &mut String, o: &JobRecord) {
         }
         md.push('\n');
     }
+}
+
+/// The job's plots, folded.
+fn folded_plots(md: &mut String, plots: &[String]) {
     // Folded: the report reads as its findings and tables, and each
     // scenario's plots open where a reader wants them.
-    if !o.plots.is_empty() {
-        let _ = writeln!(md, "<details><summary>{} plots</summary>\n", o.plots.len());
-        for p in &o.plots {
+    if !plots.is_empty() {
+        let _ = writeln!(md, "<details><summary>{} plots</summary>\n", plots.len());
+        for p in plots {
             let _ = writeln!(md, "![{p}](plots/{p})\n");
         }
         let _ = writeln!(md, "</details>\n");
