@@ -401,6 +401,23 @@ type Emit<'a> = dyn FnMut(&str, String, (&str, &str), Vec<Line>, bool) -> Result
 /// A dynamic job's charts: paths and headings (and the multibody's window of
 /// them), chapter 5's plan, errors against the multibody, the wheel radii.
 fn dynamic_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
+    path_and_heading_plots(o, emit)?;
+    plan_plot(o, emit)?;
+    if let Some(mb) = find(o, RunId::Multibody) {
+        error_plot(o, mb, emit)?;
+        radii_plot(o, emit)?;
+    }
+    Ok(())
+}
+
+/// The job's trajectory of run `id`.
+fn find(o: &JobOutput, id: RunId) -> Option<&crate::run::Trajectory> {
+    o.trajectories.iter().find(|t| t.run == id)
+}
+
+/// Every run's path and heading, with the phases' band, and again over the
+/// multibody's window when it is much shorter than the reduced runs.
+fn path_and_heading_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
     // A run's line over its samples up to `t_end`.
     let until = |t: &crate::run::Trajectory, f: &dyn Fn(&State) -> (f64, f64), t_end: f64| Line {
         label: t.run.name(),
@@ -413,11 +430,10 @@ fn dynamic_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
     };
     let line =
         |t: &crate::run::Trajectory, f: &dyn Fn(&State) -> (f64, f64)| until(t, f, f64::INFINITY);
-    let run = |name: &str| o.trajectories.iter().find(|t| t.run.name() == name);
     // The multibody's window, when it is much shorter than the reduced runs.
     let end = |t: &crate::run::Trajectory| t.samples.last().map_or(0.0, |s| s.t);
     let longest = o.trajectories.iter().map(end).fold(0.0, f64::max);
-    let window = run(&RunId::Multibody.name())
+    let window = find(o, RunId::Multibody)
         .map(end)
         .filter(|&t| t < 0.8 * longest);
     let views = [
@@ -463,12 +479,16 @@ fn dynamic_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
             )?;
         }
     }
+    Ok(())
+}
+
+/// Chapter 5: the plan, the reduced model driving it, the multibody driving it.
+fn plan_plot(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
     if let (Some(plan), Some(reduced), Some(mb)) = (
-        run(&RunId::DERIVED_PERFECT.name()),
-        run(&RunId::DERIVED.name()),
-        run(&RunId::Multibody.name()),
+        find(o, RunId::DERIVED_PERFECT),
+        find(o, RunId::DERIVED),
+        find(o, RunId::Multibody),
     ) {
-        // Chapter 5: the plan, the reduced model driving it, the multibody driving it.
         let lines = [
             (plan, "plan (derived on perfect steps)".to_string()),
             (reduced, RunId::DERIVED.name()),
@@ -493,57 +513,63 @@ fn dynamic_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
             true,
         )?;
     }
-    if let Some(mb) = run(&RunId::Multibody.name()) {
-        let errors = o
-            .trajectories
-            .iter()
-            .filter(|t| t.run != RunId::Multibody)
-            .map(|t| Line {
-                label: format!("{} − multibody", t.run.name()),
-                colour: colour(&t.run.name()),
-                points: t
-                    .samples
-                    .iter()
-                    .zip(&mb.samples)
-                    .map(|(a, b)| (b.t, (a.x - b.x).hypot(a.y - b.y)))
-                    .collect(),
-                stroke: Stroke::Solid,
-            })
-            .collect();
-        emit(
-            "error",
-            format!("{}: position error against the multibody", o.report.name),
-            ("t [s]", "|Δp| [m]"),
-            errors,
-            false,
-        )?;
-        let mut radii = Vec::new();
-        for t in &o.trajectories {
-            for (wheel, f) in [
-                ("r1", (|s: &State| s.r1) as fn(&State) -> f64),
-                ("r2", |s: &State| s.r2),
-            ] {
-                radii.push(Line {
-                    label: format!("{} {wheel}", t.run.name()),
-                    colour: colour(&t.run.name()),
-                    points: series(&t.samples, |s| (s.t, f(s))),
-                    stroke: if wheel == "r1" {
-                        Stroke::Solid
-                    } else {
-                        Stroke::Dashed
-                    },
-                });
-            }
-        }
-        emit(
-            "radii",
-            format!("{}: wheel radii", o.report.name),
-            ("t [s]", "r [m]"),
-            radii,
-            false,
-        )?;
-    }
     Ok(())
+}
+
+/// Each run's position error against the multibody `mb`.
+fn error_plot(o: &JobOutput, mb: &crate::run::Trajectory, emit: &mut Emit) -> Result<(), Error> {
+    let errors = o
+        .trajectories
+        .iter()
+        .filter(|t| t.run != RunId::Multibody)
+        .map(|t| Line {
+            label: format!("{} − multibody", t.run.name()),
+            colour: colour(&t.run.name()),
+            points: t
+                .samples
+                .iter()
+                .zip(&mb.samples)
+                .map(|(a, b)| (b.t, (a.x - b.x).hypot(a.y - b.y)))
+                .collect(),
+            stroke: Stroke::Solid,
+        })
+        .collect();
+    emit(
+        "error",
+        format!("{}: position error against the multibody", o.report.name),
+        ("t [s]", "|Δp| [m]"),
+        errors,
+        false,
+    )
+}
+
+/// Each run's two wheel radii.
+fn radii_plot(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
+    let mut radii = Vec::new();
+    for t in &o.trajectories {
+        for (wheel, f) in [
+            ("r1", (|s: &State| s.r1) as fn(&State) -> f64),
+            ("r2", |s: &State| s.r2),
+        ] {
+            radii.push(Line {
+                label: format!("{} {wheel}", t.run.name()),
+                colour: colour(&t.run.name()),
+                points: series(&t.samples, |s| (s.t, f(s))),
+                stroke: if wheel == "r1" {
+                    Stroke::Solid
+                } else {
+                    Stroke::Dashed
+                },
+            });
+        }
+    }
+    emit(
+        "radii",
+        format!("{}: wheel radii", o.report.name),
+        ("t [s]", "r [m]"),
+        radii,
+        false,
+    )
 }
 
 /// A kinetostatic job's charts: r1, r2 and the height against d and against
