@@ -251,8 +251,13 @@ fn check_kinetostatic(
 
 /// A `[dynamic]` table's checks; the field is relative to it.
 fn check_dynamic(s: &DynamicSpec, travel: f64, caps: Caps) -> Result<(), (&'static str, String)> {
-    let within = |d: f64| within_travel(d, travel);
-    let travel_text = || travel_expected(travel);
+    check_timing(s, caps)?;
+    check_drive(s)?;
+    check_carriage(&s.carriage, travel)
+}
+
+/// The run's length, steps, phases, push and log rate.
+fn check_timing(s: &DynamicSpec, caps: Caps) -> Result<(), (&'static str, String)> {
     if !(positive(s.duration) && s.duration <= caps.duration) {
         return Err((
             "duration",
@@ -314,6 +319,11 @@ fn check_dynamic(s: &DynamicSpec, travel: f64, caps: Caps) -> Result<(), (&'stat
             format!("1/(log_rate·dt) a whole number of steps (dt = {})", s.dt),
         ));
     }
+    Ok(())
+}
+
+/// The start pose, the motor law and α_d(t).
+fn check_drive(s: &DynamicSpec) -> Result<(), (&'static str, String)> {
     if !(s.start.x.is_finite() && s.start.y.is_finite() && s.start.theta.is_finite()) {
         return Err(("start", "a pose of finite numbers".into()));
     }
@@ -344,7 +354,14 @@ fn check_dynamic(s: &DynamicSpec, travel: f64, caps: Caps) -> Result<(), (&'stat
             }
         }
     }
-    match &s.carriage {
+    Ok(())
+}
+
+/// The carriage's plan: held, stepped, commanded or a goal, within `travel`.
+fn check_carriage(carriage: &CarriageSpec, travel: f64) -> Result<(), (&'static str, String)> {
+    let within = |d: f64| within_travel(d, travel);
+    let travel_text = || travel_expected(travel);
+    match carriage {
         CarriageSpec::Hold { d } => {
             if !within(*d) {
                 return Err(("carriage.d", travel_text()));
