@@ -2,7 +2,7 @@
 //! carriage positions within the travel, known runs, tolerances that fit the
 //! kind, and the caps on its size.
 
-use super::{CarriageSpec, DynamicSpec, Metric, RunId, Scenario, StaticSpec, THESIS};
+use super::{CarriageSpec, Comparison, DynamicSpec, Metric, RunId, Scenario, StaticSpec, THESIS};
 use crate::control::AlphaProfile;
 use crate::motion::Command;
 use crate::multibody::{Field, Settings};
@@ -37,12 +37,6 @@ impl Scenario {
     /// finite positive times, carriage positions within the travel, known
     /// run names, tolerances that fit the kind, commands that end.
     pub(super) fn check(&self, file: &str) -> Result<(), CheckError> {
-        let bad = |field: &str, expected: &str| {
-            Err(CheckError {
-                field: field.to_string(),
-                expected: expected.to_string(),
-            })
-        };
         if self.name.is_empty() || self.name.contains(char::is_whitespace) {
             return bad("name", "a non-empty name without spaces");
         }
@@ -50,8 +44,19 @@ impl Scenario {
             field: "robot".into(),
             expected: e.to_string(),
         })?;
+        let kinetostatic = self.check_tables(file)?;
+        self.check_runs_fit_the_carriage()?;
+        for (i, c) in self.compare.iter().enumerate() {
+            self.check_claim(i, c, kinetostatic)?;
+        }
+        Ok(())
+    }
+
+    /// Exactly one of `[kinetostatic]` and `[dynamic]`, checked; whether it
+    /// is the kinetostatic one.
+    fn check_tables(&self, file: &str) -> Result<bool, CheckError> {
         let travel = self.carriage_travel(file)?;
-        let kinetostatic = match (&self.kinetostatic, &self.dynamic) {
+        Ok(match (&self.kinetostatic, &self.dynamic) {
             (Some(s), None) => {
                 check_kinetostatic(s, travel, Caps::of(self.allow_large)).map_err(
                     |(field, expected)| CheckError {
@@ -76,7 +81,12 @@ impl Scenario {
                     "exactly one of [kinetostatic] and [dynamic]",
                 )
             }
-        };
+        })
+    }
+
+    /// At least one claim; a multibody run on a carriage that can move as
+    /// asked, a tracking run on a path.
+    fn check_runs_fit_the_carriage(&self) -> Result<(), CheckError> {
         if self.compare.is_empty() {
             return bad("compare", "at least one [[compare]] table");
         }
@@ -112,58 +122,70 @@ impl Scenario {
                 "\"commands\" or \"goal\" for a `…/tracking` run: it tracks their path",
             );
         }
-        for (i, c) in self.compare.iter().enumerate() {
-            let field = |f: &str| format!("compare[{}].{f}", i + 1);
-            let names = if kinetostatic {
-                "multibody, exact, two_feet, as_printed, derived, or thesis"
-            } else {
-                "multibody, multibody/V, V, V/perfect, multibody/tracking or V/tracking, with V one of as_printed, derived, calibrated"
-            };
-            let thesis = kinetostatic && c.model == THESIS;
-            if !thesis && RunId::parse(&c.model, kinetostatic).is_none() {
-                return bad(&field("model"), names);
+        Ok(())
+    }
+
+    /// Claim `i` (`[[compare]]` number i + 1): run names that exist for the
+    /// scenario's kind, tolerances of its kind's metrics.
+    fn check_claim(&self, i: usize, c: &Comparison, kinetostatic: bool) -> Result<(), CheckError> {
+        let field = |f: &str| format!("compare[{}].{f}", i + 1);
+        let names = if kinetostatic {
+            "multibody, exact, two_feet, as_printed, derived, or thesis"
+        } else {
+            "multibody, multibody/V, V, V/perfect, multibody/tracking or V/tracking, with V one of as_printed, derived, calibrated"
+        };
+        let thesis = kinetostatic && c.model == THESIS;
+        if !thesis && RunId::parse(&c.model, kinetostatic).is_none() {
+            return bad(&field("model"), names);
+        }
+        if !thesis && RunId::parse(&c.against, kinetostatic).is_none() {
+            return bad(&field("against"), names);
+        }
+        if !thesis && c.model == c.against {
+            return bad(&field("against"), "a run other than `model`");
+        }
+        if c.tolerances.is_empty() {
+            return bad(&field("tolerances"), "at least one metric bound");
+        }
+        for (m, &v) in &c.tolerances {
+            if m.is_static() != kinetostatic || (thesis != (*m == Metric::ThesisRangeMax)) {
+                let expected = if thesis {
+                    "thesis_range_max only (a `thesis` comparison)".to_string()
+                } else if kinetostatic {
+                    "a kinetostatic metric (r1_max, r2_max, height_max, beta_max, load_relative_max)".to_string()
+                } else {
+                    "a trajectory metric (position_*, heading_*, speed_relative, goal_miss, goal_heading, phi_rms, gamma_rms, r1_rms, r2_rms, path_length_relative, turning_radius_relative)".to_string()
+                };
+                return bad(&field(&format!("tolerances.{}", m.name())), &expected);
             }
-            if !thesis && RunId::parse(&c.against, kinetostatic).is_none() {
-                return bad(&field("against"), names);
-            }
-            if !thesis && c.model == c.against {
-                return bad(&field("against"), "a run other than `model`");
-            }
-            if c.tolerances.is_empty() {
-                return bad(&field("tolerances"), "at least one metric bound");
-            }
-            for (m, &v) in &c.tolerances {
-                if m.is_static() != kinetostatic || (thesis != (*m == Metric::ThesisRangeMax)) {
-                    let expected = if thesis {
-                        "thesis_range_max only (a `thesis` comparison)".to_string()
-                    } else if kinetostatic {
-                        "a kinetostatic metric (r1_max, r2_max, height_max, beta_max, load_relative_max)".to_string()
-                    } else {
-                        "a trajectory metric (position_*, heading_*, speed_relative, goal_miss, goal_heading, phi_rms, gamma_rms, r1_rms, r2_rms, path_length_relative, turning_radius_relative)".to_string()
-                    };
-                    return bad(&field(&format!("tolerances.{}", m.name())), &expected);
-                }
-                if !(v.is_finite() && v >= 0.0) {
-                    return bad(
-                        &field(&format!("tolerances.{}", m.name())),
-                        "a finite bound ≥ 0",
-                    );
-                }
-            }
-            if thesis
-                && self
-                    .kinetostatic
-                    .as_ref()
-                    .is_some_and(|s| s.reference.is_empty())
-            {
+            if !(v.is_finite() && v >= 0.0) {
                 return bad(
-                    "kinetostatic.reference",
-                    "thesis ranges for a `thesis` comparison",
+                    &field(&format!("tolerances.{}", m.name())),
+                    "a finite bound ≥ 0",
                 );
             }
         }
+        if thesis
+            && self
+                .kinetostatic
+                .as_ref()
+                .is_some_and(|s| s.reference.is_empty())
+        {
+            return bad(
+                "kinetostatic.reference",
+                "thesis ranges for a `thesis` comparison",
+            );
+        }
         Ok(())
     }
+}
+
+/// A refusal of `field`, with what was `expected`.
+fn bad<T>(field: &str, expected: &str) -> Result<T, CheckError> {
+    Err(CheckError {
+        field: field.to_string(),
+        expected: expected.to_string(),
+    })
 }
 
 /// The fastest α_d ramp a scenario may ask for \[rad/s\].
