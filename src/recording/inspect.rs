@@ -244,6 +244,15 @@ pub fn check_bytes(bytes: &[u8]) -> CheckReport {
     check_framed(bytes, super::framing::problems(bytes))
 }
 
+/// What a log's messages showed when read one by one.
+struct Seen {
+    messages: u64,
+    decoded: u64,
+    counts: BTreeMap<u16, u64>,
+    first: u64,
+    last: u64,
+}
+
 /// The check of a log given its framing's problems: reads no further if any.
 fn check_framed(bytes: &[u8], framing: Vec<String>) -> CheckReport {
     let mut problems = framing;
@@ -266,10 +275,30 @@ fn check_framed(bytes: &[u8], framing: Vec<String>) -> CheckReport {
             None
         }
     };
-    let mut counts: BTreeMap<u16, u64> = BTreeMap::new();
-    let (mut messages, mut decoded) = (0u64, 0u64);
-    let (mut first, mut last) = (u64::MAX, 0u64);
-    // One decoding problem reported per channel.
+    let seen = read_messages(bytes, &mut problems);
+    let mut indexed = 0u64;
+    if let Some(summary) = &summary {
+        check_statistics(summary, &seen, &mut problems);
+        indexed = check_indexes(bytes, summary, &seen, &mut problems);
+    }
+    CheckReport {
+        messages: seen.messages,
+        decoded: seen.decoded,
+        indexed,
+        problems,
+    }
+}
+
+/// Every message read and decoded by its channel's schema; one decoding
+/// problem reported per channel.
+fn read_messages(bytes: &[u8], problems: &mut Vec<String>) -> Seen {
+    let mut seen = Seen {
+        messages: 0,
+        decoded: 0,
+        counts: BTreeMap::new(),
+        first: u64::MAX,
+        last: 0,
+    };
     let mut undecodable = std::collections::BTreeSet::new();
     match mcap::MessageStream::new(bytes) {
         Err(e) => problems.push(format!("cannot read messages: {e}")),
@@ -278,19 +307,19 @@ fn check_framed(bytes: &[u8], framing: Vec<String>) -> CheckReport {
                 let m = match m {
                     Ok(m) => m,
                     Err(e) => {
-                        problems.push(format!("after {messages} messages: {e}"));
+                        problems.push(format!("after {} messages: {e}", seen.messages));
                         break;
                     }
                 };
-                messages += 1;
-                *counts.entry(m.channel.id).or_default() += 1;
-                (first, last) = (first.min(m.log_time), last.max(m.log_time));
+                seen.messages += 1;
+                *seen.counts.entry(m.channel.id).or_default() += 1;
+                (seen.first, seen.last) = (seen.first.min(m.log_time), seen.last.max(m.log_time));
                 let Some(schema) = &m.channel.schema else {
                     problems.push(format!("{}: no schema", m.channel.topic));
                     continue;
                 };
                 match decode(schema, &m.channel.message_encoding, &m.data) {
-                    Ok(_) => decoded += 1,
+                    Ok(_) => seen.decoded += 1,
                     Err(e) => {
                         if undecodable.insert(m.channel.id) {
                             problems.push(format!("{} at {} ns: {e}", m.channel.topic, m.log_time));
@@ -300,74 +329,85 @@ fn check_framed(bytes: &[u8], framing: Vec<String>) -> CheckReport {
             }
         }
     }
-    let mut indexed = 0u64;
-    if let Some(summary) = &summary {
-        match &summary.stats {
-            None => problems.push("no statistics in the summary".into()),
-            Some(stats) => {
-                if stats.message_count != messages {
-                    problems.push(format!(
-                        "statistics count {} messages, the file holds {messages}",
-                        stats.message_count
-                    ));
-                }
-                if messages > 0
-                    && (stats.message_start_time, stats.message_end_time) != (first, last)
-                {
-                    problems.push(format!(
-                        "statistics give the time range {}…{}, the messages {first}…{last}",
-                        stats.message_start_time, stats.message_end_time
-                    ));
-                }
-                if stats.channel_message_counts != counts {
-                    problems.push("per-channel message counts differ from the statistics".into());
-                }
+    seen
+}
+
+/// The summary's statistics against what the messages showed.
+fn check_statistics(summary: &mcap::Summary, seen: &Seen, problems: &mut Vec<String>) {
+    match &summary.stats {
+        None => problems.push("no statistics in the summary".into()),
+        Some(stats) => {
+            if stats.message_count != seen.messages {
+                problems.push(format!(
+                    "statistics count {} messages, the file holds {}",
+                    stats.message_count, seen.messages
+                ));
+            }
+            if seen.messages > 0
+                && (stats.message_start_time, stats.message_end_time) != (seen.first, seen.last)
+            {
+                problems.push(format!(
+                    "statistics give the time range {}…{}, the messages {}…{}",
+                    stats.message_start_time, stats.message_end_time, seen.first, seen.last
+                ));
+            }
+            if stats.channel_message_counts != seen.counts {
+                problems.push("per-channel message counts differ from the statistics".into());
             }
         }
-        if summary.chunk_indexes.is_empty() && messages > 0 {
-            problems.push("no chunk indexes".into());
-        }
-        for index in &summary.chunk_indexes {
-            match summary.read_message_indexes(bytes, index) {
-                Err(e) => problems.push(format!(
-                    "chunk at {}: message index: {e}",
-                    index.chunk_start_offset
-                )),
-                Ok(entries) => {
-                    for e in entries.values().flatten() {
-                        indexed += 1;
-                        if e.log_time < index.message_start_time
-                            || e.log_time > index.message_end_time
-                        {
-                            problems.push(format!(
-                                "chunk at {}: an index entry at {} ns lies outside the chunk's {}…{}",
-                                index.chunk_start_offset, e.log_time, index.message_start_time, index.message_end_time
-                            ));
-                        }
+    }
+}
+
+/// The chunk and message indexes, attachments and metadata the summary
+/// points to; the number of messages the indexes list.
+fn check_indexes(
+    bytes: &[u8],
+    summary: &mcap::Summary,
+    seen: &Seen,
+    problems: &mut Vec<String>,
+) -> u64 {
+    let mut indexed = 0u64;
+    if summary.chunk_indexes.is_empty() && seen.messages > 0 {
+        problems.push("no chunk indexes".into());
+    }
+    for index in &summary.chunk_indexes {
+        match summary.read_message_indexes(bytes, index) {
+            Err(e) => problems.push(format!(
+                "chunk at {}: message index: {e}",
+                index.chunk_start_offset
+            )),
+            Ok(entries) => {
+                for e in entries.values().flatten() {
+                    indexed += 1;
+                    if e.log_time < index.message_start_time || e.log_time > index.message_end_time
+                    {
+                        problems.push(format!(
+                            "chunk at {}: an index entry at {} ns lies outside the chunk's {}…{}",
+                            index.chunk_start_offset,
+                            e.log_time,
+                            index.message_start_time,
+                            index.message_end_time
+                        ));
                     }
                 }
             }
         }
-        if indexed != messages {
-            problems.push(format!(
-                "message indexes list {indexed} messages, the file holds {messages}"
-            ));
-        }
-        for index in &summary.attachment_indexes {
-            if let Err(e) = mcap::read::attachment(bytes, index) {
-                problems.push(format!("attachment {}: {e}", index.name));
-            }
-        }
-        for index in &summary.metadata_indexes {
-            if let Err(e) = mcap::read::metadata(bytes, index) {
-                problems.push(format!("metadata {}: {e}", index.name));
-            }
+    }
+    if indexed != seen.messages {
+        problems.push(format!(
+            "message indexes list {indexed} messages, the file holds {}",
+            seen.messages
+        ));
+    }
+    for index in &summary.attachment_indexes {
+        if let Err(e) = mcap::read::attachment(bytes, index) {
+            problems.push(format!("attachment {}: {e}", index.name));
         }
     }
-    CheckReport {
-        messages,
-        decoded,
-        indexed,
-        problems,
+    for index in &summary.metadata_indexes {
+        if let Err(e) = mcap::read::metadata(bytes, index) {
+            problems.push(format!("metadata {}: {e}", index.name));
+        }
     }
+    indexed
 }
