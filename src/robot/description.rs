@@ -2,7 +2,7 @@
 //! the reduced model's M1, M2, lp, ls, r0, k (thesis Table 3.1) and the
 //! multibody's feet, foot radius and carriage limits.
 
-use super::loader::LoadedRobot;
+use super::loader::{LoadedJoint, LoadedRobot};
 use super::names::{foot_joint, foot_link, hub_link, leader_joint, CARRIAGE_SLIDE, MOTOR, SHAFT};
 use crate::error::Error;
 use rapier3d_f64::math::Vector;
@@ -68,6 +68,92 @@ impl Linear {
     pub fn radii(&self, d: f64) -> (f64, f64) {
         (self.c2 + self.c1 * d, self.c2 - self.c1 * d)
     }
+}
+
+/// The mechanism's parts found by name in a loaded robot, each one missing
+/// an error naming the URDF `file` ([`Error::NotMonodrive`]).
+struct Lookup<'a> {
+    robot: &'a LoadedRobot,
+    file: &'a str,
+}
+
+impl Lookup<'_> {
+    fn missing(&self, what: &str) -> Error {
+        Error::NotMonodrive {
+            file: self.file.to_string(),
+            message: what.to_string(),
+        }
+    }
+
+    fn joint(&self, name: &str) -> Result<&LoadedJoint, Error> {
+        (self.robot.joint(name)).ok_or_else(|| self.missing(&format!("no joint named {name:?}")))
+    }
+
+    fn joint_index(&self, name: &str) -> Result<usize, Error> {
+        (self.robot.joints.iter().position(|j| j.name == name))
+            .ok_or_else(|| self.missing(&format!("no joint named {name:?}")))
+    }
+
+    fn link(&self, name: &str) -> Result<usize, Error> {
+        (self.robot.link(name)).ok_or_else(|| self.missing(&format!("no link named {name:?}")))
+    }
+
+    /// N: wheel 1's feet, counted from foot 0 (at least 3).
+    fn feet(&self) -> Result<u32, Error> {
+        let feet = (0..)
+            .take_while(|&i| self.robot.joint(&foot_joint(1, i)).is_some())
+            .count() as u32;
+        if feet < 3 {
+            return Err(self.missing("fewer than 3 feet on wheel 1"));
+        }
+        Ok(feet)
+    }
+
+    /// The mass of both wheels' `feet` feet each.
+    fn foot_mass(&self, feet: u32) -> Result<f64, Error> {
+        let mut mass = 0.0;
+        for w in [1, 2] {
+            for i in 0..feet {
+                mass += self.robot.links[self.link(&foot_link(w, i))?].mass;
+            }
+        }
+        Ok(mass)
+    }
+
+    /// The radius of foot 0's ball.
+    fn foot_radius(&self) -> Result<f64, Error> {
+        let (robot, foot) = (self.robot, self.link(&foot_link(1, 0))?);
+        robot.world.bodies[robot.links[foot].body]
+            .colliders()
+            .first()
+            .and_then(|&c| robot.world.colliders[c].shape().as_ball().map(|b| b.radius))
+            .ok_or_else(|| self.missing(&format!("{} has no ball collider", foot_link(1, 0))))
+    }
+
+    /// The parts' indices, for a robot of `feet` feet per wheel.
+    fn parts(&self, feet: u32) -> Result<Parts, Error> {
+        let wheel_feet = |w: u32| -> Result<Vec<usize>, Error> {
+            (0..feet)
+                .map(|i| self.joint_index(&foot_joint(w, i)))
+                .collect()
+        };
+        Ok(Parts {
+            motor: self.joint_index(MOTOR)?,
+            carriage: self.joint_index(CARRIAGE_SLIDE)?,
+            hubs: [self.link(&hub_link(1))?, self.link(&hub_link(2))?],
+            feet: [wheel_feet(1)?, wheel_feet(2)?],
+        })
+    }
+}
+
+/// The carriage slide's upper limit (its travel), if it has one.
+fn carriage_limit(robot: &LoadedRobot, carriage: &LoadedJoint) -> Option<f64> {
+    let (mb, id) = robot.world.multibody_joints.get(carriage.handle)?;
+    let joint = mb.link(id)?.joint();
+    joint
+        .data
+        .limits(rapier3d_f64::prelude::JointAxis::LinX)
+        .map(|l| l.max)
 }
 
 /// The loaded robot's masses, moments and inertias in the shaft's frame at
@@ -179,23 +265,11 @@ impl Description {
     /// Reads the description from a freshly loaded robot (bodies at the zero
     /// configuration). `file` names the URDF in errors.
     pub fn from_loaded(robot: &LoadedRobot, file: &str) -> Result<Self, Error> {
-        let missing = |what: &str| Error::NotMonodrive {
-            file: file.to_string(),
-            message: what.to_string(),
-        };
-        let joint = |name: &str| {
-            robot
-                .joint(name)
-                .ok_or_else(|| missing(&format!("no joint named {name:?}")))
-        };
-        let link = |name: &str| {
-            robot
-                .link(name)
-                .ok_or_else(|| missing(&format!("no link named {name:?}")))
-        };
-        let motor = joint(MOTOR)?;
-        let carriage = joint(CARRIAGE_SLIDE)?;
-        let shaft = link(SHAFT)?;
+        let find = Lookup { robot, file };
+        let missing = |what: &str| find.missing(what);
+        let motor = find.joint(MOTOR)?;
+        let carriage = find.joint(CARRIAGE_SLIDE)?;
+        let shaft = find.link(SHAFT)?;
         if robot.root != shaft {
             return Err(missing(&format!("the root link is not {SHAFT:?}")));
         }
@@ -214,7 +288,7 @@ impl Description {
             ));
         }
         let hub = |w: u32| -> Result<Vector, Error> {
-            let l = link(&hub_link(w))?;
+            let l = find.link(&hub_link(w))?;
             Ok(root_pose
                 .inverse_transform_point(robot.world.bodies[robot.links[l].body].translation()))
         };
@@ -232,49 +306,7 @@ impl Description {
                 "the two wheel springs differ; the reduced models assume equal wheels",
             ));
         }
-        let feet = (0..)
-            .take_while(|&i| robot.joint(&foot_joint(1, i)).is_some())
-            .count() as u32;
-        if feet < 3 {
-            return Err(missing("fewer than 3 feet on wheel 1"));
-        }
-        let joint_index = |name: &str| {
-            (robot.joints.iter().position(|j| j.name == name))
-                .ok_or_else(|| missing(&format!("no joint named {name:?}")))
-        };
-        let wheel_feet = |w: u32| -> Result<Vec<usize>, Error> {
-            (0..feet).map(|i| joint_index(&foot_joint(w, i))).collect()
-        };
-        let parts = Parts {
-            motor: joint_index(MOTOR)?,
-            carriage: joint_index(CARRIAGE_SLIDE)?,
-            hubs: [link(&hub_link(1))?, link(&hub_link(2))?],
-            feet: [wheel_feet(1)?, wheel_feet(2)?],
-        };
-        let mut foot_mass = 0.0;
-        for w in [1, 2] {
-            for i in 0..feet {
-                foot_mass += robot.links[link(&foot_link(w, i))?].mass;
-            }
-        }
-        let foot = link(&foot_link(1, 0))?;
-        let foot_radius = robot.world.bodies[robot.links[foot].body]
-            .colliders()
-            .first()
-            .and_then(|&c| robot.world.colliders[c].shape().as_ball().map(|b| b.radius))
-            .ok_or_else(|| missing(&format!("{} has no ball collider", foot_link(1, 0))))?;
-        let limits = robot
-            .world
-            .multibody_joints
-            .get(carriage.handle)
-            .and_then(|(mb, id)| {
-                mb.link(id).and_then(|l| {
-                    l.joint()
-                        .data
-                        .limits(rapier3d_f64::prelude::JointAxis::LinX)
-                        .map(|l| l.max)
-                })
-            });
+        let feet = find.feet()?;
         Ok(Self {
             m1: total - m2,
             m2,
@@ -283,15 +315,15 @@ impl Description {
             r0: s1.reference,
             k: s1.stiffness,
             feet,
-            foot_radius,
-            carriage_travel: limits.unwrap_or(f64::INFINITY),
+            foot_radius: find.foot_radius()?,
+            carriage_travel: carriage_limit(robot, carriage).unwrap_or(f64::INFINITY),
             d_dot: carriage.velocity,
             pendulum_inertia,
             rolling_inertia,
             yaw_inertia,
-            foot_mass,
+            foot_mass: find.foot_mass(feet)?,
             calibrated: None,
-            parts,
+            parts: find.parts(feet)?,
         })
     }
 }
