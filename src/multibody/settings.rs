@@ -114,10 +114,12 @@ impl Settings {
     /// measured) while its radii agree. A robot at rest cannot carry more than
     /// its weight on average, so it is the reported impulse that is off.
     pub fn statics() -> Self {
-        Self {
-            solver_iterations: 4,
-            ..Self::default()
-        }
+        Self::statics_at(Self::default().dt)
+    }
+
+    /// [`Self::statics`] at time step `dt`.
+    pub fn statics_at(dt: f64) -> Self {
+        Self::with_steps(dt, 4, None)
     }
 
     /// PGS iterations per substep whatever the feet per wheel. While the mimic

@@ -120,6 +120,11 @@ impl RunId {
         variant: Variant::Calibrated,
         perfect: false,
     };
+    /// `calibrated/perfect`, calibrated on perfect carriage steps.
+    pub const CALIBRATED_PERFECT: RunId = RunId::Reduced {
+        variant: Variant::Calibrated,
+        perfect: true,
+    };
     /// `derived/perfect`, derived on perfect carriage steps.
     pub const DERIVED_PERFECT: RunId = RunId::Reduced {
         variant: Variant::Derived,

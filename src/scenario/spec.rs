@@ -82,10 +82,7 @@ impl StaticSpec {
     /// The multibody's settings for this table: the statics' ([`Settings::statics`])
     /// at its dt.
     pub fn settings(&self) -> Settings {
-        Settings {
-            dt: self.dt,
-            ..Settings::statics()
-        }
+        Settings::statics_at(self.dt)
     }
 }
 

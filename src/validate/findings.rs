@@ -6,6 +6,7 @@
 use super::compare::{Judgement, Verdict};
 use super::format::{percent, table, value};
 use super::{JobRecord, Kind};
+use crate::reduced::Variant;
 use crate::scenario::{Metric, RunId};
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -287,8 +288,16 @@ fn plans(outputs: &[JobRecord]) -> Vec<PlanFinding> {
         .filter_map(|o| {
             let mb =
                 judgement_against(o, &RunId::Multibody.name(), &RunId::DERIVED_PERFECT.name())?;
-            let calibrated = judgement_against(o, "multibody/calibrated", "calibrated/perfect");
-            let tracking = judgement_against(o, "multibody/tracking", "calibrated/perfect");
+            let calibrated = judgement_against(
+                o,
+                &RunId::MultibodyOn(Variant::Calibrated).name(),
+                &RunId::CALIBRATED_PERFECT.name(),
+            );
+            let tracking = judgement_against(
+                o,
+                &RunId::Tracking(None).name(),
+                &RunId::CALIBRATED_PERFECT.name(),
+            );
             Some(PlanFinding {
                 scenario: o.report.name.clone(),
                 multibody_miss: *mb.metrics.get(&Metric::GoalMiss)?,

@@ -604,7 +604,7 @@ fn static_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
             .collect();
         let mut over_gamma = Vec::new();
         for (k, (d, model, pts)) in o.curves.over_gamma.iter().enumerate() {
-            let exact = model == "exact";
+            let exact = *model == RunId::Static(crate::reduced::kinetostatic::Model::Exact).name();
             if !exact && *d != ds[0] {
                 continue;
             }
@@ -683,7 +683,11 @@ fn phase_band(o: &JobOutput) -> Option<Line> {
 /// The exact model's curves over γ, each as its change from its value at the
 /// γ nearest 0 \[mm\], one line per d.
 fn gamma_change(o: &JobOutput, f: fn(&crate::run::StaticPoint) -> f64) -> Vec<Line> {
-    let exact = o.curves.over_gamma.iter().filter(|c| c.1 == "exact");
+    let exact = o
+        .curves
+        .over_gamma
+        .iter()
+        .filter(|c| c.1 == RunId::Static(crate::reduced::kinetostatic::Model::Exact).name());
     exact
         .enumerate()
         .map(|(k, (d, _, pts))| {

@@ -370,8 +370,8 @@ fn points_table(md: &mut String, r: &JobReport) {
                 number(p.r1),
                 number(p.r2),
                 number(p.height),
-                pair("two_feet"),
-                pair("exact"),
+                pair(&RunId::Static(crate::reduced::kinetostatic::Model::TwoFeet).name()),
+                pair(&RunId::Static(crate::reduced::kinetostatic::Model::Exact).name()),
                 pair(&RunId::DERIVED.name())
             );
         }
