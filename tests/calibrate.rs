@@ -2,9 +2,9 @@
 //! turning radius the multibody drives, which derived's do not.
 
 use monodrive::calibrate::{calibrate, Plan};
-use monodrive::multibody::{simulate, SimRequest};
 use monodrive::params::Params;
 use monodrive::robot::Robot;
+use monodrive::run::{simulate, SimRequest};
 
 #[test]
 fn the_calibrated_r_min_is_the_radius_the_multibody_turns_on_at_full_travel() {

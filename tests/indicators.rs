@@ -2,10 +2,11 @@
 //! are the statics' shares, on a slope below atan μ the robot stands and
 //! above it slides at Coulomb's rate, and the bounce ratio is N·|φ̇|/√(2k/M).
 
-use monodrive::multibody::{simulate, Indicators, Settings, SimRequest};
+use monodrive::multibody::{Indicators, Settings};
 use monodrive::params::Params;
 use monodrive::reduced::kinetostatic::{Kinetostatic, Stance};
 use monodrive::robot::Robot;
+use monodrive::run::{simulate, SimRequest};
 use monodrive::state::State;
 
 /// The robot standing still (no drive) at carriage position `d` for `duration`

@@ -1,8 +1,9 @@
 //! `monodrive sim` on a URDF that is not a monodrive: the passive runner's
 //! physics (energy kept without dissipation, lost with it) and its log.
 
-use monodrive::multibody::{simulate_passive, Settings};
+use monodrive::multibody::Settings;
 use monodrive::robot::{load_urdf_file, LoadOptions};
+use monodrive::run::simulate_passive;
 use std::path::Path;
 
 /// Standard gravity \[m/s²\], the pendulum's.

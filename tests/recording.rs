@@ -3,10 +3,10 @@
 //! attachments against the run; a diverged run's file; reproducible bytes;
 //! `inspect --check` on damaged files.
 
-use monodrive::multibody::{simulate, SimRequest};
 use monodrive::recording::inspect::{self, decode};
 use monodrive::recording::{write_job, write_sim, EPOCH_NS};
 use monodrive::robot::{generate_urdf, LoadOptions, Robot};
+use monodrive::run::{simulate, SimRequest};
 use monodrive::scenario::{load_files, Job};
 use monodrive::validate::{run_job, JobOutput};
 use std::collections::BTreeMap;

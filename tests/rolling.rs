@@ -1,8 +1,8 @@
 //! Rolling and steering of the multibody robot under the thesis' inputs.
 
-use monodrive::multibody::{simulate, SimRequest};
 use monodrive::params::Params;
 use monodrive::robot::Robot;
+use monodrive::run::{simulate, SimRequest};
 
 #[test]
 fn rolls_straight_at_the_disk_speed_with_the_carriage_centred() {

@@ -1,10 +1,11 @@
 //! Hooke's law and static balance of the multibody robot: the
 //! wheels' radii at rest against eq. 3.1–3.5, the loads against the weight.
 
-use monodrive::multibody::{simulate, Settings, SimRequest, Summary};
+use monodrive::multibody::{Settings, Summary};
 use monodrive::params::Params;
 use monodrive::reduced::kinetostatic::{Kinetostatic, Stance};
 use monodrive::robot::{generate_urdf, load_urdf_str, Description, LoadOptions, Robot};
+use monodrive::run::{simulate, SimRequest};
 use monodrive::state::State;
 
 /// Holds the carriage at `d` (pendulum hanging, motor holding α = 0) with

@@ -44,11 +44,7 @@ pub fn servo_gains(
 /// Lays flat ground under `robot` (its top face at z = 0) and sets gravity, the
 /// step, the solver and the contact and limit softness of `settings`;
 /// returns the ground's collider.
-pub(super) fn put_on_ground(
-    robot: &mut LoadedRobot,
-    settings: &Settings,
-    g: f64,
-) -> ColliderHandle {
+pub fn put_on_ground(robot: &mut LoadedRobot, settings: &Settings, g: f64) -> ColliderHandle {
     let ground_body = robot.world.insert_body(RigidBodyBuilder::fixed());
     let ground = robot.world.insert_collider(
         ColliderBuilder::cuboid(1000.0, 1000.0, 0.5)

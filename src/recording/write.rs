@@ -5,9 +5,10 @@
 
 use super::{error_topic, scene, state_topic, Errors, RobotDescription, EPOCH_NS};
 use crate::error::Error;
-use crate::multibody::{PassiveRun, Settings, SimRequest, SimRun};
+use crate::multibody::Settings;
 use crate::robot::{Description, LoadOptions, Robot};
 use crate::run::{Outcome, Trajectory};
+use crate::run::{PassiveRun, SimRequest, SimRun};
 use crate::scenario::RunId;
 use crate::state::State;
 use crate::validate::JobOutput;

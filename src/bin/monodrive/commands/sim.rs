@@ -4,9 +4,10 @@ use super::urdf::{base, mesh_options};
 use super::{params, print_json};
 use crate::cli::{Law, SimArgs};
 use monodrive::control::MotorLaw;
-use monodrive::multibody::{simulate, simulate_passive, Settings, SimRequest};
+use monodrive::multibody::Settings;
 use monodrive::params::Params;
 use monodrive::robot::{load_urdf_str, LoadOptions, Robot};
+use monodrive::run::{simulate, simulate_passive, SimRequest};
 use monodrive::Error;
 use std::path::Path;
 

@@ -3,9 +3,8 @@
 //! Gazebo springs and `<mimic>` couplings), under gravity, on the ground of
 //! the monodrive's runs, with no controller.
 
-use super::start::put_on_ground;
-use super::{LinkTrack, Settings};
 use crate::error::Error;
+use crate::multibody::{put_on_ground, LinkTrack, Settings};
 use crate::robot::LoadedRobot;
 use rapier3d_f64::math::{Pose, Vector};
 use std::fmt;

@@ -1,9 +1,9 @@
 //! One `monodrive sim` run: the carriage ramps to d at d_dot, settles, then
 //! the motor follows α_d = rate·(t − t_drive) (the thesis: α_d = 0.1 t).
 
-use super::{summarise, Field, Inputs, LinkTrack, MultibodySim, Settings, Summary};
 use crate::control::{AlphaProfile, CarriagePlan, MotorLaw};
 use crate::error::Error;
+use crate::multibody::{summarise, Field, Inputs, LinkTrack, MultibodySim, Settings, Summary};
 use crate::robot::{Description, Robot};
 use crate::state::State;
 
@@ -110,13 +110,13 @@ impl SimRun {
     /// The run of `robot` as `sim --samples FILE` writes it, the input of
     /// `benches/mujoco/side_by_side.py`: the request's drive (`d` \[m\],
     /// `alpha_rate` \[rad/s\], `law`, `drive_start`, `dt` \[s\], `g` \[m/s²\],
-    /// `carriage_w` \[rad/s\], the servos' gains [`super::servo_gains`], the mechanism's
+    /// `carriage_w` \[rad/s\], the servos' gains [`crate::multibody::servo_gains`], the mechanism's
     /// `names` [`crate::robot::names::as_json`]) and
     /// every sample ([`State`], SI units).
     pub fn samples_json(&self, robot: &Robot, request: &SimRequest) -> serde_json::Value {
         let settings = &request.settings;
         serde_json::json!({
-            "servos": super::servo_gains(&robot.description, request.law, settings, robot.g),
+            "servos": crate::multibody::servo_gains(&robot.description, request.law, settings, robot.g),
             "d": request.d,
             "alpha_rate": request.alpha_rate,
             "law": request.law,
