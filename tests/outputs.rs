@@ -202,15 +202,15 @@ fn a_run_replaces_what_runs_wrote_and_nothing_else() {
 
 /// The whole catalog on one thread into `out`, running in the background.
 fn spawn_catalog(out: &Path) -> std::process::Child {
+    spawn_validate(out, &[])
+}
+
+/// `validate --quiet --jobs 1 --out OUT` with `extra` arguments, running.
+fn spawn_validate(out: &Path, extra: &[&str]) -> std::process::Child {
     Command::new(env!("CARGO_BIN_EXE_monodrive"))
-        .args([
-            "validate",
-            "--quiet",
-            "--jobs",
-            "1",
-            "--out",
-            out.to_str().unwrap(),
-        ])
+        .args(["validate", "--quiet", "--jobs", "1", "--out"])
+        .arg(out)
+        .args(extra)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
@@ -218,11 +218,29 @@ fn spawn_catalog(out: &Path) -> std::process::Child {
         .unwrap()
 }
 
+/// Waits until the run into `out` has staged its first finished log.
+fn wait_for_first_log(out: &Path) {
+    let logs = out.join(monodrive::output::STAGING_DIR).join("logs");
+    let started = std::time::Instant::now();
+    while started.elapsed() < std::time::Duration::from_secs(300) {
+        let done = std::fs::read_dir(&logs).ok().is_some_and(|mut d| {
+            d.any(|e| e.is_ok_and(|e| e.path().extension().is_some_and(|x| x == "mcap")))
+        });
+        if done {
+            return;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    panic!("{}: no log staged in 300 s", logs.display());
+}
+
 #[test]
 fn an_interrupted_validate_leaves_valid_logs_and_an_interrupted_report() {
+    // validity-feet's five cells one at a time, interrupted once the first
+    // has finished: one runs on to its end, three never start.
     let out = scratch("interrupt");
-    let child = spawn_catalog(&out);
-    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let child = spawn_validate(&out, &["--scenarios", "validity-feet"]);
+    wait_for_first_log(&out);
     // SAFETY: sends SIGINT to the child, which is still running (its output is piped).
     let sent = unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
     assert_eq!(sent, 0);

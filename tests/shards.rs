@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The jobs the tests shard: the feet grid's 5 cells.
-const SCENARIOS: &str = "validity-feet";
+/// Eight short grid cells (feet × α_d rate × d): enough jobs that every
+/// shard holds some and each map spans shards.
+const SCENARIOS: &str = "tests/data/scenarios/good/grid3.toml";
 
 fn monodrive(args: &[&str]) -> (Option<i32>, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_monodrive"))
@@ -115,13 +117,18 @@ fn three_shards_merged_give_the_report_of_one_run() {
         report_without_wall_times(&one),
         report_without_wall_times(&merged),
     );
-    assert_eq!(a["scenarios"].as_array().unwrap().len(), 5);
+    assert_eq!(a["scenarios"].as_array().unwrap().len(), 8);
     assert_eq!(a, b, "the merged report.json differs from one run's");
-    // The feet map spans the shards: its cells came from three runs.
+    // The maps are drawn from cells the three shards ran between them.
+    let maps = b["findings"]["maps"].as_array().unwrap();
     assert_eq!(
-        b["findings"]["maps"][0]["cells"].as_array().unwrap().len(),
-        5
+        maps.len(),
+        6,
+        "one map per pair of axes per value of the third"
     );
+    assert!(maps
+        .iter()
+        .all(|m| m["cells"].as_array().unwrap().len() == 2));
     assert_eq!(files(&one), files(&merged));
     // Plots and logs alike, to the byte.
     for f in files(&one)
