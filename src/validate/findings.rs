@@ -44,6 +44,8 @@ pub struct ValidityMap {
     pub fixed: Vec<(String, f64)>,
     /// cells\[row\]\[column\]: (value, verdict) where a case ran.
     pub cells: Vec<Vec<Option<(f64, Verdict)>>>,
+    /// The claim's tolerance on the metric, where the cases give one.
+    pub tolerance: Option<f64>,
 }
 
 impl ValidityMap {
@@ -407,6 +409,12 @@ fn map(
                 .collect()
         })
         .collect();
+    let tolerance = cases.iter().find_map(|o| {
+        judgement(o, &RunId::DERIVED.name())?
+            .tolerances
+            .get(&metric)
+            .copied()
+    });
     Some(ValidityMap {
         scenario: scenario.to_string(),
         metric,
@@ -414,6 +422,7 @@ fn map(
         columns,
         fixed,
         cells,
+        tolerance,
     })
 }
 
@@ -602,8 +611,9 @@ fn map_markdown(md: &mut String, m: &ValidityMap) {
     let _ = writeln!(md, "![{}](plots/{}.svg)\n", m.stem(), m.stem());
     let _ = writeln!(
         md,
-        "Cells: {} (position_final_relative where d = 0, the path being straight), with the case's verdict.\n",
-        m.metric.name()
+        "Cells: {} (position_final_relative where d = 0, the path being straight), with the case's verdict; the chart's contours, interpolated between the cells' centres, mark 5 %, 10 %{} of error.\n",
+        m.metric.name(),
+        m.tolerance.map_or(String::new(), |t| format!(" and the claim's tolerance {}", percent(t)))
     );
     let _ = write!(md, "| {rows} \\ {columns} |");
     for c in &m.columns.1 {

@@ -5,6 +5,7 @@
 pub mod baseline;
 pub mod bisect;
 pub mod compare;
+pub mod contour;
 mod dynamic_job;
 pub mod envelope;
 pub mod findings;

@@ -743,8 +743,11 @@ fn draw_validity_map(path: &Path, m: &super::findings::ValidityMap) -> Result<()
     let (rows, columns) = (&m.rows.1, &m.columns.1);
     let (nr, nc) = (rows.len(), columns.len());
     let width = (160 + 120 * nc as u32).max(560);
-    let root = SVGBackend::new(path, (width, 140 + 70 * nr as u32)).into_drawing_area();
+    let height = 164 + 70 * nr as u32;
+    let root = SVGBackend::new(path, (width, height)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    // The chart above, the contours' key in the last 24 pixels.
+    let (area, foot) = root.split_vertically(height - 24);
     let fixed: Vec<String> = m.fixed.iter().map(|(a, v)| format!("{a} = {v}")).collect();
     let title = format!(
         "{}: derived's {} against the multibody{}{}",
@@ -755,7 +758,7 @@ fn draw_validity_map(path: &Path, m: &super::findings::ValidityMap) -> Result<()
     );
     // Cell (r, c) spans [c, c + 1] × [r, r + 1]; ticks every half cell, the
     // centres labelled with the axis values.
-    let mut c = ChartBuilder::on(&root)
+    let mut c = ChartBuilder::on(&area)
         .caption(title, ("sans-serif", 15))
         .margin(12)
         .x_label_area_size(44)
@@ -802,7 +805,55 @@ fn draw_validity_map(path: &Path, m: &super::findings::ValidityMap) -> Result<()
                 .map_err(|e| err(e.to_string()))?;
         }
     }
+    let key = draw_contours(&mut c, m).map_err(&err)?;
+    let font = ("sans-serif", 12).into_font().color(&BLACK);
+    foot.draw(&Text::new(key, (12, 4), font))
+        .map_err(|e| err(e.to_string()))?;
     root.present().map_err(|e| err(e.to_string()))
+}
+
+/// The map's error field's contours at 5 %, 10 % and the claim's tolerance
+/// ([`super::contour`]), so that a reader who needs a tighter model sees
+/// where it holds; returns the key to them, naming the levels not crossed.
+fn draw_contours<'a>(
+    c: &mut ChartContext<'a, SVGBackend<'a>, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    m: &super::findings::ValidityMap,
+) -> Result<String, String> {
+    let field: Vec<Vec<Option<f64>>> = m
+        .cells
+        .iter()
+        .map(|row| {
+            let finite =
+                |cell: &Option<(f64, _)>| cell.map(|(v, _)| v.abs()).filter(|v| v.is_finite());
+            row.iter().map(finite).collect()
+        })
+        .collect();
+    let mut levels = vec![(0.05, "5 %".to_string()), (0.10, "10 %".into())];
+    if let Some(t) = m
+        .tolerance
+        .filter(|t| levels.iter().all(|l| (l.0 - t).abs() > 1e-9))
+    {
+        levels.push((t, format!("{:.0} % (tolerance)", 100.0 * t)));
+    }
+    let (mut names, mut unreached) = (Vec::new(), Vec::new());
+    for (k, (level, name)) in levels.into_iter().enumerate() {
+        let width = k as u32 + 1;
+        let style = BLACK.stroke_width(width);
+        let segments = super::contour::segments(&field, level);
+        if segments.is_empty() {
+            unreached.push(name.clone());
+        }
+        names.push(name);
+        let paths = segments
+            .into_iter()
+            .map(|(a, b)| DashedPathElement::new([a, b], 2 + 2 * width, 3, style));
+        c.draw_series(paths).map_err(|e| e.to_string())?;
+    }
+    let mut key = format!("Contours, thin to thick: {}", names.join(", "));
+    if !unreached.is_empty() {
+        key += &format!("; not crossed: {}", unreached.join(", "));
+    }
+    Ok(key)
 }
 
 /// Draws the multibody's heading change as a share of derived's, one bar per
