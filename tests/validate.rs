@@ -621,7 +621,8 @@ fn the_sweeps_parse_into_their_grids() {
         "sweeps/speed-d-feet.toml: feet × alpha_rate × d"
     );
     // The envelope files: speed over three carriage positions (a [grid] of
-    // envelopes), then feet, friction, k, M2 and lp, one envelope each.
+    // envelopes), then the carriage's speed, feet, friction, k, M2 and lp,
+    // one envelope each.
     let axes: Vec<(&str, &str)> = envelopes
         .iter()
         .map(|j| {
@@ -631,7 +632,8 @@ fn the_sweeps_parse_into_their_grids() {
             )
         })
         .collect();
-    assert_eq!(axes.len(), 3 + 5, "{axes:?}");
+    assert_eq!(axes.len(), 3 + 6, "{axes:?}");
+    assert!(axes.contains(&("envelope-carriage-speed", "d_dot")));
     assert!(axes.contains(&("envelope-speed-d[d-0.075]", "alpha_rate")));
     assert!(axes.contains(&("envelope-feet", "feet")));
     let fast_coarse = jobs

@@ -316,7 +316,8 @@ fn draw_log_x_scatter(
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(70)
-        .build_cartesian_2d((x0..x1).log_scale(), 0.0..y1 / 1.4)
+        // Headroom above the highest point for the legend, so it hides none.
+        .build_cartesian_2d((x0..x1).log_scale(), 0.0..y1)
         .map_err(|e| err(e.to_string()))?;
     c.configure_mesh()
         .x_desc(axes.0)
@@ -351,7 +352,7 @@ fn draw_log_x_scatter(
         .label(s.label.clone())
         .legend(move |(x, y)| Circle::new((x + 10, y), 5, style));
     }
-    legend_and_write(&mut c, &root, SeriesLabelPosition::LowerRight, &err)
+    legend_and_write(&mut c, &root, SeriesLabelPosition::UpperRight, &err)
 }
 
 /// A view of a dynamic job's runs, drawn whole and over the multibody's window.
