@@ -46,7 +46,7 @@ impl EnergyAudit {
 /// what Rapier applied, substep by substep (Rapier patch 5), so the books are
 /// off only by the integrator's own energy error, first order in the substep:
 /// 0.3 % of the work on the driven pendulum at the default step
-/// (`tests/multibody_energy.rs`), and no catalog run creates energy (each
+/// (`tests/suite/multibody_energy.rs`), and no catalog run creates energy (each
 /// dissipates ≥ 14 mJ). A blow-up creates energy without bound.
 const ENERGY_CREATED_LIMIT: (f64, f64) = (0.05, 0.05);
 
