@@ -120,6 +120,10 @@ impl RunId {
         variant: Variant::Calibrated,
         perfect: false,
     };
+    /// `exact`, eq. 3.1–3.5 solved exactly (a kinetostatic model).
+    pub const EXACT: RunId = RunId::Static(StaticModel::Exact);
+    /// `two_feet`, eq. 3.1–3.5 on two feet at ±π/N (a kinetostatic model).
+    pub const TWO_FEET: RunId = RunId::Static(StaticModel::TwoFeet);
     /// `calibrated/perfect`, calibrated on perfect carriage steps.
     pub const CALIBRATED_PERFECT: RunId = RunId::Reduced {
         variant: Variant::Calibrated,

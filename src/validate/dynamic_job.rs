@@ -16,8 +16,8 @@ use rayon::prelude::*;
 /// multibody's window; None when `derived` turns less than 10 mrad or the
 /// multibody diverged.
 pub(super) fn turn_ratio(trajectories: &[Trajectory]) -> Option<f64> {
-    let run = |name: &str| trajectories.iter().find(|t| t.run.name() == name);
-    let (mb, derived) = (run(&RunId::Multibody.name())?, run(&RunId::DERIVED.name())?);
+    let run = |id: RunId| trajectories.iter().find(|t| t.run == id);
+    let (mb, derived) = (run(RunId::Multibody)?, run(RunId::DERIVED)?);
     let end = mb.samples.last()?.t;
     let change = |t: &Trajectory| {
         let last = t.samples.iter().take_while(|s| s.t <= end + 1e-9).last()?;

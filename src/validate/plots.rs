@@ -14,9 +14,15 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
-/// A run's colour, the same in every plot.
-fn colour(run: &str) -> RGBColor {
-    let [r, g, b] = crate::scenario::run_colour(run);
+/// A run's colour, the same in every plot and log ([`RunId::colour`]).
+fn colour(run: RunId) -> RGBColor {
+    let [r, g, b] = run.colour();
+    RGBColor(r, g, b)
+}
+
+/// The colour of the run a name names (a kinetostatic model's curve).
+fn named_colour(name: &str) -> RGBColor {
+    let [r, g, b] = crate::scenario::run_colour(name);
     RGBColor(r, g, b)
 }
 
@@ -422,7 +428,7 @@ fn path_and_heading_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
     // A run's line over its samples up to `t_end`.
     let until = |t: &crate::run::Trajectory, f: &dyn Fn(&State) -> (f64, f64), t_end: f64| Line {
         label: t.run.name(),
-        colour: colour(&t.run.name()),
+        colour: colour(t.run),
         points: series(
             &t.samples[..t.samples.partition_point(|s| s.t <= t_end + 1e-9)],
             f,
@@ -498,7 +504,7 @@ fn plan_plot(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
         .into_iter()
         .map(|(t, label)| Line {
             label,
-            colour: colour(&t.run.name()),
+            colour: colour(t.run),
             points: series(&t.samples, |s| (s.x, s.y)),
             stroke: Stroke::Solid,
         })
@@ -525,7 +531,7 @@ fn error_plot(o: &JobOutput, mb: &crate::run::Trajectory, emit: &mut Emit) -> Re
         .filter(|t| t.run != RunId::Multibody)
         .map(|t| Line {
             label: format!("{} − multibody", t.run.name()),
-            colour: colour(&t.run.name()),
+            colour: colour(t.run),
             points: t
                 .samples
                 .iter()
@@ -554,7 +560,7 @@ fn radii_plot(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
         ] {
             radii.push(Line {
                 label: format!("{} {wheel}", t.run.name()),
-                colour: colour(&t.run.name()),
+                colour: colour(t.run),
                 points: series(&t.samples, |s| (s.t, f(s))),
                 stroke: if wheel == "r1" {
                     Stroke::Solid
@@ -579,7 +585,7 @@ fn static_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
     let measured = o.report.points.get(&RunId::Multibody.name());
     let multibody = |points: Vec<(f64, f64)>| Line {
         label: RunId::Multibody.name(),
-        colour: colour(&RunId::Multibody.name()),
+        colour: colour(RunId::Multibody),
         points,
         stroke: Stroke::Markers,
     };
@@ -598,14 +604,15 @@ fn static_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
             .iter()
             .map(|(model, pts)| Line {
                 label: model.clone(),
-                colour: colour(model),
+                colour: named_colour(model),
                 points: pts.iter().map(|p| (p.d, f(p))).collect(),
                 stroke: Stroke::Solid,
             })
             .collect();
         let mut over_gamma = Vec::new();
+        let exact_name = RunId::EXACT.name();
         for (k, (d, model, pts)) in o.curves.over_gamma.iter().enumerate() {
-            let exact = *model == RunId::Static(crate::reduced::kinetostatic::Model::Exact).name();
+            let exact = *model == exact_name;
             if !exact && *d != ds[0] {
                 continue;
             }
@@ -615,7 +622,7 @@ fn static_plots(o: &JobOutput, emit: &mut Emit) -> Result<(), Error> {
                 colour: if exact && ds.len() > 1 {
                     RGBColor(r, g, b)
                 } else {
-                    colour(model)
+                    named_colour(model)
                 },
                 points: pts.iter().map(|p| (p.gamma, f(p))).collect(),
                 stroke: Stroke::Solid,
@@ -675,7 +682,7 @@ fn phase_band(o: &JobOutput) -> Option<Line> {
         .map(|k| (members[0][k].t, at(k).fold(f64::INFINITY, f64::min)));
     Some(Line {
         label: format!("multibody, {} phases' range", members.len()),
-        colour: colour(&RunId::Multibody.name()),
+        colour: colour(RunId::Multibody),
         points: upper.chain(lower).collect(),
         stroke: Stroke::Band,
     })
@@ -684,11 +691,8 @@ fn phase_band(o: &JobOutput) -> Option<Line> {
 /// The exact model's curves over γ, each as its change from its value at the
 /// γ nearest 0 \[mm\], one line per d.
 fn gamma_change(o: &JobOutput, f: fn(&crate::run::StaticPoint) -> f64) -> Vec<Line> {
-    let exact = o
-        .curves
-        .over_gamma
-        .iter()
-        .filter(|c| c.1 == RunId::Static(crate::reduced::kinetostatic::Model::Exact).name());
+    let name = RunId::EXACT.name();
+    let exact = o.curves.over_gamma.iter().filter(|c| c.1 == name);
     exact
         .enumerate()
         .map(|(k, (d, _, pts))| {
@@ -905,9 +909,9 @@ fn draw_turning(path: &Path, ratios: &[(String, f64)]) -> Result<(), Error> {
         .map_err(e)?;
     let bar = |(k, r): (usize, &(String, f64))| {
         let fill = if r.1 < 1.0 {
-            colour(&RunId::Multibody.name())
+            colour(RunId::Multibody)
         } else {
-            colour(&RunId::DERIVED.name())
+            colour(RunId::DERIVED)
         };
         let y = k as f64;
         Rectangle::new([(0.0, y - 0.35), (100.0 * r.1, y + 0.35)], fill.filled())
@@ -970,13 +974,13 @@ fn draw_ledger(path: &Path, bars: &[(String, f64, Option<f64>)]) -> Result<(), E
         .iter()
         .enumerate()
         .filter(|(_, b)| b.1.is_finite())
-        .map(|(k, b)| rect(k as f64 - 0.32, b.1, colour(&RunId::DERIVED.name())));
+        .map(|(k, b)| rect(k as f64 - 0.32, b.1, colour(RunId::DERIVED)));
     c.draw_series(operating_point).map_err(e)?;
     let boundary = bars
         .iter()
         .enumerate()
         .filter_map(|(k, b)| b.2.filter(|v| v.is_finite()).map(|v| (k, v)))
-        .map(|(k, v)| rect(k as f64 + 0.02, v, colour(&RunId::Multibody.name())));
+        .map(|(k, v)| rect(k as f64 + 0.02, v, colour(RunId::Multibody)));
     c.draw_series(boundary).map_err(e)?;
     root.present().map_err(e)
 }

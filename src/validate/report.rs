@@ -370,8 +370,8 @@ fn points_table(md: &mut String, r: &JobReport) {
                 number(p.r1),
                 number(p.r2),
                 number(p.height),
-                pair(&RunId::Static(crate::reduced::kinetostatic::Model::TwoFeet).name()),
-                pair(&RunId::Static(crate::reduced::kinetostatic::Model::Exact).name()),
+                pair(&RunId::TWO_FEET.name()),
+                pair(&RunId::EXACT.name()),
                 pair(&RunId::DERIVED.name())
             );
         }
