@@ -85,10 +85,6 @@ impl Lookup<'_> {
         }
     }
 
-    fn joint(&self, name: &str) -> Result<&LoadedJoint, Error> {
-        (self.robot.joint(name)).ok_or_else(|| self.missing(&format!("no joint named {name:?}")))
-    }
-
     fn joint_index(&self, name: &str) -> Result<usize, Error> {
         (self.robot.joints.iter().position(|j| j.name == name))
             .ok_or_else(|| self.missing(&format!("no joint named {name:?}")))
@@ -109,20 +105,10 @@ impl Lookup<'_> {
         Ok(feet)
     }
 
-    /// The mass of both wheels' `feet` feet each.
-    fn foot_mass(&self, feet: u32) -> Result<f64, Error> {
-        let mut mass = 0.0;
-        for w in [1, 2] {
-            for i in 0..feet {
-                mass += self.robot.links[self.link(&foot_link(w, i))?].mass;
-            }
-        }
-        Ok(mass)
-    }
-
-    /// The radius of foot 0's ball.
-    fn foot_radius(&self) -> Result<f64, Error> {
-        let (robot, foot) = (self.robot, self.link(&foot_link(1, 0))?);
+    /// The radius of the leader foot's ball (wheel 1's foot 0).
+    fn foot_radius(&self, parts: &Parts) -> Result<f64, Error> {
+        let robot = self.robot;
+        let foot = robot.joints[parts.feet[0][0]].child;
         robot.world.bodies[robot.links[foot].body]
             .colliders()
             .first()
@@ -130,16 +116,19 @@ impl Lookup<'_> {
             .ok_or_else(|| self.missing(&format!("{} has no ball collider", foot_link(1, 0))))
     }
 
-    /// The parts' indices, for a robot of `feet` feet per wheel.
-    fn parts(&self, feet: u32) -> Result<Parts, Error> {
+    /// The parts' indices: the motor and the carriage first, then the hubs
+    /// and each wheel's as many feet as wheel 1 has.
+    fn parts(&self) -> Result<Parts, Error> {
+        let (motor, carriage) = (self.joint_index(MOTOR)?, self.joint_index(CARRIAGE_SLIDE)?);
+        let feet = self.feet()?;
         let wheel_feet = |w: u32| -> Result<Vec<usize>, Error> {
             (0..feet)
                 .map(|i| self.joint_index(&foot_joint(w, i)))
                 .collect()
         };
         Ok(Parts {
-            motor: self.joint_index(MOTOR)?,
-            carriage: self.joint_index(CARRIAGE_SLIDE)?,
+            motor,
+            carriage,
             hubs: [self.link(&hub_link(1))?, self.link(&hub_link(2))?],
             feet: [wheel_feet(1)?, wheel_feet(2)?],
         })
@@ -267,12 +256,12 @@ impl Description {
     pub fn from_loaded(robot: &LoadedRobot, file: &str) -> Result<Self, Error> {
         let find = Lookup { robot, file };
         let missing = |what: &str| find.missing(what);
-        let motor = find.joint(MOTOR)?;
-        let carriage = find.joint(CARRIAGE_SLIDE)?;
+        let parts = find.parts()?;
         let shaft = find.link(SHAFT)?;
         if robot.root != shaft {
             return Err(missing(&format!("the root link is not {SHAFT:?}")));
         }
+        let (motor, carriage) = (&robot.joints[parts.motor], &robot.joints[parts.carriage]);
         let root_pose = *robot.world.bodies[robot.links[shaft].body].position();
         let Masses {
             total,
@@ -287,12 +276,10 @@ impl Description {
                 "the carriage (the carriage_slide joint's subtree) has no mass",
             ));
         }
-        let hub = |w: u32| -> Result<Vector, Error> {
-            let l = find.link(&hub_link(w))?;
-            Ok(root_pose
-                .inverse_transform_point(robot.world.bodies[robot.links[l].body].translation()))
+        let hub = |l: usize| {
+            root_pose.inverse_transform_point(robot.world.bodies[robot.links[l].body].translation())
         };
-        let ls = (hub(2)? - hub(1)?).length();
+        let ls = (hub(parts.hubs[1]) - hub(parts.hubs[0])).length();
         let spring = |w: u32| {
             robot
                 .springs
@@ -306,7 +293,9 @@ impl Description {
                 "the two wheel springs differ; the reduced models assume equal wheels",
             ));
         }
-        let feet = find.feet()?;
+        let foot_mass = (parts.feet.iter().flatten())
+            .map(|&j| robot.links[robot.joints[j].child].mass)
+            .sum();
         Ok(Self {
             m1: total - m2,
             m2,
@@ -314,16 +303,16 @@ impl Description {
             ls,
             r0: s1.reference,
             k: s1.stiffness,
-            feet,
-            foot_radius: find.foot_radius()?,
+            feet: parts.feet[0].len() as u32,
+            foot_radius: find.foot_radius(&parts)?,
             carriage_travel: carriage_limit(robot, carriage).unwrap_or(f64::INFINITY),
             d_dot: carriage.velocity,
             pendulum_inertia,
             rolling_inertia,
             yaw_inertia,
-            foot_mass: find.foot_mass(feet)?,
+            foot_mass,
             calibrated: None,
-            parts: find.parts(feet)?,
+            parts,
         })
     }
 }
