@@ -158,24 +158,15 @@ fn row_of<'a>(rows: &'a [Row], module: &[String]) -> Option<&'a Row> {
         .max_by_key(|r| r.module.len())
 }
 
-#[test]
-fn every_import_runs_down_the_layers_of_architecture_md() {
-    let rows = rows();
-    let sources = sources();
-    let modules: BTreeSet<Vec<String>> = sources.iter().map(|(_, m)| m.clone()).collect();
-    for row in &rows {
-        assert!(
-            modules.iter().any(|m| m.starts_with(&row.module)),
-            "ARCHITECTURE.md names crate::{}, which no source file is",
-            row.module.join("::")
-        );
-    }
+/// Every import of `files` (a name, its module path and its text) that does
+/// not run down the layers of `rows`, one line each.
+fn upward_imports(rows: &[Row], files: &[(String, Vec<String>, String)]) -> Vec<String> {
+    let modules: BTreeSet<&Vec<String>> = files.iter().map(|(_, m, _)| m).collect();
     let mut upward = Vec::new();
-    for (file, me) in &sources {
-        let from = row_of(&rows, me)
-            .unwrap_or_else(|| panic!("{}: in no row of ARCHITECTURE.md", file.display()));
-        let text = std::fs::read_to_string(file).unwrap();
-        for path in named_paths(&text, me) {
+    for (name, me, text) in files {
+        let from =
+            row_of(rows, me).unwrap_or_else(|| panic!("{name}: in no row of ARCHITECTURE.md"));
+        for path in named_paths(text, me) {
             // The longest prefix that is a module: what the path imports from.
             let target = (0..=path.len())
                 .rev()
@@ -185,11 +176,10 @@ fn every_import_runs_down_the_layers_of_architecture_md() {
             if target.is_empty() {
                 continue; // the crate root's re-exports
             }
-            let to = row_of(&rows, &target).expect("every module has a row");
+            let to = row_of(rows, &target).expect("every module has a row");
             if to.module != from.module && to.layer >= from.layer {
                 upward.push(format!(
-                    "{} (crate::{}, layer {}) imports crate::{} (layer {})",
-                    file.strip_prefix(root()).unwrap().display(),
+                    "{name} (crate::{}, layer {}) imports crate::{} (layer {})",
                     from.module.join("::"),
                     from.layer,
                     path.join("::"),
@@ -200,6 +190,31 @@ fn every_import_runs_down_the_layers_of_architecture_md() {
     }
     upward.sort();
     upward.dedup();
+    upward
+}
+
+#[test]
+fn every_import_runs_down_the_layers_of_architecture_md() {
+    let rows = rows();
+    let files: Vec<(String, Vec<String>, String)> = sources()
+        .into_iter()
+        .map(|(file, module)| {
+            let text = std::fs::read_to_string(&file).unwrap();
+            (
+                file.strip_prefix(root()).unwrap().display().to_string(),
+                module,
+                text,
+            )
+        })
+        .collect();
+    for row in &rows {
+        assert!(
+            files.iter().any(|(_, m, _)| m.starts_with(&row.module)),
+            "ARCHITECTURE.md names crate::{}, which no source file is",
+            row.module.join("::")
+        );
+    }
+    let upward = upward_imports(&rows, &files);
     assert!(
         upward.is_empty(),
         "imports that do not run down:\n{}",
@@ -209,8 +224,7 @@ fn every_import_runs_down_the_layers_of_architecture_md() {
 
 #[test]
 fn the_layer_check_sees_an_import_that_runs_up() {
-    // The check itself: a file of layer 0 that names a layer-11 module, in a
-    // `use` group and in a path, is caught; a doc comment's link is not.
+    // A use tree and a path are read whole; a doc comment's link is not an import.
     let text = "/// [`crate::recording`]\nuse crate::{state::State, recording::{write, inspect}};\nfn f() { crate::validate::run(); }";
     let paths = named_paths(text, &["control".to_string()]);
     let names: Vec<String> = paths.iter().map(|p| p.join("::")).collect();
@@ -223,14 +237,35 @@ fn the_layer_check_sees_an_import_that_runs_up() {
             "validate::run"
         ]
     );
-    let rows = rows();
-    let from = row_of(&rows, &["control".to_string()]).unwrap();
-    let to = row_of(&rows, &["recording".to_string()]).unwrap();
-    assert!(to.layer > from.layer);
     // super:: in a submodule is its parent module.
     let paths = named_paths("use super::ode::Stats;", &["reduced".into(), "run".into()]);
     assert_eq!(
         paths,
         [vec!["reduced".to_string(), "ode".into(), "Stats".into()]]
+    );
+    // The check on that text: control (layer 0) naming recording's write and
+    // inspect, validate, and state (another row of layer 0) is caught four
+    // times; recording naming state runs down and is not.
+    let rows = rows();
+    let module = |m: &str| m.split("::").map(String::from).collect::<Vec<_>>();
+    let files = [
+        (
+            "control.rs".to_string(),
+            module("control"),
+            text.to_string(),
+        ),
+        ("state.rs".into(), module("state"), String::new()),
+        (
+            "recording/mod.rs".into(),
+            module("recording"),
+            "use crate::state::State;".into(),
+        ),
+        ("validate/mod.rs".into(), module("validate"), String::new()),
+    ];
+    let upward = upward_imports(&rows, &files);
+    assert_eq!(upward.len(), 4, "{upward:#?}");
+    assert!(
+        upward.iter().all(|u| u.starts_with("control.rs")),
+        "{upward:#?}"
     );
 }
