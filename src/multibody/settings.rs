@@ -139,7 +139,7 @@ impl Settings {
     pub const MAX_STEPS: f64 = 1e8;
 
     /// What [`Self::DT_RANGE`] expects, for error messages.
-    pub fn dt_expected() -> String {
+    fn dt_expected() -> String {
         format!(
             "a time step in [{:e}, {}] s",
             Self::DT_RANGE.start(),
