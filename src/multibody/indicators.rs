@@ -21,6 +21,12 @@ pub struct Indicators {
     /// The largest share of the samples in which a wheel has no foot on the
     /// ground \[-\]: past a quarter, the robot pivots on its other wheel.
     pub airborne: f64,
+    /// The largest share of the samples in which a wheel sits on its spring's
+    /// stop (radius within a foot diameter of [`Description::spring_stop`])
+    /// \[-\]: there its radius no longer follows Hooke's law (ch. 3), and past
+    /// full compression the statics have no equilibrium.
+    #[serde(default)]
+    pub bottomed: f64,
     /// Skid: the share of the wheels' roll the ground does not see,
     /// 1 − distance/(c2·Δφ) over whole foot cycles \[-\]; the rolling disk's
     /// is 0, and past 0.1 a tenth of the roll is lost to slip.
@@ -61,12 +67,15 @@ pub enum Mechanism {
     PendulumLevel,
     /// The robot cannot tip over its next foot and never rolls: the disk rolls on any drive (§4.1).
     Stall,
+    /// A wheel's spring is compressed to its stop: the radii follow Hooke's law (ch. 3).
+    Bottoming,
 }
 
 impl Mechanism {
     /// Every mechanism, in the order a boundary names them.
-    pub const ALL: [Mechanism; 6] = [
+    pub const ALL: [Mechanism; 7] = [
         Mechanism::Stall,
+        Mechanism::Bottoming,
         Mechanism::Hop,
         Mechanism::Slip,
         Mechanism::Tip,
@@ -83,6 +92,7 @@ impl Mechanism {
             Mechanism::SpringLag => "spring lag",
             Mechanism::PendulumLevel => "pendulum level",
             Mechanism::Stall => "stall",
+            Mechanism::Bottoming => "bottoming",
         }
     }
 
@@ -95,6 +105,7 @@ impl Mechanism {
             Mechanism::SpringLag => ("landing", 1.0),
             Mechanism::PendulumLevel => ("gamma", std::f64::consts::FRAC_PI_2),
             Mechanism::Stall => ("stall", 1.0),
+            Mechanism::Bottoming => ("bottomed", 0.25),
         }
     }
 
@@ -107,6 +118,7 @@ impl Mechanism {
             Mechanism::SpringLag => i.landing,
             Mechanism::PendulumLevel => i.gamma,
             Mechanism::Stall => i.stall,
+            Mechanism::Bottoming => i.bottomed,
         }
     }
 
@@ -128,6 +140,7 @@ impl Indicators {
             return None;
         }
         let share = (robot.m1 + robot.m2) * g / 2.0;
+        let on_stop = robot.spring_stop + 2.0 * robot.foot_radius;
         let max = |f: &dyn Fn(&State) -> f64| window.iter().map(|s| f(s)).fold(0.0, f64::max);
         let summary = super::summarise(samples, t_from, robot, g);
         let rolled = summary.speed_ratio;
@@ -141,6 +154,7 @@ impl Indicators {
                 .map(|s| s.load1.min(s.load2) / share)
                 .fold(f64::INFINITY, f64::min),
             airborne: share_of(&|s| s.contacts1 == 0).max(share_of(&|s| s.contacts2 == 0)),
+            bottomed: share_of(&|s| s.r1 < on_stop).max(share_of(&|s| s.r2 < on_stop)),
             skid: if rolled.is_finite() && !stalled {
                 1.0 - rolled
             } else {
@@ -161,6 +175,7 @@ impl Indicators {
         Some(all.iter().fold(first, |a, b| Self {
             min_load: a.min_load.min(b.min_load),
             airborne: a.airborne.max(b.airborne),
+            bottomed: a.bottomed.max(b.bottomed),
             skid: a.skid.max(b.skid),
             grip: a.grip.max(b.grip),
             lateral: a.lateral.max(b.lateral),

@@ -32,6 +32,9 @@ pub struct Description {
     pub feet: u32,
     /// Radius of the ball feet \[m\].
     pub foot_radius: f64,
+    /// The radius at which a wheel's spring bottoms out: its leader foot
+    /// joint's lower limit (0 without one) \[m\].
+    pub spring_stop: f64,
     /// Carriage travel, from the `carriage_slide` limits \[m\].
     pub carriage_travel: f64,
     /// d_dot: the carriage's speed limit, from `carriage_slide`'s `<limit velocity>` \[m/s\].
@@ -135,14 +138,14 @@ impl Lookup<'_> {
     }
 }
 
-/// The carriage slide's upper limit (its travel), if it has one.
-fn carriage_limit(robot: &LoadedRobot, carriage: &LoadedJoint) -> Option<f64> {
-    let (mb, id) = robot.world.multibody_joints.get(carriage.handle)?;
+/// A prismatic joint's limits \[min, max\] along its axis, if it has them.
+fn slide_limits(robot: &LoadedRobot, joint: &LoadedJoint) -> Option<[f64; 2]> {
+    let (mb, id) = robot.world.multibody_joints.get(joint.handle)?;
     let joint = mb.link(id)?.joint();
     joint
         .data
         .limits(rapier3d_f64::prelude::JointAxis::LinX)
-        .map(|l| l.max)
+        .map(|l| [l.min, l.max])
 }
 
 /// The loaded robot's masses, moments and inertias in the shaft's frame at
@@ -305,7 +308,8 @@ impl Description {
             k: s1.stiffness,
             feet: parts.feet[0].len() as u32,
             foot_radius: find.foot_radius(&parts)?,
-            carriage_travel: carriage_limit(robot, carriage).unwrap_or(f64::INFINITY),
+            spring_stop: slide_limits(robot, &robot.joints[parts.feet[0][0]]).map_or(0.0, |l| l[0]),
+            carriage_travel: slide_limits(robot, carriage).map_or(f64::INFINITY, |l| l[1]),
             d_dot: carriage.velocity,
             pendulum_inertia,
             rolling_inertia,

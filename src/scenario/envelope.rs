@@ -8,8 +8,14 @@
 //! range = [1, 100]         # both ends are probed first
 //! scale = "log"            # or "linear" (the default)
 //! resolution = 0.1         # an edge is found once its bracket is this narrow, relative
-//! max_probes = 8           # the ends included
+//! max_probes = 8           # the ends included (per side with a seed)
+//! seed = 2.0               # optional: a value where the claim passes; the
+//!                          # envelope is then bisected from it both ways
 //! ```
+//!
+//! Without a seed the walk starts from whichever end of the range passes, so
+//! a claim that holds only in a band (the carriage mass M2: stall below, too
+//! much lean above) needs one: each side is then its own one-sided search.
 
 use super::{grid, Scenario};
 use serde::{Deserialize, Serialize};
@@ -28,9 +34,13 @@ pub struct EnvelopeSpec {
     /// Relative width at which an edge counts as found.
     #[serde(default = "default_resolution")]
     pub resolution: f64,
-    /// The most probes, both ends included.
+    /// The most probes, both ends included (per side with a seed).
     #[serde(default = "default_max_probes")]
     pub max_probes: usize,
+    /// A value inside the range where the claim passes: the envelope is
+    /// bisected from it down to `range[0]` and up to `range[1]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<f64>,
 }
 
 fn default_resolution() -> f64 {
@@ -47,15 +57,34 @@ const MAX_PROBES: usize = 64;
 const INTEGER_AXES: &[&str] = &["feet", "substeps", "pgs_iterations"];
 
 impl EnvelopeSpec {
-    /// The bisection it asks for.
-    pub fn search(&self) -> Search {
-        Search {
-            range: self.range,
-            scale: self.scale,
-            resolution: self.resolution,
-            max_probes: self.max_probes,
-            integer: INTEGER_AXES.contains(&self.axis.as_str()),
-        }
+    /// The bisections it asks for: one over the range, or with a seed one
+    /// from the seed down and one from the seed up.
+    pub fn searches(&self) -> Vec<Search> {
+        let [lo, hi] = self.range;
+        let ranges = match self.seed {
+            None => vec![self.range],
+            Some(seed) => vec![[lo, seed], [seed, hi]],
+        };
+        ranges
+            .into_iter()
+            .map(|range| Search {
+                range,
+                scale: self.scale,
+                resolution: self.resolution,
+                max_probes: self.max_probes,
+                integer: self.integer(),
+            })
+            .collect()
+    }
+
+    /// Whether the axis takes whole numbers only.
+    pub fn integer(&self) -> bool {
+        INTEGER_AXES.contains(&self.axis.as_str())
+    }
+
+    /// The most probes the envelope runs, over all its sides.
+    pub fn most_probes(&self) -> usize {
+        self.searches().len() * self.max_probes
     }
 
     /// Checks the table's own numbers, and that `scenario` (the whole file)
@@ -90,6 +119,15 @@ impl EnvelopeSpec {
                 self.resolution
             )));
         }
+        if let Some(seed) = self.seed {
+            let whole = !self.integer() || seed.fract() == 0.0;
+            if !(seed > lo && seed < hi && whole) {
+                return Err(at(format!(
+                    "seed: expected a {}value strictly inside the range [{lo}, {hi}], found {seed}",
+                    if self.integer() { "whole " } else { "" }
+                )));
+            }
+        }
         if !(2..=MAX_PROBES).contains(&self.max_probes) {
             return Err(at(format!(
                 "max_probes: expected a whole number in 2..={MAX_PROBES}, found {}",
@@ -110,7 +148,7 @@ impl Scenario {
             .ok_or("expected an [envelope] table")?;
         let mut table = toml::Table::try_from(self).map_err(|e| e.to_string())?;
         let path = grid::target(&spec.axis, &table)?;
-        let value = if spec.search().integer {
+        let value = if spec.integer() {
             toml::Value::Integer(x.round() as i64)
         } else {
             toml::Value::Float(x)

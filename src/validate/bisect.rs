@@ -80,6 +80,16 @@ impl Boundary {
         }
     }
 
+    /// Where the walk starts: the end of its range that passes (or the seed).
+    pub fn start(&self) -> f64 {
+        self.probes[0].x
+    }
+
+    /// Where the walk ends: the far end of its range.
+    pub fn end(&self) -> f64 {
+        self.probes[self.probes.len() - 1].x
+    }
+
     /// The boundary's value, the middle of the pass edge, and its half-width
     /// relative to the value; None without a pass edge.
     pub fn estimate(&self) -> Option<(f64, f64)> {
@@ -245,5 +255,38 @@ mod tests {
         assert!(b.descending && b.monotone);
         assert_eq!(b.pass_edge, Some((11.0, 10.0)));
         assert!(b.probes.iter().all(|p| p.x.fract() == 0.0));
+    }
+
+    #[test]
+    fn a_claim_that_holds_only_in_a_band_is_bracketed_on_both_sides_from_a_seed() {
+        // PASS on [2, 5] only: a walk from either end of [1, 10] starts on a
+        // FAIL, so the band needs its seed.
+        let spec: crate::scenario::EnvelopeSpec = toml::from_str(
+            "axis = \"m2\"\nrange = [1.0, 10.0]\nseed = 3.0\nresolution = 0.01\nmax_probes = 30",
+        )
+        .unwrap();
+        let verdict = |x: f64| {
+            Ok::<_, ()>(if (2.0..=5.0).contains(&x) {
+                Verdict::Pass
+            } else {
+                Verdict::Fail
+            })
+        };
+        let sides: Vec<Boundary> = spec
+            .searches()
+            .iter()
+            .map(|s| s.run(verdict).unwrap())
+            .collect();
+        assert_eq!(sides.len(), 2);
+        let (low, high) = (&sides[0], &sides[1]);
+        assert!(low.descending && !high.descending);
+        assert_eq!(
+            (low.start(), low.end(), high.start(), high.end()),
+            (3.0, 1.0, 3.0, 10.0)
+        );
+        let (a, b) = low.pass_edge.unwrap();
+        assert!(b < 2.0 && 2.0 <= a && a - b <= 0.01 * a, "{a} {b}");
+        let (c, d) = high.pass_edge.unwrap();
+        assert!(c <= 5.0 && 5.0 < d && d - c <= 0.01 * d, "{c} {d}");
     }
 }

@@ -40,26 +40,34 @@ pub struct Crossing {
     pub inside: bool,
 }
 
+/// One side of an envelope: a walk from a passing value to one end of the range.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Side {
+    /// Where the verdict changes.
+    pub boundary: Boundary,
+    /// Each mechanism's first crossing, in the walk's order.
+    pub crossings: Vec<Crossing>,
+}
+
 /// What an envelope job found.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct EnvelopeReport {
     /// The axis.
     pub axis: String,
-    /// Where the verdict changes.
-    pub boundary: Boundary,
+    /// One side walked from the passing end of the range, or two walked
+    /// from a seed inside it (down first, then up).
+    pub sides: Vec<Side>,
     /// Every probe, by increasing x.
     pub probes: Vec<ProbeReport>,
-    /// Each mechanism's first crossing, in the walk's order.
-    pub crossings: Vec<Crossing>,
 }
 
 impl EnvelopeReport {
-    /// What breaks the claim, read at the pass edge's far probe among the
-    /// mechanisms not already past their limits at its near one: the first
-    /// past its limit there (`true`), else the one nearest its limit
-    /// (`false`: the edge comes before any limit).
-    pub fn cause(&self) -> Option<(Crossing, bool)> {
-        let (near, far) = self.boundary.pass_edge?;
+    /// What breaks the claim on `side`, read at the pass edge's far probe
+    /// among the mechanisms not already past their limits at its near one:
+    /// the first past its limit there (`true`), else the one nearest its
+    /// limit (`false`: the edge comes before any limit).
+    pub fn cause(&self, side: &Side) -> Option<(Crossing, bool)> {
+        let (near, far) = side.boundary.pass_edge?;
         let at = |x: f64| self.probe(x).and_then(|p| p.indicators);
         let (near, far_i) = (at(near)?, at(far)?);
         let open: Vec<Mechanism> = Mechanism::ALL
@@ -111,84 +119,122 @@ fn crossings(boundary: &Boundary, probes: &[ProbeReport]) -> Vec<Crossing> {
     found
 }
 
-/// Runs the envelope of `job`: every probe of its bisection, the first
-/// claim judged at each, and the claims at the two ends of the range as the
-/// job's judgements (the passing end as the file expects, the far end
-/// expected to FAIL). The runs returned are those of the first probe past
-/// the boundary, for the log and plots.
+/// Runs the envelope of `job`: every probe of its bisections, the first
+/// claim judged at each, and as the job's judgements the claim where each
+/// walk starts (as the file expects) and at each far end of the range
+/// (expected to FAIL). The runs returned are those of the first side's first
+/// probe past the boundary, for the log and plots.
 pub(super) fn run_envelope_job(
     job: &Job,
     report: &mut JobReport,
     progress: &(dyn Fn(f64) + Sync),
 ) -> Result<JobRuns, Error> {
-    let s = &job.scenario;
-    let spec = s.envelope.clone().expect("an envelope job");
-    let search = spec.search();
+    let spec = job.scenario.envelope.clone().expect("an envelope job");
+    let mut ran: Vec<(f64, JobRuns, JobReport)> = Vec::new();
     let mut probes: Vec<ProbeReport> = Vec::new();
-    let mut runs: Vec<(f64, JobRuns, JobReport)> = Vec::new();
-    let bad = |message: String| Error::Toml {
-        file: job.file.clone(),
-        message,
-    };
-    let boundary = search.run(|x| {
-        let scenario = s.at_envelope(x, &job.file).map_err(bad)?;
-        let at_probe = |e: Error| bad(format!("envelope at {} = {x}: {e}", spec.axis));
-        let robot = scenario.robot(&job.file).map_err(at_probe)?;
-        let spec = scenario.dynamic.as_ref().expect("checked: dynamic");
-        let mut at = report.clone();
-        let done = probes.len() as f64 / search.max_probes as f64;
-        let part = |f: f64| progress(done + f / search.max_probes as f64);
-        let (claims, ids) = (scenario.claims(), scenario.runs());
-        let ran = run_dynamic_job(&robot, spec, &claims, &ids, &mut at, &part).map_err(at_probe)?;
-        let judgement = at.judgements[0].clone();
-        let indicators = at
-            .runs
-            .iter()
-            .find(|r| r.run == RunId::Multibody.name())
-            .and_then(|r| r.indicators);
-        let verdict = judgement.verdict;
-        probes.push(ProbeReport {
-            x,
-            judgement,
-            indicators,
-            ledger: at.ledger.clone(),
-        });
-        runs.push((x, ran, at));
-        Ok::<_, Error>(verdict)
-    })?;
+    let most = spec.most_probes() as f64;
+    let mut boundaries = Vec::new();
+    for search in spec.searches() {
+        let boundary = search.run(|x| {
+            // The seed starts both sides: it runs once.
+            if let Some(p) = probes.iter().find(|p| p.x == x) {
+                return Ok(p.judgement.verdict);
+            }
+            let done = probes.len() as f64 / most;
+            let part = |f: f64| progress(done + f / most);
+            let (probe, runs, at) = run_probe(job, &spec.axis, x, report, &part)?;
+            let verdict = probe.judgement.verdict;
+            probes.push(probe);
+            ran.push((x, runs, at));
+            Ok::<_, Error>(verdict)
+        })?;
+        boundaries.push(boundary);
+    }
     probes.sort_by(|a, b| a.x.total_cmp(&b.x));
-    let [start, far] = if boundary.descending {
-        [spec.range[1], spec.range[0]]
-    } else {
-        spec.range
-    };
-    let shown = boundary.pass_edge.map_or(far, |(_, b)| b);
-    let (_, ran, at) = runs
+    let first = &boundaries[0];
+    let shown = first.pass_edge.map_or(first.end(), |(_, far)| far);
+    let (_, runs, at) = ran
         .into_iter()
         .find(|(x, _, _)| *x == shown)
         .expect("the shown probe ran");
     report.runs = at.runs;
-    for (x, expected) in [(start, None), (far, Some(Expected::Fail))] {
+    report
+        .judgements
+        .extend(end_judgements(&spec.axis, &boundaries, &probes));
+    let sides = boundaries
+        .into_iter()
+        .map(|boundary| Side {
+            crossings: crossings(&boundary, &probes),
+            boundary,
+        })
+        .collect();
+    report.envelope = Some(EnvelopeReport {
+        axis: spec.axis.clone(),
+        sides,
+        probes,
+    });
+    Ok(runs)
+}
+
+/// One probe: the scenario run with its envelope's axis at `x`, the first
+/// claim judged and the multibody's indicators read.
+fn run_probe(
+    job: &Job,
+    axis: &str,
+    x: f64,
+    report: &JobReport,
+    progress: &(dyn Fn(f64) + Sync),
+) -> Result<(ProbeReport, JobRuns, JobReport), Error> {
+    let bad = |message: String| Error::Toml {
+        file: job.file.clone(),
+        message,
+    };
+    let scenario = job.scenario.at_envelope(x, &job.file).map_err(bad)?;
+    let at_probe = |e: Error| bad(format!("envelope at {axis} = {x}: {e}"));
+    let robot = scenario.robot(&job.file).map_err(at_probe)?;
+    let spec = scenario.dynamic.as_ref().expect("checked: dynamic");
+    let mut at = report.clone();
+    let (claims, ids) = (scenario.claims(), scenario.runs());
+    let runs = run_dynamic_job(&robot, spec, &claims, &ids, &mut at, progress).map_err(at_probe)?;
+    let indicators = at
+        .runs
+        .iter()
+        .find(|r| r.run == RunId::Multibody.name())
+        .and_then(|r| r.indicators);
+    let probe = ProbeReport {
+        x,
+        judgement: at.judgements[0].clone(),
+        indicators,
+        ledger: at.ledger.clone(),
+    };
+    Ok((probe, runs, at))
+}
+
+/// The job's judgements: the claim where the walks start, as the file
+/// expects it, then at each side's far end, expected to FAIL.
+fn end_judgements(axis: &str, boundaries: &[Boundary], probes: &[ProbeReport]) -> Vec<Judgement> {
+    let judged = |x: f64, expected: Option<Expected>| {
         let mut j = probes
             .iter()
             .find(|p| p.x == x)
-            .expect("both ends probed")
+            .expect("every end probed")
             .judgement
             .clone();
         if let Some(e) = expected {
             j.expected = e;
             j.why = format!("beyond the boundary: {}", j.why);
         }
-        j.at = Some(format!("{} = {x}", spec.axis));
-        report.judgements.push(j);
-    }
-    report.envelope = Some(EnvelopeReport {
-        axis: spec.axis.clone(),
-        crossings: crossings(&boundary, &probes),
-        boundary,
-        probes,
-    });
-    Ok(ran)
+        j.at = Some(format!("{axis} = {x}"));
+        j
+    };
+    let start = boundaries[0].start();
+    std::iter::once(judged(start, None))
+        .chain(
+            boundaries
+                .iter()
+                .map(|b| judged(b.end(), Some(Expected::Fail))),
+        )
+        .collect()
 }
 
 /// An envelope job's boundary as the findings state it.
@@ -266,95 +312,109 @@ pub fn markdown(md: &mut String, rows: &[BoundaryFinding]) {
     let header = [
         "scenario",
         "claim",
-        "holds up to",
+        "holds to",
         "fails from",
         "boundary",
         "indicators at the edge (near → far)",
         "mechanism",
     ];
-    let table_rows = rows.iter().map(|r| {
-        let e = &r.envelope;
-        let b = &e.boundary;
-        let show = |v: Option<f64>| v.map_or("–".into(), super::format::number);
-        let boundary = b.estimate().map_or_else(
-            || {
-                if b.probes.iter().all(|p| p.verdict == Verdict::Pass) {
-                    "holds over the whole range".to_string()
-                } else {
-                    "fails at the start of the range".to_string()
-                }
-            },
-            |(mid, half)| format!("{} ± {:.1} %", super::format::number(mid), 100.0 * half),
-        );
-        let edge = b.pass_edge.map_or("–".into(), |(near, far)| {
-            let at = |x: f64| e.probe(x).and_then(|p| p.indicators);
-            match (at(near), at(far)) {
-                (Some(n), Some(f)) => Mechanism::ALL
-                    .iter()
-                    .map(|m| (m.indicator().0, m.value(&n), m.value(&f)))
-                    .chain([
-                        ("grip", n.grip, f.grip),
-                        ("min_load", n.min_load, f.min_load),
-                    ])
-                    .map(|(name, a, b)| format!("{name} {a:.2} → {b:.2}"))
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                _ => "–".into(),
-            }
-        });
-        let inside: Vec<String> = e
-            .crossings
-            .iter()
-            .filter(|c| c.inside)
-            .map(|c| {
-                format!(
-                    "{} (at {})",
-                    c.mechanism.as_str(),
-                    super::format::number(c.at)
-                )
-            })
-            .collect();
-        let mechanism = match e.cause() {
-            Some((c, past)) => format!(
-                "**{}**: {} = {:.2} {} (limit {:.2})",
-                c.mechanism.as_str(),
-                c.mechanism.indicator().0,
-                c.value,
-                if past {
-                    "past its limit"
-                } else {
-                    "nearest its limit, not past it"
-                },
-                c.mechanism.indicator().1
-            ),
-            None => "none within half its limit at the edge".into(),
-        };
-        let mechanism = if inside.is_empty() {
-            mechanism
-        } else {
-            format!(
-                "{mechanism}; past its limit inside the envelope: {}",
-                inside.join(", ")
-            )
-        };
-        let mut scenario = r.scenario.clone();
-        for (axis, v) in &r.fixed {
-            scenario += &format!(" ({axis} = {v})");
-        }
-        vec![
-            scenario,
-            format!("{} along {}", r.claim, e.axis),
-            show(b.pass_edge.map(|p| p.0)),
-            show(b.fail_edge.map(|p| p.1)),
-            boundary,
-            edge,
-            mechanism,
-        ]
-    });
+    let table_rows = rows
+        .iter()
+        .flat_map(|r| r.envelope.sides.iter().map(move |side| row(r, side)));
     super::format::table(md, &header, table_rows);
     for r in rows {
         let _ = writeln!(md, "![{}](plots/{})\n", r.scenario, r.plot());
     }
+}
+
+/// Which way a side walks, when the envelope has two.
+fn direction(e: &EnvelopeReport, b: &Boundary) -> &'static str {
+    match (e.sides.len(), b.descending) {
+        (1, _) => "",
+        (_, true) => ", down from the seed",
+        (_, false) => ", up from the seed",
+    }
+}
+
+/// One row of the "Validity boundaries" table: one side of an envelope.
+fn row(r: &BoundaryFinding, side: &Side) -> Vec<String> {
+    let e = &r.envelope;
+    let b = &side.boundary;
+    let show = |v: Option<f64>| v.map_or("–".into(), super::format::number);
+    let boundary = b.estimate().map_or_else(
+        || {
+            if b.probes.iter().all(|p| p.verdict == Verdict::Pass) {
+                "holds over the whole range".to_string()
+            } else {
+                "fails at the start of the range".to_string()
+            }
+        },
+        |(mid, half)| format!("{} ± {:.1} %", super::format::number(mid), 100.0 * half),
+    );
+    let edge = b.pass_edge.map_or("–".into(), |(near, far)| {
+        let at = |x: f64| e.probe(x).and_then(|p| p.indicators);
+        match (at(near), at(far)) {
+            (Some(n), Some(f)) => Mechanism::ALL
+                .iter()
+                .map(|m| (m.indicator().0, m.value(&n), m.value(&f)))
+                .chain([
+                    ("grip", n.grip, f.grip),
+                    ("min_load", n.min_load, f.min_load),
+                ])
+                .map(|(name, a, b)| format!("{name} {a:.2} → {b:.2}"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            _ => "–".into(),
+        }
+    });
+    let inside: Vec<String> = side
+        .crossings
+        .iter()
+        .filter(|c| c.inside)
+        .map(|c| {
+            format!(
+                "{} (at {})",
+                c.mechanism.as_str(),
+                super::format::number(c.at)
+            )
+        })
+        .collect();
+    let mechanism = match e.cause(side) {
+        Some((c, past)) => format!(
+            "**{}**: {} = {:.2} {} (limit {:.2})",
+            c.mechanism.as_str(),
+            c.mechanism.indicator().0,
+            c.value,
+            if past {
+                "past its limit"
+            } else {
+                "nearest its limit, not past it"
+            },
+            c.mechanism.indicator().1
+        ),
+        None => "none within half its limit at the edge".into(),
+    };
+    let mechanism = if inside.is_empty() {
+        mechanism
+    } else {
+        format!(
+            "{mechanism}; past its limit inside the envelope: {}",
+            inside.join(", ")
+        )
+    };
+    let mut scenario = r.scenario.clone();
+    for (axis, v) in &r.fixed {
+        scenario += &format!(" ({axis} = {v})");
+    }
+    vec![
+        scenario,
+        format!("{} along {}{}", r.claim, e.axis, direction(e, b)),
+        show(b.pass_edge.map(|p| p.0)),
+        show(b.fail_edge.map(|p| p.1)),
+        boundary,
+        edge,
+        mechanism,
+    ]
 }
 
 #[cfg(test)]
@@ -376,6 +436,7 @@ mod tests {
         let indicators = Indicators {
             min_load: 0.5,
             airborne,
+            bottomed: 0.0,
             skid: 0.0,
             grip: 0.0,
             lateral: 0.0,
@@ -409,8 +470,10 @@ mod tests {
         };
         EnvelopeReport {
             axis: "alpha_rate".into(),
-            crossings: crossings(&boundary, &probes),
-            boundary,
+            sides: vec![Side {
+                crossings: crossings(&boundary, &probes),
+                boundary,
+            }],
             probes,
         }
     }
@@ -426,12 +489,12 @@ mod tests {
             (2.0, 3.0),
         );
         // Spring lag is past its limit while the claim still passes: inside.
-        let lag = e.crossings[0];
+        let lag = e.sides[0].crossings[0];
         assert_eq!(
             (lag.mechanism, lag.at, lag.inside),
             (Mechanism::SpringLag, 2.0, true)
         );
-        let (cause, past) = e.cause().unwrap();
+        let (cause, past) = e.cause(&e.sides[0]).unwrap();
         assert_eq!(
             (cause.mechanism, cause.at, cause.value, past),
             (Mechanism::Hop, 3.0, 0.3, true)
@@ -448,8 +511,8 @@ mod tests {
             (1.0, 2.0),
         );
         // airborne 0.2 of 0.25 is nearer its limit than landing 0.6 of 1.
-        let (cause, past) = e.cause().unwrap();
+        let (cause, past) = e.cause(&e.sides[0]).unwrap();
         assert_eq!((cause.mechanism, past), (Mechanism::Hop, false));
-        assert!(e.crossings.is_empty());
+        assert!(e.sides[0].crossings.is_empty());
     }
 }

@@ -676,7 +676,7 @@ fn edge_ledger(
     boundaries: &[super::envelope::BoundaryFinding],
 ) -> Option<(String, String, super::ledger::Ledger)> {
     boundaries.iter().find_map(|b| {
-        let (_, far) = b.envelope.boundary.pass_edge?;
+        let (_, far) = b.envelope.sides[0].boundary.pass_edge?;
         let probe = b.envelope.probe(far)?;
         let at = format!("{} = {}", b.envelope.axis, super::format::number(far));
         Some((b.scenario.clone(), at, probe.ledger.clone()?))

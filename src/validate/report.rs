@@ -52,7 +52,7 @@ pub fn summary_table(outputs: &[JobRecord]) -> String {
 
 /// The version of `report.json`'s layout (`docs/report-json.md`): raised
 /// whenever a field is renamed, removed or changes its meaning or unit.
-pub const REPORT_SCHEMA_VERSION: u32 = 1;
+pub const REPORT_SCHEMA_VERSION: u32 = 2;
 
 #[derive(Serialize)]
 struct ReportJson<'a> {

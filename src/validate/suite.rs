@@ -153,7 +153,7 @@ pub fn estimated_cost(job: &Job) -> f64 {
         (_, Some(d)) => d.phases as f64 * d.multibody_duration.unwrap_or(d.duration),
         _ => 0.0,
     };
-    let probes = s.envelope.as_ref().map_or(1, |e| e.max_probes);
+    let probes = s.envelope.as_ref().map_or(1, |e| e.most_probes());
     (multibodies * probes) as f64 * simulated * f64::from(s.robot.feet) / 16.0
 }
 

@@ -484,7 +484,7 @@ fn short_flags_and_the_verdict_wording() {
     // report.json is versioned, and has the fields docs/report-json.md lists.
     let text = std::fs::read_to_string(out.join("report.json")).unwrap();
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
-    assert_eq!(json["schema_version"], 1);
+    assert_eq!(json["schema_version"], 2);
     let doc = std::fs::read_to_string("docs/report-json.md").unwrap();
     let top = json.as_object().unwrap().keys();
     let scenario = json["scenarios"][0].as_object().unwrap().keys();
