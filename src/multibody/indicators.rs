@@ -22,7 +22,7 @@ pub struct Indicators {
     /// ground \[-\]: past a quarter, the robot pivots on its other wheel.
     pub airborne: f64,
     /// The largest share of the samples in which a wheel sits on its spring's
-    /// stop (radius within a foot diameter of [`Description::spring_stop`])
+    /// stop (spring length within a foot diameter of [`Description::spring_stop`])
     /// \[-\]: there its radius no longer follows Hooke's law (ch. 3), and past
     /// full compression the statics have no equilibrium.
     #[serde(default)]
@@ -154,7 +154,7 @@ impl Indicators {
                 .map(|s| s.load1.min(s.load2) / share)
                 .fold(f64::INFINITY, f64::min),
             airborne: share_of(&|s| s.contacts1 == 0).max(share_of(&|s| s.contacts2 == 0)),
-            bottomed: share_of(&|s| s.r1 < on_stop).max(share_of(&|s| s.r2 < on_stop)),
+            bottomed: share_of(&|s| s.q1 < on_stop).max(share_of(&|s| s.q2 < on_stop)),
             skid: if rolled.is_finite() && !stalled {
                 1.0 - rolled
             } else {

@@ -138,3 +138,59 @@ fn the_bounce_ratio_is_n_phi_dot_over_the_spring_frequency() {
         "landing ratio {measured:.3} against N·|Δφ/Δt|/ω = {from_phi:.3}"
     );
 }
+
+#[test]
+fn a_wheel_loaded_past_its_springs_travel_rests_on_its_stop_where_the_statics_have_no_equilibrium()
+{
+    // At d = 0.3 m the small wheel carries most of the weight. Hooke's law
+    // holds its spring at q2 = r0 − R2/k while R2 < k·(r0 − stop); with M2 = 3.5 kg
+    // the statics' equilibrium would need a radius below zero, and the
+    // multibody's wheel sits on its stop instead, the stop carrying what the
+    // spring cannot. The robot rolls (α_d = 1·t): standing, the two feet's
+    // friction holds the radius where it was (they must slide to change it).
+    for (m2, on_stop) in [(2.0, false), (3.5, true)] {
+        let params = Params {
+            m2,
+            ..Params::default()
+        };
+        let robot = Robot::new(&params).unwrap();
+        let d = &robot.description;
+        let statics = Kinetostatic::from_description(d, params.g).solve(0.3, 0.0, Stance::OneFoot);
+        assert_eq!(statics.is_err(), on_stop, "M2 = {m2}: {statics:?}");
+        let request = SimRequest {
+            duration: 4.0,
+            d: 0.3,
+            alpha_rate: 1.0,
+            ..SimRequest::default()
+        };
+        let run = simulate(&robot, &request).unwrap();
+        let rolling: Vec<State> = run
+            .samples
+            .iter()
+            .filter(|s| s.t >= run.drive_start + 1.0)
+            .cloned()
+            .collect();
+        let i = Indicators::of(&rolling, 0.0, d, params.g).unwrap();
+        let q2 = mean(&rolling, |s| s.q2);
+        let load2 = mean(&rolling, |s| s.load2);
+        if on_stop {
+            assert!(i.bottomed > 0.9, "M2 = {m2}: {i:?}");
+            assert!(
+                (q2 - d.spring_stop).abs() < 2.0 * d.foot_radius,
+                "q2 = {q2}"
+            );
+            let spring_most = d.k * (d.r0 - d.spring_stop);
+            assert!(load2 > spring_most, "{load2} N: the stop carries the rest");
+        } else {
+            assert_eq!(i.bottomed, 0.0, "M2 = {m2}: {i:?}");
+            // The spring (length q2) carries the load R2: all of it on one
+            // foot, R2·cos(π/N) on two (each foot's share along its slide);
+            // the feet's friction along their slides moves it by a few %.
+            let spring = d.k * (d.r0 - q2);
+            assert!(
+                (spring / load2 - 1.0).abs() < 0.05,
+                "the spring's {spring} N against the load's {load2} N"
+            );
+        }
+    }
+}
