@@ -49,6 +49,17 @@ pub struct Side {
     pub crossings: Vec<Crossing>,
 }
 
+/// How a boundary's mechanism was named.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Named {
+    /// Newly past its limit at the edge's far probe.
+    Past,
+    /// Past its limit from the edge's near probe, the last that passes.
+    JustBefore,
+    /// Past no limit: the nearest to its limit at the far probe.
+    Nearest,
+}
+
 /// What an envelope job found.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct EnvelopeReport {
@@ -62,17 +73,18 @@ pub struct EnvelopeReport {
 }
 
 impl EnvelopeReport {
-    /// What breaks the claim on `side`, read at the pass edge's far probe
-    /// among the mechanisms not already past their limits at its near one:
-    /// the first past its limit there (`true`), else the one nearest its
-    /// limit (`false`: the edge comes before any limit).
-    pub fn cause(&self, side: &Side) -> Option<(Crossing, bool)> {
+    /// What breaks the claim on `side`, read at the pass edge: the first
+    /// mechanism past its limit at the far probe that was not at the near
+    /// one ([`Named::Past`]); else the first that crossed at the near probe,
+    /// the last that passes ([`Named::JustBefore`]); else the one nearest its
+    /// limit at the far probe, if within half of it ([`Named::Nearest`]).
+    pub fn cause(&self, side: &Side) -> Option<(Crossing, Named)> {
         let (near, far) = side.boundary.pass_edge?;
         let at = |x: f64| self.probe(x).and_then(|p| p.indicators);
-        let (near, far_i) = (at(near)?, at(far)?);
+        let (near_i, far_i) = (at(near)?, at(far)?);
         let open: Vec<Mechanism> = Mechanism::ALL
             .into_iter()
-            .filter(|m| !m.crossed(&near))
+            .filter(|m| !m.crossed(&near_i))
             .collect();
         let crossing = |mechanism: Mechanism| Crossing {
             mechanism,
@@ -81,14 +93,16 @@ impl EnvelopeReport {
             inside: false,
         };
         if let Some(&m) = open.iter().find(|m| m.crossed(&far_i)) {
-            return Some((crossing(m), true));
+            return Some((crossing(m), Named::Past));
         }
-        // Nearer than half its limit, or none is named.
+        if let Some(c) = side.crossings.iter().find(|c| c.at == near) {
+            return Some((*c, Named::JustBefore));
+        }
         let nearness = |m: &Mechanism| m.value(&far_i) / m.indicator().1;
         open.into_iter()
             .filter(|m| nearness(m).is_finite() && nearness(m) >= 0.5)
             .max_by(|a, b| nearness(a).total_cmp(&nearness(b)))
-            .map(|m| (crossing(m), false))
+            .map(|m| (crossing(m), Named::Nearest))
     }
 
     /// The probe at `x`.
@@ -367,10 +381,12 @@ fn row(r: &BoundaryFinding, side: &Side) -> Vec<String> {
             _ => "–".into(),
         }
     });
+    let cause = e.cause(side);
+    let named = cause.map(|(c, _)| c.mechanism);
     let inside: Vec<String> = side
         .crossings
         .iter()
-        .filter(|c| c.inside)
+        .filter(|c| c.inside && Some(c.mechanism) != named)
         .map(|c| {
             format!(
                 "{} (at {})",
@@ -379,16 +395,19 @@ fn row(r: &BoundaryFinding, side: &Side) -> Vec<String> {
             )
         })
         .collect();
-    let mechanism = match e.cause(side) {
-        Some((c, past)) => format!(
+    let mechanism = match cause {
+        Some((c, named)) => format!(
             "**{}**: {} = {:.2} {} (limit {:.2})",
             c.mechanism.as_str(),
             c.mechanism.indicator().0,
             c.value,
-            if past {
-                "past its limit"
-            } else {
-                "nearest its limit, not past it"
+            match named {
+                Named::Past => "past its limit".to_string(),
+                Named::JustBefore => format!(
+                    "past its limit from {}, the last probe that passes",
+                    super::format::number(c.at)
+                ),
+                Named::Nearest => "nearest its limit, not past it".to_string(),
             },
             c.mechanism.indicator().1
         ),
@@ -494,10 +513,10 @@ mod tests {
             (lag.mechanism, lag.at, lag.inside),
             (Mechanism::SpringLag, 2.0, true)
         );
-        let (cause, past) = e.cause(&e.sides[0]).unwrap();
+        let (cause, named) = e.cause(&e.sides[0]).unwrap();
         assert_eq!(
-            (cause.mechanism, cause.at, cause.value, past),
-            (Mechanism::Hop, 3.0, 0.3, true)
+            (cause.mechanism, cause.at, cause.value, named),
+            (Mechanism::Hop, 3.0, 0.3, Named::Past)
         );
     }
 
@@ -511,8 +530,26 @@ mod tests {
             (1.0, 2.0),
         );
         // airborne 0.2 of 0.25 is nearer its limit than landing 0.6 of 1.
-        let (cause, past) = e.cause(&e.sides[0]).unwrap();
-        assert_eq!((cause.mechanism, past), (Mechanism::Hop, false));
+        let (cause, named) = e.cause(&e.sides[0]).unwrap();
+        assert_eq!((cause.mechanism, named), (Mechanism::Hop, Named::Nearest));
         assert!(e.sides[0].crossings.is_empty());
+    }
+
+    #[test]
+    fn a_limit_crossed_at_the_last_passing_probe_names_the_edge() {
+        let mut probes = vec![
+            probe(1.0, Verdict::Pass, 0.0, 0.5),
+            probe(2.0, Verdict::Pass, 0.0, 0.5),
+            probe(3.0, Verdict::Fail, 0.0, 0.5),
+        ];
+        for p in &mut probes[1..] {
+            p.indicators.as_mut().unwrap().bottomed = 1.0;
+        }
+        let e = report(probes, (2.0, 3.0));
+        let (cause, named) = e.cause(&e.sides[0]).unwrap();
+        assert_eq!(
+            (cause.mechanism, cause.at, named),
+            (Mechanism::Bottoming, 2.0, Named::JustBefore)
+        );
     }
 }
