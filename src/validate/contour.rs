@@ -10,6 +10,30 @@
 /// [r, r + 1], its centre at (c + ½, r + ½).
 pub type Point = (f64, f64);
 
+/// The boundary of a field of categories: the cell edges between
+/// neighbouring cells that both ran and `differ`.
+pub fn edges<T>(cells: &[Vec<Option<T>>], differ: impl Fn(&T, &T) -> bool) -> Vec<(Point, Point)> {
+    let at = |r: usize, c: usize| cells.get(r)?.get(c)?.as_ref();
+    let mut out = Vec::new();
+    for (r, row) in cells.iter().enumerate() {
+        for c in 0..row.len() {
+            let Some(here) = at(r, c) else { continue };
+            let (x, y) = (c as f64, r as f64);
+            // The edge to the next column's cell, then to the next row's.
+            let neighbours = [
+                (at(r, c + 1), ((x + 1.0, y), (x + 1.0, y + 1.0))),
+                (at(r + 1, c), ((x, y + 1.0), (x + 1.0, y + 1.0))),
+            ];
+            for (there, edge) in neighbours {
+                if there.is_some_and(|t| differ(here, t)) {
+                    out.push(edge);
+                }
+            }
+        }
+    }
+    out
+}
+
 /// The segments of the contour at `level` of `cells[row][column]`. A grid
 /// one cell wide (or high) has no blocks: there the contour is where the
 /// level falls between two neighbouring centres, drawn across the cells.
@@ -90,6 +114,15 @@ fn block(v: &[f64], level: f64, at: impl Fn(usize) -> Point, out: &mut Vec<(Poin
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_categorical_boundary_runs_along_the_cell_edges_between_unlike_neighbours() {
+        // 2 × 2, the top-right cell unlike the others, the bottom-left missing.
+        let cells = vec![vec![None, Some(0)], vec![Some(0), Some(1)]];
+        let mut e = super::edges(&cells, |a, b| a != b);
+        e.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        assert_eq!(e, vec![((1.0, 1.0), (1.0, 2.0)), ((1.0, 1.0), (2.0, 1.0))]);
+    }
+
     use super::*;
 
     fn close(a: Point, b: Point) -> bool {

@@ -748,11 +748,11 @@ fn draw_validity_map(path: &Path, m: &super::findings::ValidityMap) -> Result<()
     let (rows, columns) = (&m.rows.1, &m.columns.1);
     let (nr, nc) = (rows.len(), columns.len());
     let width = (160 + 120 * nc as u32).max(560);
-    let height = 164 + 70 * nr as u32;
+    let height = 180 + 70 * nr as u32;
     let root = SVGBackend::new(path, (width, height)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    // The chart above, the contours' key in the last 24 pixels.
-    let (area, foot) = root.split_vertically(height - 24);
+    // The chart above, the key to its lines in the last 40 pixels.
+    let (area, foot) = root.split_vertically(height - 40);
     let fixed: Vec<String> = m.fixed.iter().map(|(a, v)| format!("{a} = {v}")).collect();
     let title = format!(
         "{}: derived's {} against the multibody{}{}",
@@ -803,18 +803,58 @@ fn draw_validity_map(path: &Path, m: &super::findings::ValidityMap) -> Result<()
             .color(&BLACK)
             .pos(Pos::new(HPos::Center, VPos::Center));
         let centre = (col + 0.5, r + 0.5);
-        let value = format!("{:.1} %", 100.0 * value);
+        let value = if value.is_finite() {
+            format!("{:.1} %", 100.0 * value)
+        } else {
+            "–".to_string()
+        };
         let lines = [(value, -8), (verdict.as_str().to_string(), 8)];
         for (text, dy) in lines {
             c.draw_series([EmptyElement::at(centre) + Text::new(text, (0, dy), font.clone())])
                 .map_err(|e| err(e.to_string()))?;
         }
     }
-    let key = draw_contours(&mut c, m).map_err(&err)?;
+    let keys = [
+        draw_verdict_edges(&mut c, m).map_err(&err)?,
+        draw_contours(&mut c, m).map_err(&err)?,
+    ];
     let font = ("sans-serif", 12).into_font().color(&BLACK);
-    foot.draw(&Text::new(key, (12, 4), font))
-        .map_err(|e| err(e.to_string()))?;
+    for (key, y) in keys.into_iter().zip([4, 20]) {
+        foot.draw(&Text::new(key, (12, y), font.clone()))
+            .map_err(|e| err(e.to_string()))?;
+    }
     root.present().map_err(|e| err(e.to_string()))
+}
+
+/// The map's verdict boundary, drawn along the cell edges between
+/// neighbours that differ: black where PASS ends, dark vermilion where FAIL (or
+/// DIVERGED) begins, the INCONCLUSIVE band between them; returns its key.
+fn draw_verdict_edges<'a>(
+    c: &mut ChartContext<'a, SVGBackend<'a>, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    m: &super::findings::ValidityMap,
+) -> Result<String, String> {
+    use super::compare::Verdict;
+    let verdicts: Vec<Vec<Option<Verdict>>> = m
+        .cells
+        .iter()
+        .map(|row| row.iter().map(|cell| cell.map(|(_, v)| v)).collect())
+        .collect();
+    let fails = |v: &Verdict| matches!(v, Verdict::Fail | Verdict::Diverged);
+    let passes = |v: &Verdict| *v == Verdict::Pass;
+    let pass_edges = super::contour::edges(&verdicts, |a, b| passes(a) != passes(b));
+    let fail_edges = super::contour::edges(&verdicts, |a, b| fails(a) != fails(b));
+    // Darker than a FAIL cell's fill, so it shows along it.
+    let dark_vermilion = RGBColor(128, 40, 0);
+    for (edges, colour) in [(&fail_edges, dark_vermilion), (&pass_edges, BLACK)] {
+        let lines = edges
+            .iter()
+            .map(|&(a, b)| PathElement::new(vec![a, b], colour.stroke_width(4)));
+        c.draw_series(lines).map_err(|e| e.to_string())?;
+    }
+    Ok(match (pass_edges.is_empty(), fail_edges.is_empty()) {
+        (true, true) => "No verdict boundary inside the map".to_string(),
+        _ => "Solid: the verdict boundary (black: PASS ends; dark red: FAIL begins)".to_string(),
+    })
 }
 
 /// The map's error field's contours at 5 %, 10 % and the claim's tolerance
