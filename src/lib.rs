@@ -20,6 +20,7 @@ pub mod params;
 pub mod planning;
 pub mod recording;
 pub mod reduced;
+pub mod rimless;
 pub mod robot;
 pub mod run;
 pub mod scenario;
