@@ -173,6 +173,8 @@ fn measure(robot: &Robot, plan: &Plan, d: f64, rate: f64, phase: usize) -> Resul
         log_rate: 100.0,
         reduced: ReducedKind::Full,
         push: None,
+        slope: 0.0,
+        start_rate: 0.0,
         phases: 1,
     };
     let run = run_dynamic(robot, &spec, RunId::Multibody, &|_| {})?;

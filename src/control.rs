@@ -102,6 +102,9 @@ pub enum MotorLaw {
         /// w \[rad/s\].
         w: f64,
     },
+    /// No torque: the pendulum turns freely on the shaft (a rimless wheel's
+    /// runs, where its centre of mass is on the axis and no landing acts on it).
+    Free,
 }
 
 /// What a torque law needs to know of the pendulum.
@@ -163,6 +166,9 @@ impl ServoGains {
     /// The control of a PD position actuator (MuJoCo's: K·(u − q) − D·q̇) that
     /// applies these gains: u = target + (D/K)·target_rate.
     pub fn position_control(&self) -> f64 {
+        if self.stiffness == 0.0 {
+            return self.target;
+        }
         self.target + self.damping / self.stiffness * self.target_rate
     }
 
@@ -173,10 +179,11 @@ impl ServoGains {
 }
 
 impl MotorLaw {
-    /// The gain w \[rad/s\].
-    pub fn w(&self) -> f64 {
+    /// The gain w \[rad/s\]; None for [`MotorLaw::Free`].
+    pub fn w(&self) -> Option<f64> {
         match *self {
-            MotorLaw::Thesis { w } | MotorLaw::ComputedTorque { w } => w,
+            MotorLaw::Thesis { w } | MotorLaw::ComputedTorque { w } => Some(w),
+            MotorLaw::Free => None,
         }
     }
 
@@ -189,6 +196,13 @@ impl MotorLaw {
             MotorLaw::ComputedTorque { w } => {
                 let j = pendulum.inertia;
                 (j, w, j * add + pendulum.gravity_torque * gamma.sin())
+            }
+            MotorLaw::Free => {
+                return ServoGains {
+                    target: a,
+                    target_rate: ad,
+                    ..ServoGains::default()
+                }
             }
         };
         let stiffness = j * w * w;

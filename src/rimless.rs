@@ -11,6 +11,10 @@
 //! a step runs from θ = −π/N (just landed) to θ = +π/N (the next spoke lands).
 
 use crate::robot::Description;
+use crate::state::State;
+
+/// The RK4 step of the wheel's runs \[s\]: the landings are bisected within it.
+const RK4_DT: f64 = 1e-4;
 
 /// A rigid rimless wheel on a slope.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -124,10 +128,100 @@ impl RimlessWheel {
     /// the new contact, computed from the hub's velocity as vectors. Stops
     /// early if a vault falls back.
     pub fn integrate(&self, start: f64, steps: usize, dt: f64) -> Vec<Step> {
-        let mut out = Vec::with_capacity(steps);
+        self.run(start, steps, dt, |_, _| {})
+    }
+
+    /// [`Self::integrate`]'s wheel angle φ(t) every `dt` of each vault, with
+    /// φ = 0 at the first landing and 2π/N more at each, as a sampled run
+    /// would give it.
+    pub fn trajectory(&self, start: f64, steps: usize, dt: f64) -> Vec<(f64, f64)> {
+        let mut samples = vec![(0.0, 0.0)];
+        self.run(start, steps, dt, |t, phi| samples.push((t, phi)));
+        samples
+    }
+
+    /// The wheel's run as a sampled trajectory every `every` over
+    /// `duration`, from just after a landing at rate `start`, at the origin
+    /// heading +x (downhill): φ, the hub's distance x along the slope and its
+    /// height above it; both radii the spoke length. A run that falls back
+    /// ends there.
+    pub fn states(&self, start: f64, duration: f64, every: f64) -> Vec<State> {
+        let mut fine = vec![(0.0, 0.0)];
+        self.run_until(start, duration, RK4_DT.min(every), |t, phi| {
+            fine.push((t, phi))
+        });
+        let count = (duration / every).floor() as usize;
+        let mut states = Vec::with_capacity(count + 1);
+        let mut i = 0;
+        for k in 0..=count {
+            let t = k as f64 * every;
+            while i + 2 < fine.len() && fine[i + 1].0 < t {
+                i += 1;
+            }
+            let (Some(a), Some(b)) = (fine.get(i), fine.get(i + 1)) else {
+                break;
+            };
+            if t > b.0 {
+                break;
+            }
+            let phi = a.1 + (b.1 - a.1) * (t - a.0) / (b.0 - a.0);
+            states.push(self.state_at(t, phi));
+        }
+        states
+    }
+
+    /// The state at wheel angle φ (φ = 0 at the first landing).
+    fn state_at(&self, t: f64, phi: f64) -> State {
+        let (a, l) = (self.half_pitch(), self.length);
+        let step = (phi / (2.0 * a)).floor();
+        let theta = phi - 2.0 * a * step - a;
+        State {
+            t,
+            x: 2.0 * l * a.sin() * step + l * (theta.sin() + a.sin()),
+            phi,
+            height: l * theta.cos(),
+            r1: l,
+            r2: l,
+            q1: l,
+            q2: l,
+            ..State::default()
+        }
+    }
+
+    /// [`Self::integrate`], passing `record` each RK4 step's (t, φ) since the first landing.
+    fn run(&self, start: f64, steps: usize, dt: f64, record: impl FnMut(f64, f64)) -> Vec<Step> {
+        self.run_for(start, steps, f64::INFINITY, dt, record)
+    }
+
+    /// [`Self::run`] until `until` has passed.
+    fn run_until(
+        &self,
+        start: f64,
+        until: f64,
+        dt: f64,
+        record: impl FnMut(f64, f64),
+    ) -> Vec<Step> {
+        self.run_for(start, usize::MAX, until, dt, record)
+    }
+
+    fn run_for(
+        &self,
+        start: f64,
+        steps: usize,
+        until: f64,
+        dt: f64,
+        mut record: impl FnMut(f64, f64),
+    ) -> Vec<Step> {
+        let a = self.half_pitch();
+        let mut out: Vec<Step> = Vec::new();
         let mut after = start;
+        let (mut t0, mut phi0) = (0.0, 0.0);
         for _ in 0..steps {
-            let Some((before, duration)) = self.vault(after, dt) else {
+            if t0 >= until {
+                break;
+            }
+            let vault = self.vault(after, dt, |t, theta| record(t0 + t, phi0 + theta + a));
+            let Some((before, duration)) = vault else {
                 break;
             };
             let next = self.land(before);
@@ -137,13 +231,15 @@ impl RimlessWheel {
                 duration,
             });
             after = next;
+            t0 += duration;
+            phi0 += 2.0 * a;
         }
         out
     }
 
     /// One vault from θ = −π/N at rate `after`: the rate on reaching +π/N
     /// and the time it took; None if it falls back.
-    fn vault(&self, after: f64, dt: f64) -> Option<(f64, f64)> {
+    fn vault(&self, after: f64, dt: f64, mut record: impl FnMut(f64, f64)) -> Option<(f64, f64)> {
         let a = self.half_pitch();
         let k = self.mass * self.g * self.length / self.about_contact();
         let s = self.slope;
@@ -179,6 +275,7 @@ impl RimlessWheel {
             }
             state = next;
             t += dt;
+            record(t, state.0);
         }
     }
 
@@ -199,6 +296,59 @@ impl RimlessWheel {
         // After: rotating about the new contact, H = J·ω⁺.
         before_about_new / (self.inertia + h(hub_new, velocity(hub_new, 1.0)))
     }
+}
+
+/// The time left out after a landing before its ω⁺ is read \[s\]: a
+/// compliant landing (the robot's stiff springs, critically damped, on
+/// Rapier's soft contacts) settles in about 20 ms; the η read settles to
+/// 0.1 % of the rigid wheel's from 20 ms on (measured, k = 10⁶ N/m).
+pub const LANDING_GAP: f64 = 0.03;
+
+/// The span of samples each side of a landing is fitted over \[s\].
+pub const LANDING_WINDOW: f64 = 0.012;
+
+/// The landings of a sampled run (t, φ), φ = 0 at a landing: each where φ
+/// crosses the next multiple of 2π/N, its ω⁻ and ω⁺ from cubic fits of
+/// φ(t) over `window` before and after it, leaving out `gap` on each side
+/// (a compliant landing takes a few milliseconds), extrapolated to the
+/// crossing. Landings without full windows on both sides are left out.
+pub fn landings(samples: &[(f64, f64)], spokes: u32, gap: f64, window: f64) -> Vec<Step> {
+    let pitch = 2.0 * std::f64::consts::PI / f64::from(spokes);
+    let mut crossings = Vec::new();
+    for w in samples.windows(2) {
+        let (k0, k1) = ((w[0].1 / pitch).floor(), (w[1].1 / pitch).floor());
+        if k1 > k0 {
+            let at = k1 * pitch;
+            let f = (at - w[0].1) / (w[1].1 - w[0].1);
+            crossings.push(w[0].0 + f * (w[1].0 - w[0].0));
+        }
+    }
+    let end = samples.last().map_or(0.0, |s| s.0);
+    crossings
+        .windows(2)
+        .filter(|c| c[1] + gap + window <= end && c[1] - gap - window >= c[0])
+        .filter_map(|c| {
+            let rate = |from: f64, to: f64| slope_at(samples, c[1], from, to);
+            Some(Step {
+                before: rate(c[1] - gap - window, c[1] - gap)?,
+                after: rate(c[1] + gap, c[1] + gap + window)?,
+                duration: c[1] - c[0],
+            })
+        })
+        .collect()
+}
+
+/// dφ/dt at `at` of the least-squares cubic through the samples in [from, to].
+fn slope_at(samples: &[(f64, f64)], at: f64, from: f64, to: f64) -> Option<f64> {
+    let mut normal = nalgebra::Matrix4::<f64>::zeros();
+    let mut rhs = nalgebra::Vector4::<f64>::zeros();
+    for &(t, phi) in samples.iter().filter(|s| (from..=to).contains(&s.0)) {
+        let tau = t - at;
+        let basis = nalgebra::Vector4::new(1.0, tau, tau * tau, tau * tau * tau);
+        normal += basis * basis.transpose();
+        rhs += basis * phi;
+    }
+    normal.lu().solve(&rhs).map(|c| c[1])
 }
 
 /// ∫ f over [a, b] by 16-point Gauss–Legendre.
@@ -275,5 +425,28 @@ mod tests {
     fn too_gentle_a_slope_leaves_no_gait_over_the_top() {
         // ω⁺ = η·ω⁻ must carry the hub over the top: on a tiny slope it does not.
         assert!(wheel(1e-5).steady_step_time().is_none());
+    }
+
+    #[test]
+    fn the_landings_of_a_sampled_rigid_run_give_back_its_rates() {
+        // Sampled every millisecond, as the multibody's runs are.
+        let w = wheel(0.05);
+        let start = 0.8 * w.eta() * w.steady_before();
+        let exact = w.integrate(start, 30, 1e-3);
+        let samples = w.trajectory(start, 30, 1e-3);
+        let measured = landings(&samples, 16, 0.003, 0.012);
+        // The first crossing starts the first step: landing k is step k + 1.
+        assert!(measured.len() >= 25, "{} landings", measured.len());
+        for (m, e) in measured.iter().zip(&exact[1..]) {
+            assert!(
+                (m.before / e.before - 1.0).abs() < 1e-3,
+                "{m:?} against {e:?}"
+            );
+            assert!((m.after / m.before - w.eta()).abs() < 1e-3, "{m:?}");
+            assert!(
+                (m.duration / e.duration - 1.0).abs() < 1e-3,
+                "{m:?} against {e:?}"
+            );
+        }
     }
 }

@@ -71,7 +71,8 @@ def build(text, extras, drive, rest, names):
     spec = mujoco.MjSpec.from_string(text)
     spec.option.timestep = drive["dt"]
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    spec.option.gravity = [0.0, 0.0, -drive["g"]]
+    # Gravity in the ground's frame: tilted about y on a slope (monodrive's Settings::gravity).
+    spec.option.gravity = drive.get("gravity", [0.0, 0.0, -drive["g"]])
     stiff = [2.0 * drive["dt"], 1.0]  # the stiffest MuJoCo recommends: time constant 2 dt
     shaft = spec.body(names["shaft"])
     shaft.add_freejoint()
@@ -122,8 +123,21 @@ def build(text, extras, drive, rest, names):
     data = mujoco.MjData(model)
     for joint in (j for wheel in names["foot_joints"] for j in wheel):
         data.qpos[model.jnt_qposadr[model.joint(joint).id]] = rest["q1"]
+    roll(model, data, names, drive.get("start_rate", 0.0), rest["r1"] + 1e-5)
     mujoco.mj_forward(model, data)
     return model, data
+
+
+def roll(model, data, names, rate, height):
+    """Sets the robot rolling ahead (+x) at wheel rate `rate` about the ground
+    point under its shaft, `height` above it, every joint at rest relative to
+    the shaft (monodrive's `Settings::start_rate`): the free joint's velocity
+    (world frame) and angular velocity (the shaft's frame, not yet turned)."""
+    if rate == 0.0:
+        return
+    free = model.jnt_dofadr[model.body(names["shaft"]).jntadr[0]]
+    data.qvel[free : free + 3] = [rate * height, 0.0, 0.0]
+    data.qvel[free + 3 : free + 6] = [0.0, rate, 0.0]
 
 
 def foot_joints(model, names):
@@ -231,7 +245,10 @@ def sense(model, data, ids, track):
 
 
 def serve(request):
-    """Runs the request's steps; returns the samples and when the state went non-finite."""
+    """Runs the request's steps; returns the samples and when the state went
+    non-finite, or MuJoCo found it unstable (a bad acceleration: MuJoCo then
+    resets the state to the model's and carries on, so every sample after it
+    would be of another run)."""
     text = request["urdf"]
     names = request["names"]
     extras = urdf_extras(text, names)
@@ -245,6 +262,9 @@ def serve(request):
     for k, (m, s) in enumerate(zip(request["motor_ctrl"], request["slide_ctrl"]), 1):
         data.ctrl[motor], data.ctrl[slide] = m, s
         mujoco.mj_step(model, data)
+        if data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
+            diverged_at = k * model.opt.timestep
+            break
         if k % every == 0:
             sample = sense(model, data, ids, track)
             if not all(math.isfinite(v) for v in sample.values()):

@@ -98,17 +98,20 @@ impl MuJoCo {
         &self.version
     }
 
-    /// Runs `robot` on `inputs` (the thesis' law) for `duration` seconds from its
-    /// two-feet rest pose, sampling every `every` seconds. A run that goes
+    /// Runs `robot` on `inputs` (the thesis' law, or none) for `duration`
+    /// seconds from its two-feet rest pose on the ground and at the start rate
+    /// of `world` ([`Settings::slope`], [`Settings::start_rate`]; MuJoCo keeps
+    /// its own step), sampling every `every` seconds. A run that goes
     /// non-finite ends there, as [`Run::diverged_at`] says.
     pub fn run(
         &self,
         robot: &Robot,
         inputs: &Inputs,
+        world: &Settings,
         duration: f64,
         every: f64,
     ) -> Result<Run, Error> {
-        let request = self.request(robot, inputs, duration, every)?;
+        let request = self.request(robot, inputs, world, duration, every)?;
         let mut child = Command::new(&self.python)
             .args(["-c", ENGINE])
             .stdin(Stdio::piped())
@@ -144,12 +147,17 @@ impl MuJoCo {
         &self,
         robot: &Robot,
         inputs: &Inputs,
+        world: &Settings,
         duration: f64,
         every: f64,
     ) -> Result<Vec<u8>, Error> {
         let description = &robot.description;
         let rest = rest_pose(description, robot.g)?;
-        let settings = Settings::default();
+        let settings = Settings {
+            slope: world.slope,
+            start_rate: world.start_rate,
+            ..Settings::default()
+        };
         let pendulum = description.pendulum(robot.g);
         let steps = (duration / DT).round() as usize;
         if steps > MAX_STEPS {
@@ -173,6 +181,8 @@ impl MuJoCo {
             "urdf": robot.urdf,
             "dt": DT,
             "g": robot.g,
+            "gravity": settings.gravity(robot.g).to_array(),
+            "start_rate": settings.start_rate,
             "servos": crate::multibody::servo_gains(description, inputs.law, &settings, robot.g),
             "friction": FRICTION,
             "rest": { "r1": rest.r1, "q1": rest.q1 },
@@ -199,7 +209,7 @@ pub struct Run {
     /// The samples, every `every` seconds from t = 0 (the fields MuJoCo does
     /// not measure, energies, slip and work, at 0).
     pub samples: Vec<State>,
-    /// The time at which the state went non-finite, when it did (the samples
+    /// The time at which the state went non-finite or MuJoCo found it unstable, when it did (the samples
     /// end before it).
     pub diverged_at: Option<f64>,
 }

@@ -13,6 +13,11 @@ pub struct Settings {
     /// the ground's frame, g·(sin s, 0, −cos s): positive s runs downhill
     /// ahead (+x). 0 is level ground.
     pub slope: f64,
+    /// The wheels' rate at t = 0 \[rad/s\]: the robot starts rolling ahead
+    /// about the ground point under its shaft, every joint at rest relative
+    /// to the shaft. 0 starts it at rest; a rimless wheel on a gentle slope
+    /// needs the push to walk.
+    pub start_rate: f64,
     /// Rapier solver iterations per step (substeps of its TGS-soft solver).
     /// Each substep rebuilds and factors the multibody's mass matrix (in tree
     /// order, `vendor/PATCHES.md`), most of the cost, so the step rate scales
@@ -47,6 +52,7 @@ impl Default for Settings {
         Self {
             dt: 1e-3,
             slope: 0.0,
+            start_rate: 0.0,
             solver_iterations: 2,
             internal_pgs_iterations: None,
             contact_frequency: 300.0,
@@ -69,11 +75,27 @@ impl Settings {
         }
     }
 
-    /// The one check of a run's steps: dt within [`Self::DT_RANGE`], substeps
+    /// The one check of a run's settings: the slope within ±π/2, the start
+    /// rate within [`Self::MAX_START_RATE`], dt within [`Self::DT_RANGE`], substeps
     /// and PGS iterations in 1..=64, and at most `max_steps` steps of dt in
     /// `duration`. `Err` holds the field (as a scenario names it) and what
     /// was expected.
     pub fn check(&self, duration: f64, max_steps: f64) -> Result<(), (Field, String)> {
+        if !(self.slope.is_finite() && self.slope.abs() < std::f64::consts::FRAC_PI_2) {
+            return Err((
+                Field::Slope,
+                "an inclination in (−π/2, π/2) rad, downhill ahead for > 0".into(),
+            ));
+        }
+        if !(self.start_rate.is_finite() && self.start_rate.abs() <= Self::MAX_START_RATE) {
+            return Err((
+                Field::StartRate,
+                format!(
+                    "a wheel rate of at most {} rad/s either way",
+                    Self::MAX_START_RATE
+                ),
+            ));
+        }
         if !Self::DT_RANGE.contains(&self.dt) {
             return Err((Field::Dt, Self::dt_expected()));
         }
@@ -134,6 +156,9 @@ impl Settings {
     /// 1 µs a run of any length takes hours. Scenarios and `sim` check against it.
     pub const DT_RANGE: std::ops::RangeInclusive<f64> = 1e-6..=0.01;
 
+    /// The fastest start \[rad/s\]: the speed envelope's robot diverges near 60.
+    pub const MAX_START_RATE: f64 = 100.0;
+
     /// The most steps one run may take (about 2.5 h of wall time at the default
     /// settings); 100 times that where a run says it is meant to be large.
     pub const MAX_STEPS: f64 = 1e8;
@@ -172,6 +197,10 @@ pub enum Field {
     PgsIterations,
     /// The run's length, too many steps of dt.
     Duration,
+    /// The ground's slope.
+    Slope,
+    /// The wheels' rate at t = 0.
+    StartRate,
 }
 
 impl Field {
@@ -182,6 +211,8 @@ impl Field {
             Field::Substeps => "substeps",
             Field::PgsIterations => "pgs_iterations",
             Field::Duration => "duration",
+            Field::Slope => "slope",
+            Field::StartRate => "start_rate",
         }
     }
 }

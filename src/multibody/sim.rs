@@ -174,6 +174,7 @@ impl MultibodySim {
         robot.displace(&disp);
 
         let ground = put_on_ground(&mut robot, &settings, g);
+        roll(&mut robot, settings.start_rate, rest.r1);
 
         let actuated = |robot: &mut LoadedRobot, index: usize, axis: JointAxis| {
             let joint = &robot.joints[index];
@@ -525,5 +526,30 @@ impl MultibodySim {
             coupling_error,
             constraint_error: 0.0,
         }
+    }
+}
+
+/// Sets the robot rolling ahead (+x) at wheel rate `rate` about the ground
+/// point under its shaft, `height` above it: the root's velocity
+/// (rate·height, 0, 0) and its angular velocity (0, rate, 0), every joint at
+/// rest relative to it; each link's body moves with it.
+fn roll(robot: &mut LoadedRobot, rate: f64, height: f64) {
+    if rate == 0.0 {
+        return;
+    }
+    let omega = Vector::new(0.0, rate, 0.0);
+    let hub_velocity = Vector::new(rate * height, 0.0, 0.0);
+    let links: Vec<_> = robot.links.iter().map(|l| l.body).collect();
+    let hub = robot.world.bodies[robot.links[robot.root].body].translation();
+    let (mb, bodies) = robot.multibody_and_bodies_mut();
+    let mut v = mb.generalized_velocity_mut();
+    v.fill(0.0);
+    v[0] = hub_velocity.x;
+    v[4] = rate;
+    for body in links {
+        let b = &mut bodies[body];
+        let at = b.center_of_mass() - hub;
+        b.set_linvel(hub_velocity + omega.cross(at), true);
+        b.set_angvel(omega, true);
     }
 }

@@ -55,6 +55,7 @@ pub fn state_topic(run: RunId) -> String {
         RunId::MultibodyOn(v) => format!("/multibody/{}/state", v.as_str()),
         RunId::Tracking(None) => "/multibody/tracking/state".into(),
         RunId::MuJoCo => "/mujoco/state".into(),
+        RunId::Rimless => "/rimless/state".into(),
         other => format!("/reduced/{}/state", other.name()),
     }
 }
@@ -63,7 +64,7 @@ pub fn state_topic(run: RunId) -> String {
 /// second engine's.
 pub fn ghost_frame(run: RunId) -> String {
     match run {
-        RunId::MuJoCo => run.name(),
+        RunId::MuJoCo | RunId::Rimless => run.name(),
         other => format!("reduced/{}", other.name()),
     }
 }

@@ -14,6 +14,7 @@ use crate::reduced::kinetostatic::Kinetostatic;
 use crate::reduced::run::{run, Drive, DEFAULT_STEPPING};
 use crate::reduced::steering::Steering;
 use crate::reduced::{dynamic::Dynamic, planar::Planar, Variant};
+use crate::rimless::RimlessWheel;
 use crate::robot::Robot;
 use crate::scenario::{CarriageSpec, DynamicSpec, ReducedKind, RunId};
 use crate::tracking::{Path, Tracker, DEFAULT_LAMBDA};
@@ -175,6 +176,15 @@ pub fn run_dynamic(
             let (samples, outcome) = run_mujoco(robot, spec, &inputs, duration, every);
             progress(1.0);
             (samples, LinkTrack::default(), outcome)
+        }
+        RunId::Rimless => {
+            let wheel = RimlessWheel::of_robot(&robot.description, robot.g, spec.slope);
+            let mut samples = wheel.states(spec.start_rate, duration, every);
+            for s in &mut samples {
+                place(s, spec.start);
+            }
+            progress(1.0);
+            (samples, LinkTrack::default(), Outcome::Finished)
         }
         RunId::Static(_) => unreachable!("static models do not run trajectories"),
     };

@@ -24,7 +24,7 @@ pub(super) fn run_mujoco(
         Some(why) => Err(why.to_string()),
         None => crate::mujoco::MuJoCo::shared().and_then(|engine| {
             engine
-                .run(robot, inputs, duration, every)
+                .run(robot, inputs, &spec.settings(), duration, every)
                 .map_err(|e| e.to_string())
         }),
     };
@@ -41,7 +41,7 @@ pub(super) fn run_mujoco(
     let outcome = match run.diverged_at {
         Some(time) => Outcome::Diverged {
             time,
-            message: "MuJoCo's state became non-finite".into(),
+            message: "MuJoCo's state became non-finite or unstable (a bad acceleration, after which MuJoCo resets it)".into(),
         },
         None => Outcome::Finished,
     };

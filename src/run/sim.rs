@@ -70,8 +70,7 @@ impl SimRequest {
                 "a finite number [rad/s]".into(),
             );
         }
-        let w = self.law.w();
-        if !(w.is_finite() && w > 0.0) {
+        if let Some(w) = self.law.w().filter(|w| !(w.is_finite() && *w > 0.0)) {
             return bad("w", w, "a finite number > 0 [rad/s]".into());
         }
         let s = &self.settings;
@@ -79,6 +78,8 @@ impl SimRequest {
         match s.check(self.duration, max_steps) {
             Ok(()) => Ok(()),
             Err((Field::Dt, expected)) => bad("dt", s.dt, expected),
+            Err((Field::Slope, expected)) => bad("slope", s.slope, expected),
+            Err((Field::StartRate, expected)) => bad("start_rate", s.start_rate, expected),
             Err((Field::Substeps, expected)) => {
                 bad("substeps", s.solver_iterations as f64, expected)
             }

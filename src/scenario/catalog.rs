@@ -86,6 +86,10 @@ pub const CATALOG: &[(&str, &str)] = &[
         "scenarios/envelope-speed.toml",
         include_str!("../../scenarios/envelope-speed.toml"),
     ),
+    (
+        "scenarios/rimless.toml",
+        include_str!("../../scenarios/rimless.toml"),
+    ),
 ];
 
 /// The jobs of every embedded scenario whose name (or `name[case]`, or

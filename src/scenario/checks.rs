@@ -132,7 +132,7 @@ impl Scenario {
         let names = if kinetostatic {
             "multibody, exact, two_feet, as_printed, derived, or thesis"
         } else {
-            "multibody, multibody/V, V, V/perfect, multibody/tracking or V/tracking, with V one of as_printed, derived, calibrated"
+            "multibody, multibody/V, V, V/perfect, multibody/tracking, V/tracking, mujoco or rimless, with V one of as_printed, derived, calibrated"
         };
         let thesis = kinetostatic && c.model == THESIS;
         if !thesis && RunId::parse(&c.model, kinetostatic).is_none() {
@@ -147,6 +147,17 @@ impl Scenario {
         if c.tolerances.is_empty() {
             return bad(&field("tolerances"), "at least one metric bound");
         }
+        let sloped = self.dynamic.as_ref().is_some_and(|d| d.slope != 0.0);
+        let reduced = [&c.model, &c.against]
+            .into_iter()
+            .filter_map(|n| RunId::parse(n, kinetostatic))
+            .find(|r| matches!(r, RunId::Reduced { .. } | RunId::Tracking(Some(_))));
+        if let Some(r) = reduced.filter(|_| sloped) {
+            return bad(
+                "dynamic.slope",
+                &format!("0 (level ground) with a claim on {r}: the reduced models know no slope"),
+            );
+        }
         for (m, &v) in &c.tolerances {
             if m.is_static() != kinetostatic || (thesis != (*m == Metric::ThesisRangeMax)) {
                 let expected = if thesis {
@@ -154,7 +165,7 @@ impl Scenario {
                 } else if kinetostatic {
                     "a kinetostatic metric (r1_max, r2_max, height_max, beta_max, load_relative_max)".to_string()
                 } else {
-                    "a trajectory metric (position_*, heading_*, speed_relative, goal_miss, goal_heading, phi_rms, gamma_rms, r1_rms, r2_rms, path_length_relative, turning_radius_relative)".to_string()
+                    "a trajectory metric (position_*, heading_*, speed_relative, landing_ratio_relative, landing_rate_relative, goal_miss, goal_heading, phi_rms, gamma_rms, r1_rms, r2_rms, path_length_relative, turning_radius_relative)".to_string()
                 };
                 return bad(&field(&format!("tolerances.{}", m.name())), &expected);
             }
@@ -162,6 +173,16 @@ impl Scenario {
                 return bad(
                     &field(&format!("tolerances.{}", m.name())),
                     "a finite bound ≥ 0",
+                );
+            }
+            let dense = self
+                .dynamic
+                .as_ref()
+                .is_some_and(|d| d.log_rate >= MIN_LANDING_LOG_RATE);
+            if m.reads_landings() && !dense {
+                return bad(
+                    "dynamic.log_rate",
+                    &format!("at least {MIN_LANDING_LOG_RATE} samples/s for {} (each landing's rates are fitted over a few milliseconds)", m.name()),
                 );
             }
         }
@@ -187,6 +208,9 @@ fn bad<T>(field: &str, expected: &str) -> Result<T, CheckError> {
         expected: expected.to_string(),
     })
 }
+
+/// The sparsest sampling the landing metrics read \[samples/s\].
+pub(crate) const MIN_LANDING_LOG_RATE: f64 = 500.0;
 
 /// The fastest α_d ramp a scenario may ask for \[rad/s\].
 const MAX_ALPHA_RATE: f64 = 1000.0;
@@ -349,8 +373,7 @@ fn check_drive(s: &DynamicSpec) -> Result<(), (&'static str, String)> {
     if !(s.start.x.is_finite() && s.start.y.is_finite() && s.start.theta.is_finite()) {
         return Err(("start", "a pose of finite numbers".into()));
     }
-    let w = s.law.w();
-    if !positive(w) {
+    if s.law.w().is_some_and(|w| !positive(w)) {
         return Err(("law.w", "a finite gain > 0 [rad/s]".into()));
     }
     match &s.alpha {

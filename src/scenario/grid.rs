@@ -44,6 +44,8 @@ const DYNAMIC_FIELDS: &[&str] = &[
     "dt",
     "substeps",
     "pgs_iterations",
+    "slope",
+    "start_rate",
 ];
 
 /// Where an axis writes its value in the scenario, or why it cannot.

@@ -20,6 +20,7 @@ mod run_id;
 mod spec;
 
 pub use catalog::{catalog, catalog_with, load_files, select, CATALOG};
+pub(crate) use checks::MIN_LANDING_LOG_RATE;
 pub use envelope::{EnvelopeSpec, Scale, Search};
 pub use job::{file_stem, Claim, Job};
 pub use parse::Options;

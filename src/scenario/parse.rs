@@ -240,7 +240,9 @@ impl Scenario {
 
     /// With MuJoCo as a second multibody: beside each dynamic claim against
     /// the multibody, the same claim against MuJoCo, and MuJoCo against the
-    /// multibody by the same bounds (the cross-engine difference), all
+    /// multibody by the same bounds (the cross-engine difference); beside
+    /// each claim of the multibody against another run (a closed form), the
+    /// same claim of MuJoCo; all
     /// reported and not held to a verdict ([`Expected::Report`]). Only where
     /// MuJoCo can run the drive ([`DynamicSpec::mujoco_cannot_run`]).
     pub fn add_second_engine(&mut self) {
@@ -264,6 +266,16 @@ impl Scenario {
         for c in &on_multibody {
             let why = format!("against the second engine, MuJoCo: {}", c.why);
             self.compare.push(report(c, &c.model, MUJOCO, why));
+        }
+        let of_multibody: Vec<Comparison> = self
+            .compare
+            .iter()
+            .filter(|c| c.model == RunId::Multibody.name() && c.against != MUJOCO)
+            .cloned()
+            .collect();
+        for c in &of_multibody {
+            let why = format!("the second engine, MuJoCo, judged the same way: {}", c.why);
+            self.compare.push(report(c, MUJOCO, &c.against, why));
         }
         if let Some(c) = on_multibody.first() {
             let why = "the cross-engine difference: MuJoCo against Rapier on the same URDF and drive, by the bounds of the first claim".into();

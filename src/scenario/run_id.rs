@@ -7,6 +7,9 @@ use std::fmt;
 /// The second engine's run name.
 pub const MUJOCO: &str = "mujoco";
 
+/// The rigid rimless wheel's run name ([`crate::rimless`]).
+pub const RIMLESS: &str = "rimless";
+
 /// A run in a scenario: the multibody, a reduced variant (with `/perfect`,
 /// the same variant on perfect carriage steps), or a kinetostatic solution.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -31,6 +34,9 @@ pub enum RunId {
     /// The second multibody engine: MuJoCo on the same URDF and drive
     /// ([`crate::mujoco`], `validate --engines rapier,mujoco`).
     MuJoCo,
+    /// The rigid rimless wheel of the robot on the scenario's slope, from its
+    /// start rate ([`crate::rimless`]): the closed forms' own trajectory.
+    Rimless,
 }
 
 impl RunId {
@@ -57,6 +63,7 @@ impl RunId {
             }
             RunId::Static(m) => m.as_str().into(),
             RunId::MuJoCo => MUJOCO.into(),
+            RunId::Rimless => RIMLESS.into(),
         }
     }
 
@@ -68,6 +75,9 @@ impl RunId {
         }
         if s == MUJOCO && !kinetostatic {
             return Some(RunId::MuJoCo);
+        }
+        if s == RIMLESS && !kinetostatic {
+            return Some(RunId::Rimless);
         }
         if kinetostatic {
             return StaticModel::ALL
@@ -169,6 +179,7 @@ impl RunId {
             RunId::Static(StaticModel::AsPrinted) => Self::AS_PRINTED.colour(),
             RunId::Static(StaticModel::Derived) => Self::DERIVED.colour(),
             RunId::MuJoCo => [0x6a, 0x3d, 0x9a],
+            RunId::Rimless => [0x17, 0xbe, 0xcf],
         }
     }
 }

@@ -153,6 +153,13 @@ pub struct DynamicSpec {
     /// and do not feel it).
     #[serde(default)]
     pub push: Option<crate::control::Push>,
+    /// The ground's slope s about the y axis \[rad\], downhill ahead (+x) for
+    /// s > 0 ([`Settings::slope`]); 0, level ground, by default.
+    #[serde(default)]
+    pub slope: f64,
+    /// The wheels' rate at t = 0 \[rad/s\] ([`Settings::start_rate`]); 0 by default.
+    #[serde(default)]
+    pub start_rate: f64,
     /// Start phases K: with K > 1 every run of the job runs K times, the
     /// motor's ramp started k/K of a foot pitch's time later in run k, and
     /// each claim is judged over the K phases ([`DynamicSpec::phase`]).
@@ -164,15 +171,19 @@ impl DynamicSpec {
     /// The multibody's solver settings for this table's dt, substeps and
     /// PGS iterations.
     pub fn settings(&self) -> Settings {
-        Settings::with_steps(self.dt, self.substeps, self.pgs_iterations)
+        Settings {
+            slope: self.slope,
+            start_rate: self.start_rate,
+            ..Settings::with_steps(self.dt, self.substeps, self.pgs_iterations)
+        }
     }
 
     /// Why MuJoCo's runner (`src/mujoco/engine.py`) cannot run this drive, or
     /// None when it can: it sends the thesis' law's controls ahead, unpushed.
     pub fn mujoco_cannot_run(&self) -> Option<&'static str> {
-        if !matches!(self.law, MotorLaw::Thesis { .. }) {
+        if matches!(self.law, MotorLaw::ComputedTorque { .. }) {
             return Some(
-                "the runner drives the thesis' motor law only (computed torque needs γ in the loop)",
+                "the runner drives the thesis' motor law or none (computed torque needs γ in the loop)",
             );
         }
         self.push
@@ -335,6 +346,13 @@ pub enum Metric {
     HeadingRateRelative,
     /// Speed Δs/Δt over the same whole foot cycles, relative to the reference's \[-\].
     SpeedRelative,
+    /// The mean ω⁺/ω⁻ of the landings over the second half of the run
+    /// ([`crate::rimless::landings`]), relative to the reference's: the
+    /// share of the rate each landing keeps \[-\].
+    LandingRatioRelative,
+    /// The mean ω⁻, the rate just before a landing, over the second half of
+    /// the run, relative to the reference's \[-\].
+    LandingRateRelative,
     /// Distance between the two runs' end points, each at its own end: where
     /// a plan's commands finish, or a tracker is done (the goal miss) \[m\].
     GoalMiss,
@@ -361,6 +379,15 @@ impl Metric {
             .ok()
             .and_then(|v| v.as_str().map(str::to_string))
             .expect("metrics serialise to their names")
+    }
+
+    /// Whether it reads the runs' landings ([`crate::rimless::landings`]),
+    /// which need dense samples.
+    pub fn reads_landings(self) -> bool {
+        matches!(
+            self,
+            Metric::LandingRatioRelative | Metric::LandingRateRelative
+        )
     }
 
     /// Whether it applies to kinetostatic scenarios (else to dynamic ones).

@@ -3,7 +3,7 @@
 
 use crate::metrics::{fit_circle, path_length, rms, whole_cycles, Spread};
 use crate::run::{Outcome, StaticPoint, Trajectory};
-use crate::scenario::{Claim, Expected, Metric};
+use crate::scenario::{Claim, Expected, Metric, MIN_LANDING_LOG_RATE};
 use crate::state::State;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -273,6 +273,28 @@ fn cycle_metrics(a: &[State], b: &[State], n: usize, feet: u32) -> (f64, f64) {
     (heading, (sa - sb).abs() / sb)
 }
 
+/// The landings' mean ω⁺/ω⁻ and mean ω⁻ of `a` against `b`'s, relative, over
+/// the second half of each run's landings ([`crate::rimless::landings`]);
+/// NaN where either has no landing measured (steps too short for the windows).
+fn landing_metrics(a: &[State], b: &[State], feet: u32) -> (f64, f64) {
+    let steady = |s: &[State]| {
+        let samples: Vec<(f64, f64)> = s.iter().map(|s| (s.t, s.phi.abs())).collect();
+        let all = crate::rimless::landings(
+            &samples,
+            feet,
+            crate::rimless::LANDING_GAP,
+            crate::rimless::LANDING_WINDOW,
+        );
+        let late = &all[all.len() / 2..];
+        let mean = |f: fn(&crate::rimless::Step) -> f64| {
+            late.iter().map(f).sum::<f64>() / late.len() as f64
+        };
+        (mean(|s| s.after / s.before), mean(|s| s.before))
+    };
+    let ((ra, wa), (rb, wb)) = (steady(a), steady(b));
+    ((ra - rb).abs() / rb, (wa - wb).abs() / wb)
+}
+
 /// Trajectory metrics of `a` against `b` over their common window; the
 /// turning radius counts from `turn_from` on, and the cycle-averaged rates
 /// over `b`'s whole foot cycles of a wheel of `feet` feet.
@@ -326,6 +348,13 @@ pub fn trajectory_metrics(
     let (heading_rate, speed) = cycle_metrics(&a.samples, &b.samples, pairs.len(), feet);
     m.insert(Metric::HeadingRateRelative, heading_rate);
     m.insert(Metric::SpeedRelative, speed);
+    let n = pairs.len();
+    let dense = |s: &[State]| s.len() > 1 && s[1].t - s[0].t <= 1.0 / MIN_LANDING_LOG_RATE + 1e-9;
+    if dense(&a.samples[..n]) && dense(&b.samples[..n]) {
+        let (ratio, rate) = landing_metrics(&a.samples[..n], &b.samples[..n], feet);
+        m.insert(Metric::LandingRatioRelative, ratio);
+        m.insert(Metric::LandingRateRelative, rate);
+    }
     m.insert(Metric::PhiRms, rms(&errors(|s| s.phi)));
     m.insert(Metric::GammaRms, rms(&errors(|s| s.gamma)));
     m.insert(Metric::R1Rms, rms(&errors(|s| s.r1)));

@@ -54,6 +54,8 @@ pub fn value(metric: Metric, x: f64) -> String {
         Metric::HeadingChangeRelative
         | Metric::HeadingRateRelative
         | Metric::SpeedRelative
+        | Metric::LandingRatioRelative
+        | Metric::LandingRateRelative
         | Metric::PositionFinalRelative
         | Metric::PathLengthRelative
         | Metric::TurningRadiusRelative

@@ -76,7 +76,7 @@ pub(super) fn calibrated_if_needed(mut robot: Robot, job: &Job) -> Result<Robot,
         }
         // The tracker plans on, and inverts, calibrated's steering.
         RunId::Tracking(_) => true,
-        RunId::Multibody | RunId::Static(_) | RunId::MuJoCo => false,
+        RunId::Multibody | RunId::Static(_) | RunId::MuJoCo | RunId::Rimless => false,
     });
     if needs {
         let rate = match job.scenario.dynamic.as_ref().map(|d| &d.alpha) {

@@ -74,6 +74,13 @@ fn on_a_slope_below_atan_mu_the_robot_stands_and_above_it_slides_at_coulombs_rat
     assert!(crept < 1e-4, "2°: crept {crept} m in 0.5 s");
     // Each wheel holds its share of the weight's downhill pull: tan s / μ of its friction.
     let last = &gentle[gentle.len() - 20..];
+    // The ground carries the weight's normal component, m·g·cos s.
+    let normal = mean(last, |s| s.load1 + s.load2);
+    let weight = (params.m1 + params.m2) * params.g * 2f64.to_radians().cos();
+    assert!(
+        (normal / weight - 1.0).abs() < 0.01,
+        "2°: the ground carries {normal:.3} N against m·g·cos s = {weight:.3} N"
+    );
     let expected = 2f64.to_radians().tan() / params.friction;
     for (w, grip) in [(1, mean(last, |s| s.grip1)), (2, mean(last, |s| s.grip2))] {
         assert!(

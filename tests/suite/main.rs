@@ -20,6 +20,7 @@ mod passive;
 mod planning;
 mod recording;
 mod reduced_coordinates;
+mod rimless;
 mod rolling;
 mod shards;
 mod statics;

@@ -4,6 +4,7 @@
 
 use monodrive::control::{AlphaProfile, CarriagePlan, Inputs, THESIS_DRIVE};
 use monodrive::mujoco::MuJoCo;
+use monodrive::multibody::Settings;
 use monodrive::params::Params;
 use monodrive::robot::Robot;
 use monodrive::scenario::{catalog_with, Expected, Options, RunId, MUJOCO};
@@ -41,8 +42,25 @@ fn the_second_engine_adds_reported_claims_where_it_can_run_the_drive() {
             .filter(|c| c.against == Some(RunId::Multibody))
             .collect();
         let runs_drive = job.scenario.dynamic.as_ref().is_some_and(|d| {
-            d.push.is_none() && matches!(d.law, monodrive::control::MotorLaw::Thesis { .. })
+            d.push.is_none()
+                && !matches!(d.law, monodrive::control::MotorLaw::ComputedTorque { .. })
         });
+        // The multibody's own claims against a closed form get MuJoCo's twin.
+        let of_multibody: Vec<_> = old.iter().filter(|c| c.model == RunId::Multibody).collect();
+        if runs_drive && on_multibody.is_empty() && !of_multibody.is_empty() {
+            assert_eq!(claims.len(), old.len() + of_multibody.len(), "{}", job.name);
+            for c in &of_multibody {
+                let twin = claims
+                    .iter()
+                    .find(|t| t.model == RunId::MuJoCo && t.against == c.against)
+                    .unwrap_or_else(|| panic!("{}: {:?} has no twin", job.name, c.against));
+                assert_eq!(
+                    (twin.expect, &twin.tolerances),
+                    (Expected::Report, &c.tolerances)
+                );
+            }
+            continue;
+        }
         if !runs_drive || on_multibody.is_empty() {
             assert_eq!(claims.len(), old.len(), "{}: nothing added", job.name);
             continue;
@@ -179,7 +197,7 @@ fn a_broken_engine_is_an_error_that_says_what_it_said() {
         let engine = MuJoCo::at(path.to_path_buf()).unwrap();
         assert_eq!(engine.version(), "0.0-test");
         engine
-            .run(&robot, &drive(0.0, 0.0), 0.01, 0.005)
+            .run(&robot, &drive(0.0, 0.0), &Settings::default(), 0.01, 0.005)
             .unwrap_err()
             .to_string()
     };
@@ -220,7 +238,9 @@ fn a_run_whose_state_goes_non_finite_has_diverged_there() {
     let reply =
         r#"{"samples": [{"t": 0, "x": 0.5}, {"t": 0.005, "contacts1": 2}], "diverged_at": 0.01}"#;
     let engine = MuJoCo::at(fake_engine("diverging", &format!("echo '{reply}'"))).unwrap();
-    let run = engine.run(&robot, &drive(0.0, 0.0), 0.01, 0.005).unwrap();
+    let run = engine
+        .run(&robot, &drive(0.0, 0.0), &Settings::default(), 0.01, 0.005)
+        .unwrap();
     assert_eq!((run.samples.len(), run.diverged_at), (2, Some(0.01)));
     // Fields a sample leaves out are zero.
     let (first, second) = (run.samples[0], run.samples[1]);
@@ -240,7 +260,9 @@ fn real_engine() -> Option<MuJoCo> {
 fn mujoco_at_rest_carries_the_weight_on_the_statics_wheels() {
     let Some(engine) = real_engine() else { return };
     let robot = Robot::new(&Params::default()).unwrap();
-    let run = engine.run(&robot, &drive(0.3, 0.0), 4.0, 0.01).unwrap();
+    let run = engine
+        .run(&robot, &drive(0.3, 0.0), &Settings::default(), 4.0, 0.01)
+        .unwrap();
     let window: Vec<_> = run.samples.iter().filter(|s| s.t >= 3.0).collect();
     let mean = |f: fn(&monodrive::state::State) -> f64| {
         window.iter().map(|s| f(s)).sum::<f64>() / window.len() as f64
@@ -286,7 +308,9 @@ fn mujoco_and_rapier_drive_the_same_way_in_the_same_frames() {
     let Some(engine) = real_engine() else { return };
     let robot = Robot::new(&Params::default()).unwrap();
     let inputs = drive(0.3, 1.0);
-    let mujoco = engine.run(&robot, &inputs, 5.0, 0.01).unwrap();
+    let mujoco = engine
+        .run(&robot, &inputs, &Settings::default(), 5.0, 0.01)
+        .unwrap();
     let settings = monodrive::multibody::Settings::default();
     let mut rapier = monodrive::multibody::MultibodySim::from_loaded(
         robot.load().unwrap(),
@@ -429,7 +453,7 @@ fn a_run_longer_than_the_cap_is_refused_before_it_starts() {
     let never = fake_engine("never-asked", "echo 'not JSON'");
     let engine = MuJoCo::at(never).unwrap();
     let e = engine
-        .run(&robot, &drive(0.0, 0.0), 501.0, 0.01)
+        .run(&robot, &drive(0.0, 0.0), &Settings::default(), 501.0, 0.01)
         .unwrap_err()
         .to_string();
     assert!(

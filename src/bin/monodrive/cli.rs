@@ -375,6 +375,8 @@ pub(crate) enum Law {
     Thesis,
     /// Computed torque on the pendulum joint.
     ComputedTorque,
+    /// No motor torque: the pendulum turns freely on the shaft.
+    Free,
 }
 
 #[derive(Args)]
@@ -392,8 +394,14 @@ pub(crate) struct SimArgs {
     #[arg(long, value_enum, default_value_t = Law::Thesis)]
     pub(crate) law: Law,
     /// Controller gain w [rad/s] (the thesis' drive).
-    #[arg(long, default_value_t = monodrive::control::THESIS_DRIVE.law.w())]
+    #[arg(long, default_value_t = monodrive::control::THESIS_DRIVE.law.w().expect("the thesis' law has a gain"))]
     pub(crate) w: f64,
+    /// Ground slope about the y axis [rad], downhill ahead (+x).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub(crate) slope: f64,
+    /// The wheels' rolling rate at t = 0 [rad/s] (a rimless wheel on a gentle slope needs the push).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub(crate) start_rate: f64,
     /// Time step [s].
     #[arg(long, default_value_t = Settings::default().dt)]
     pub(crate) dt: f64,

@@ -33,6 +33,7 @@ pub(crate) fn run(a: &SimArgs) -> Result<(), Error> {
     let law = match a.law {
         Law::Thesis => MotorLaw::Thesis { w: a.w },
         Law::ComputedTorque => MotorLaw::ComputedTorque { w: a.w },
+        Law::Free => MotorLaw::Free,
     };
     let mut request = SimRequest {
         duration: a.duration,
@@ -61,7 +62,11 @@ pub(crate) fn run(a: &SimArgs) -> Result<(), Error> {
 
 /// The solver settings of the command line.
 fn settings(a: &SimArgs) -> Settings {
-    Settings::with_steps(a.dt, a.substeps, a.pgs)
+    Settings {
+        slope: a.slope,
+        start_rate: a.start_rate,
+        ..Settings::with_steps(a.dt, a.substeps, a.pgs)
+    }
 }
 
 /// Runs a URDF that is not a monodrive robot (`why`) passively, logs it if

@@ -1,0 +1,82 @@
+//! The robot as a rimless wheel on a slope against the closed forms
+//! ([`monodrive::rimless`]): at d = 0, the pendulum's centre of mass on the
+//! axis and turning freely, and stiff springs, its landings keep η of the
+//! rate and it settles on the rigid wheel's steady gait.
+
+use monodrive::control::{AlphaProfile, CarriagePlan, Inputs, MotorLaw};
+use monodrive::multibody::{MultibodySim, Settings};
+use monodrive::params::Params;
+use monodrive::rimless::{landings, RimlessWheel, Step, LANDING_GAP, LANDING_WINDOW};
+use monodrive::robot::Robot;
+
+/// The landings of the robot's walk down `slope` from 3 rad/s over `duration`
+/// at time step `dt`, sampled every millisecond, and its mean speed over the
+/// second half.
+fn walk(robot: &Robot, slope: f64, dt: f64, duration: f64) -> (Vec<Step>, f64) {
+    let inputs = Inputs {
+        alpha: AlphaProfile::Constant { value: 0.0 },
+        law: MotorLaw::Free,
+        carriage: CarriagePlan::hold(0.0, robot.description.d_dot),
+    };
+    let settings = Settings {
+        slope,
+        start_rate: 3.0,
+        ..Settings::with_steps(dt, 2, None)
+    };
+    let mut sim = MultibodySim::from_loaded(
+        robot.load().unwrap(),
+        robot.description.clone(),
+        settings,
+        robot.g,
+        inputs,
+    )
+    .unwrap();
+    let mut samples = Vec::new();
+    let stride = (1e-3 / dt).round() as usize;
+    sim.run(duration, stride, |_, s| samples.push(*s)).unwrap();
+    let (half, end) = (&samples[samples.len() / 2], samples.last().unwrap());
+    let speed = (end.x - half.x) / (end.t - half.t);
+    let phi: Vec<(f64, f64)> = samples.iter().map(|s| (s.t, s.phi)).collect();
+    (
+        landings(&phi, robot.description.feet, LANDING_GAP, LANDING_WINDOW),
+        speed,
+    )
+}
+
+fn mean(steps: &[Step], f: impl Fn(&Step) -> f64) -> f64 {
+    steps.iter().map(f).sum::<f64>() / steps.len() as f64
+}
+
+#[test]
+fn the_stiff_robot_lands_and_walks_as_the_rigid_rimless_wheel() {
+    let params = Params {
+        k: 1e5,
+        foot_damping: 900.0,
+        lp: 1e-6,
+        ..Params::default()
+    };
+    let robot = Robot::new(&params).unwrap();
+    let slope = 0.05;
+    let wheel = RimlessWheel::of_robot(&robot.description, params.g, slope);
+    let (steps, speed) = walk(&robot, slope, 2.5e-4, 6.0);
+    assert!(steps.len() > 40, "{} landings", steps.len());
+    let late = &steps[steps.len() / 2..];
+    let eta = mean(late, |s| s.after / s.before);
+    let before = mean(late, |s| s.before);
+    let expected_speed = wheel.steady_speed().unwrap();
+    // Measured: η 0.3 %, ω⁻ 0.1 %, the speed 0.2 % off.
+    assert!(
+        (eta / wheel.eta() - 1.0).abs() < 0.01,
+        "η {eta} against {}",
+        wheel.eta()
+    );
+    assert!(
+        (before / wheel.steady_before() - 1.0).abs() < 0.02,
+        "ω⁻ {before} against {}",
+        wheel.steady_before()
+    );
+    assert!(
+        (speed / expected_speed - 1.0).abs() < 0.02,
+        "speed {speed} against {expected_speed}"
+    );
+}
