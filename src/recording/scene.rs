@@ -11,6 +11,34 @@ use nalgebra::{UnitQuaternion, Vector3 as V3};
 /// The world frame every other frame hangs from.
 pub const WORLD: &str = "world";
 
+/// On a slope, the gravity-level frame above [`WORLD`] (the ground's frame):
+/// a view fixed in it shows the ground inclined.
+pub const LEVEL: &str = "level";
+
+/// [`LEVEL`] → [`WORLD`] on slope s: the ground's frame turned by s about y,
+/// so that the world's gravity g·(sin s, 0, −cos s) points straight down.
+pub fn level(time: Timestamp, slope: f64) -> FrameTransform {
+    let (s, c) = (slope / 2.0).sin_cos();
+    transform(time, LEVEL, WORLD, &[0.0, 0.0, 0.0, 0.0, s, 0.0, c])
+}
+
+/// A footprint pose in the ground's frame, as a pose in [`LEVEL`] on slope s:
+/// its position turned with the ground, its heading the ground heading's
+/// direction seen from above, so it stays level with gravity.
+pub fn on_level(footprint: &[f64; 7], slope: f64) -> [f64; 7] {
+    let turn = UnitQuaternion::from_euler_angles(0.0, slope, 0.0);
+    let p = turn * V3::new(footprint[0], footprint[1], footprint[2]);
+    let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+        footprint[6],
+        footprint[3],
+        footprint[4],
+        footprint[5],
+    ));
+    let ahead = turn * (q * V3::x());
+    let (s, c) = (ahead.y.atan2(ahead.x) / 2.0).sin_cos();
+    [p.x, p.y, p.z, 0.0, 0.0, s, c]
+}
+
 /// The multibody's footprint: on the ground under its root, turned by its
 /// heading only, so a view that follows it stays level (ROS's `base_footprint`).
 pub const FOOTPRINT: &str = "multibody/footprint";
@@ -255,5 +283,36 @@ pub fn ground(centre: (f64, f64), half: f64, time: Timestamp) -> SceneEntity {
             }),
         }],
         ..SceneEntity::default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_level_frame_turns_the_grounds_gravity_straight_down() {
+        let slope = 0.3;
+        let t = level(Timestamp::new(0, 0), slope);
+        let r = t.rotation.unwrap();
+        let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(r.w, r.x, r.y, r.z));
+        // The multibody's gravity in the ground's frame (Settings::gravity).
+        let g = V3::new(slope.sin(), 0.0, -slope.cos());
+        let down = q * g;
+        assert!((down - V3::new(0.0, 0.0, -1.0)).norm() < 1e-15, "{down}");
+        // Ahead (+x) along the ground runs downhill in the level frame.
+        assert!((q * V3::x()).z < 0.0);
+        assert_eq!(
+            (t.parent_frame_id.as_str(), t.child_frame_id.as_str()),
+            (LEVEL, WORLD)
+        );
+        // A footprint 1 m down the slope, heading ahead: in the level frame
+        // it is cos s ahead and sin s below, heading still ahead.
+        let f = on_level(&[1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0], slope);
+        let expected = [slope.cos(), 0.0, -slope.sin(), 0.0, 0.0, 0.0, 1.0];
+        assert!(
+            f.iter().zip(expected).all(|(a, b)| (a - b).abs() < 1e-15),
+            "{f:?}"
+        );
     }
 }

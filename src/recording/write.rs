@@ -28,6 +28,10 @@ pub struct Recording<'a> {
     pub description: Option<&'a Description>,
     /// The runs, the multibody's (if any) among them.
     pub trajectories: &'a [Trajectory],
+    /// The ground's slope \[rad\] ([`crate::multibody::Settings::slope`]):
+    /// the runs are in the ground's frame, `world`, drawn inclined under a
+    /// gravity-level [`scene::LEVEL`] frame when it is not 0.
+    pub slope: f64,
     /// `/log` lines at t = 0: what ran, with what.
     pub preamble: Vec<String>,
     /// `/log` lines at the end (the verdicts), with their levels.
@@ -82,6 +86,7 @@ pub fn write_job(path: &Path, out: &JobOutput) -> Result<(), Error> {
         options: &robot.options,
         description: Some(&robot.description),
         trajectories: &out.trajectories,
+        slope: s.dynamic.as_ref().map_or(0.0, |d| d.slope),
         preamble: vec![
             format!("{}: {} ({})", out.report.name, s.thesis, out.report.file),
             format!("parameters: {}", listed(&parameters)),
@@ -139,6 +144,7 @@ pub fn write_sim(
         options: &robot.options,
         description: Some(&robot.description),
         trajectories: std::slice::from_ref(&trajectory),
+        slope: request.settings.slope,
         preamble: vec![drive],
         closing: closing(&summary),
         metadata: vec![("sim", metadata)],
@@ -177,6 +183,7 @@ pub fn write_passive(
         options,
         description: None,
         trajectories: std::slice::from_ref(&trajectory),
+        slope: 0.0,
         preamble: vec![format!(
             "passive run of {file} ({:?}): joints free, gravity {} m/s², on the ground",
             run.name, run.g
@@ -466,7 +473,7 @@ fn write_samples(channels: &Channels, recording: &Recording) {
             }
         }
         if let Some(m) = multibody {
-            write_link_frames(&channels.mb_tf, m, k);
+            write_link_frames(&channels.mb_tf, m, k, recording.slope);
         }
         if let Some(description) = recording.description {
             write_ghosts(channels, description, &reduced, k);
@@ -475,14 +482,21 @@ fn write_samples(channels: &Channels, recording: &Recording) {
 }
 
 /// The multibody's link frames at its sample `k`: world → root, parent → child,
-/// and world → [`scene::FOOTPRINT`].
-fn write_link_frames(channel: &Channel<FrameTransforms>, m: &Trajectory, k: usize) {
+/// world → [`scene::FOOTPRINT`] (on a slope [`scene::LEVEL`] → world and
+/// level → footprint, so a view that follows the footprint stays level with
+/// gravity and shows the ground inclined).
+fn write_link_frames(channel: &Channel<FrameTransforms>, m: &Trajectory, k: usize, slope: f64) {
     let (Some(&t), Some(poses)) = (m.links.times.get(k), m.links.poses.get(k)) else {
         return;
     };
     let stamp = scene::stamp(EPOCH_NS, t);
     let footprint = scene::footprint(m.samples.get(k), &poses[0]);
-    let footprint = scene::transform(stamp, scene::WORLD, scene::FOOTPRINT, &footprint);
+    let footprint = if slope == 0.0 {
+        scene::transform(stamp, scene::WORLD, scene::FOOTPRINT, &footprint)
+    } else {
+        let level = scene::on_level(&footprint, slope);
+        scene::transform(stamp, scene::LEVEL, scene::FOOTPRINT, &level)
+    };
     let transforms = m
         .links
         .links
@@ -498,6 +512,7 @@ fn write_link_frames(channel: &Channel<FrameTransforms>, m: &Trajectory, k: usiz
             ),
         })
         .chain(std::iter::once(footprint))
+        .chain((slope != 0.0).then(|| scene::level(stamp, slope)))
         .collect();
     channel.log_with_time(&FrameTransforms { transforms }, at(t));
 }

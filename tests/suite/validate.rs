@@ -615,11 +615,18 @@ fn the_sweeps_parse_into_their_grids() {
     let all = load_files(&files, Default::default()).unwrap();
     let (envelopes, jobs): (Vec<_>, Vec<_>) =
         all.into_iter().partition(|j| j.scenario.envelope.is_some());
+    let from = |file: &str| jobs.iter().filter(|j| j.file.ends_with(file)).count();
     assert_eq!(
-        jobs.len(),
+        from("speed-d-feet.toml"),
         4 * 7 * 6,
         "sweeps/speed-d-feet.toml: feet × alpha_rate × d"
     );
+    assert_eq!(
+        from("rimless-softening.toml"),
+        6,
+        "sweeps/rimless-softening.toml: one case per k"
+    );
+    assert_eq!(jobs.len(), 4 * 7 * 6 + 6, "no other grid sweeps");
     // The envelope files: speed over three carriage positions (a [grid] of
     // envelopes), then the carriage's speed, feet, friction, k, M2 and lp,
     // one envelope each.
