@@ -2,6 +2,11 @@
 //! and how they scale with the feet per wheel (the default robot has 16), and
 //! with the substeps on the default robot. MuJoCo on the same URDF:
 //! `benches/mujoco/run.sh`.
+//!
+//! First it prints where a step's time goes, phase by phase of Rapier's
+//! pipeline (its own counters: the dev build turns on Rapier's `profiler`
+//! feature), and what the harness spends around the pipeline, so each
+//! patch shows what it moved.
 #![allow(missing_docs)] // criterion_group! generates an undocumented function
 
 use criterion::measurement::WallTime;
@@ -77,5 +82,85 @@ fn steps(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, steps);
+/// The default robot walking (α_d = 1·t, d = 0.3) for `STEPS` steps, each
+/// phase's mean time per step, printed as a table.
+fn breakdown(_: &mut Criterion) {
+    let params = Params::default();
+    let urdf = generate_urdf(&params);
+    let inputs = Inputs {
+        alpha: AlphaProfile::Ramp {
+            rate: 1.0,
+            start: 0.0,
+        },
+        law: MotorLaw::Thesis { w: 10.0 },
+        carriage: CarriagePlan::hold(0.3, params.d_dot),
+    };
+    let mut sim =
+        MultibodySim::new(&urdf, "<generated>", Settings::default(), params.g, inputs).unwrap();
+    let steps = 4 * STEPS;
+    let mut phases = [0.0f64; 13];
+    let clock = std::time::Instant::now();
+    for _ in 0..steps {
+        sim.step().unwrap();
+        let c = &sim.robot().world.physics_pipeline.counters;
+        let (st, cd, so) = (&c.stages, &c.cd, &c.solver);
+        let times = [
+            c.step_time.time_ms(),
+            st.user_changes.time_ms(),
+            st.update_time.time_ms(),
+            st.collision_detection_time.time_ms(),
+            cd.broad_phase_time.time_ms(),
+            cd.narrow_phase_time.time_ms(),
+            st.island_construction_time.time_ms(),
+            st.island_constraints_collection_time.time_ms(),
+            st.solver_time.time_ms(),
+            so.velocity_assembly_time.time_ms(),
+            so.velocity_resolution_time.time_ms(),
+            so.velocity_update_time.time_ms(),
+            so.velocity_writeback_time.time_ms(),
+        ];
+        for (sum, t) in phases.iter_mut().zip(times) {
+            *sum += t;
+        }
+    }
+    let wall = clock.elapsed().as_secs_f64() * 1e3;
+    let names = [
+        "Rapier's step (all of the below)",
+        "  user changes",
+        "  update (forward kinematics, mass matrices)",
+        "  collision detection",
+        "    broad phase",
+        "    narrow phase",
+        "  island construction",
+        "  constraints collection",
+        "  solver",
+        "    velocity assembly (Jacobians, factorisation)",
+        "    velocity resolution (PGS)",
+        "    velocity update (integration)",
+        "    writeback",
+    ];
+    let per_step = |ms: f64| 1e3 * ms / steps as f64;
+    println!("\nmultibody: where a step's time goes (default robot walking, α_d = 1·t, d = 0.3, {steps} steps; Rapier's counters)");
+    println!("{:<50} {:>10} {:>8}", "phase", "µs/step", "share");
+    let row = |name: &str, ms: f64| {
+        println!(
+            "{name:<50} {:>10.1} {:>7.1}%",
+            per_step(ms),
+            100.0 * ms / wall
+        );
+    };
+    for (name, ms) in names.iter().zip(phases) {
+        row(name, ms);
+    }
+    row(
+        "the harness around it (servos, state, guards)",
+        wall - phases[0],
+    );
+    row("the whole step", wall);
+    if phases[0] == 0.0 {
+        println!("(Rapier's profiler feature is off in this build: only the whole step is timed)");
+    }
+}
+
+criterion_group!(benches, breakdown, steps);
 criterion_main!(benches);
