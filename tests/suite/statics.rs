@@ -154,3 +154,47 @@ fn a_held_pendulum_stands_only_while_its_weight_is_over_the_feet() {
     println!("held at 0.8·bound: {inside:.4} rad; posed 1.25·bound, measured {beyond:.4} rad");
     assert!(beyond < bound, "{beyond} beyond the bound {bound}");
 }
+
+/// The robot on two feet, its pendulum swung forward slowly (α_d = 0.05·t),
+/// at carriage position `d`: the sample where it tips onto its next pair.
+fn tipping_run(d: f64) -> (Robot, monodrive::state::State) {
+    use monodrive::run::{simulate, SimRequest};
+    let robot = Robot::new(&Params::default()).unwrap();
+    let request = SimRequest {
+        duration: 14.0,
+        d,
+        alpha_rate: 0.05,
+        sample_every: 5,
+        ..SimRequest::default()
+    };
+    let run = simulate(&robot, &request).unwrap();
+    let tip = monodrive::rimless::first_tip(&run.samples, robot.description.feet, run.drive_start)
+        .expect("the robot tips");
+    (robot, tip)
+}
+
+#[test]
+fn a_slowly_swung_pendulum_tips_the_robot_where_its_weight_leaves_the_front_feet() {
+    // Measured: 0.4117 against 0.4118 rad at d = 0, 0.3853 against 0.3854 at
+    // 0.15, 0.3089 against 0.3081 at 0.3 (the small wheel's front foot is
+    // nearer the shaft, so the line through the front contacts slants).
+    let mut previous = f64::INFINITY;
+    for d in [0.0, 0.15, 0.3] {
+        let (robot, tip) = tipping_run(d);
+        let law =
+            monodrive::rimless::tipping_gamma(&robot.description, d, (tip.q1, tip.q2), tip.phi)
+                .unwrap();
+        assert!(
+            (tip.gamma / law - 1.0).abs() < 0.01,
+            "d = {d}: tips at γ = {:.4}, the stance's statics say {law:.4}",
+            tip.gamma
+        );
+        assert!(
+            tip.phi.abs() < 0.01,
+            "d = {d}: it had rolled {} rad before tipping",
+            tip.phi
+        );
+        assert!(tip.gamma < previous, "the carriage's lean lowers the bound");
+        previous = tip.gamma;
+    }
+}
