@@ -25,6 +25,7 @@ pub mod robot;
 pub mod run;
 pub mod scenario;
 pub mod state;
+pub mod tipping;
 pub mod tracking;
 pub mod validate;
 

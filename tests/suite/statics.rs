@@ -168,7 +168,7 @@ fn tipping_run(d: f64) -> (Robot, monodrive::state::State) {
         ..SimRequest::default()
     };
     let run = simulate(&robot, &request).unwrap();
-    let tip = monodrive::rimless::first_tip(&run.samples, robot.description.feet, run.drive_start)
+    let tip = monodrive::tipping::first_tip(&run.samples, robot.description.feet, run.drive_start)
         .expect("the robot tips");
     (robot, tip)
 }
@@ -182,7 +182,7 @@ fn a_slowly_swung_pendulum_tips_the_robot_where_its_weight_leaves_the_front_feet
     for d in [0.0, 0.15, 0.3] {
         let (robot, tip) = tipping_run(d);
         let law =
-            monodrive::rimless::tipping_gamma(&robot.description, d, (tip.q1, tip.q2), tip.phi)
+            monodrive::tipping::tipping_gamma(&robot.description, d, (tip.q1, tip.q2), tip.phi)
                 .unwrap();
         assert!(
             (tip.gamma / law - 1.0).abs() < 0.01,
