@@ -46,9 +46,23 @@ pub struct ValidityMap {
     pub cells: Vec<Vec<Option<(f64, Verdict)>>>,
     /// The claim's tolerance on the metric, where the cases give one.
     pub tolerance: Option<f64>,
+    /// reference_limited\[row\]\[column\]: whether the two engines (with
+    /// `--engines rapier,mujoco`) differ there by more than a third of the
+    /// tolerance, so the reference is not sure enough to judge the claim.
+    #[serde(default)]
+    pub reference_limited: Vec<Vec<bool>>,
 }
 
 impl ValidityMap {
+    /// Whether cell (row, column) is reference-limited.
+    pub fn is_reference_limited(&self, row: usize, column: usize) -> bool {
+        self.reference_limited
+            .get(row)
+            .and_then(|r| r.get(column))
+            .copied()
+            .unwrap_or(false)
+    }
+
     /// A file name stem: `map-<scenario>-<rows>-<columns>[-<axis>-<value>…]`.
     pub fn stem(&self) -> String {
         let mut parts = vec![
@@ -415,6 +429,29 @@ fn map(
             .get(&metric)
             .copied()
     });
+    let limited = |o: &JobRecord| -> bool {
+        let between = judgement_against(o, crate::scenario::MUJOCO, &RunId::Multibody.name());
+        match (between.and_then(|j| j.metrics.get(&metric)), tolerance) {
+            (Some(v), Some(t)) => v.abs() > t / 3.0,
+            _ => false,
+        }
+    };
+    let reference_limited = rows
+        .1
+        .iter()
+        .map(|&rv| {
+            columns
+                .1
+                .iter()
+                .map(|&cv| {
+                    cases
+                        .iter()
+                        .find(|o| o.job.grid[r].1 == rv && o.job.grid[c].1 == cv)
+                        .is_some_and(|o| limited(o))
+                })
+                .collect()
+        })
+        .collect();
     Some(ValidityMap {
         scenario: scenario.to_string(),
         metric,
@@ -423,6 +460,7 @@ fn map(
         fixed,
         cells,
         tolerance,
+        reference_limited,
     })
 }
 
@@ -620,15 +658,26 @@ fn map_markdown(md: &mut String, m: &ValidityMap) {
         let _ = write!(md, " {c} |");
     }
     let _ = writeln!(md, "\n|---|{}", "---|".repeat(m.columns.1.len()));
-    for (r, row) in m.rows.1.iter().zip(&m.cells) {
+    for (i, (r, row)) in m.rows.1.iter().zip(&m.cells).enumerate() {
         let _ = write!(md, "| {r} |");
-        for cell in row {
+        for (j, cell) in row.iter().enumerate() {
+            let mark = if m.is_reference_limited(i, j) {
+                " ‡"
+            } else {
+                ""
+            };
             let _ = match cell {
-                Some((v, verdict)) => write!(md, " {} {} |", percent(*v), verdict.as_str()),
+                Some((v, verdict)) => write!(md, " {} {}{mark} |", percent(*v), verdict.as_str()),
                 None => write!(md, " – |"),
             };
         }
         md.push('\n');
+    }
+    if m.reference_limited.iter().flatten().any(|&l| l) {
+        let _ = writeln!(
+            md,
+            "\n‡ reference-limited: Rapier and MuJoCo differ there by more than a third of the claim's tolerance (`--engines rapier,mujoco`), so the verdict rests on which engine is right (docs/convergence.md: on the slow walk, Rapier's stance)."
+        );
     }
     let first = |verdict: Verdict| {
         m.rows

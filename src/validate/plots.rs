@@ -808,7 +808,12 @@ fn draw_validity_map(path: &Path, m: &super::findings::ValidityMap) -> Result<()
         } else {
             "–".to_string()
         };
-        let lines = [(value, -8), (verdict.as_str().to_string(), 8)];
+        let mark = if m.is_reference_limited(r as usize, col as usize) {
+            " ‡"
+        } else {
+            ""
+        };
+        let lines = [(value, -8), (format!("{}{mark}", verdict.as_str()), 8)];
         for (text, dy) in lines {
             c.draw_series([EmptyElement::at(centre) + Text::new(text, (0, dy), font.clone())])
                 .map_err(|e| err(e.to_string()))?;
@@ -851,9 +856,14 @@ fn draw_verdict_edges<'a>(
             .map(|&(a, b)| PathElement::new(vec![a, b], colour.stroke_width(4)));
         c.draw_series(lines).map_err(|e| e.to_string())?;
     }
-    Ok(match (pass_edges.is_empty(), fail_edges.is_empty()) {
+    let key = match (pass_edges.is_empty(), fail_edges.is_empty()) {
         (true, true) => "No verdict boundary inside the map".to_string(),
         _ => "Solid: the verdict boundary (black: PASS ends; dark red: FAIL begins)".to_string(),
+    };
+    Ok(if m.reference_limited.iter().flatten().any(|&l| l) {
+        format!("{key}; ‡ reference-limited: the engines differ by > ⅓ of the tolerance")
+    } else {
+        key
     })
 }
 
