@@ -407,22 +407,12 @@ fn map(
         (cases[0].job.grid[k].0.clone(), v)
     };
     let (rows, columns) = (axis(r), axis(c));
-    let cells = rows
-        .1
-        .iter()
-        .map(|&rv| {
-            columns
-                .1
-                .iter()
-                .map(|&cv| {
-                    values
-                        .iter()
-                        .find(|x| x.0 == rv && x.1 == cv)
-                        .map(|x| (x.2, x.3))
-                })
-                .collect()
-        })
-        .collect();
+    let cells = over_cells(&rows.1, &columns.1, |rv, cv| {
+        values
+            .iter()
+            .find(|x| x.0 == rv && x.1 == cv)
+            .map(|x| (x.2, x.3))
+    });
     let tolerance = cases.iter().find_map(|o| {
         judgement(o, &RunId::DERIVED.name())?
             .tolerances
@@ -436,22 +426,12 @@ fn map(
             _ => false,
         }
     };
-    let reference_limited = rows
-        .1
-        .iter()
-        .map(|&rv| {
-            columns
-                .1
-                .iter()
-                .map(|&cv| {
-                    cases
-                        .iter()
-                        .find(|o| o.job.grid[r].1 == rv && o.job.grid[c].1 == cv)
-                        .is_some_and(|o| limited(o))
-                })
-                .collect()
-        })
-        .collect();
+    let reference_limited = over_cells(&rows.1, &columns.1, |rv, cv| {
+        cases
+            .iter()
+            .find(|o| o.job.grid[r].1 == rv && o.job.grid[c].1 == cv)
+            .is_some_and(|o| limited(o))
+    });
     Some(ValidityMap {
         scenario: scenario.to_string(),
         metric,
@@ -462,6 +442,13 @@ fn map(
         tolerance,
         reference_limited,
     })
+}
+
+/// `cell(row value, column value)` for every cell of a map, row by row.
+fn over_cells<T>(rows: &[f64], columns: &[f64], cell: impl Fn(f64, f64) -> T) -> Vec<Vec<T>> {
+    rows.iter()
+        .map(|&rv| columns.iter().map(|&cv| cell(rv, cv)).collect())
+        .collect()
 }
 
 /// The findings as the report's first section.
