@@ -140,7 +140,7 @@ pub(super) fn check_distinct_stems(jobs: &[Job]) -> Result<(), Error> {
 }
 
 /// A job's expected wall time, for scheduling only: the multibody's
-/// simulated seconds, its step cost growing about linearly with the feet
+/// simulated seconds in steps of the default dt, its step cost growing about linearly with the feet
 /// (`cargo bench --bench multibody`: N^0.9 over 4–32 feet).
 pub fn estimated_cost(job: &Job) -> f64 {
     let s = &job.scenario;
@@ -150,7 +150,11 @@ pub fn estimated_cost(job: &Job) -> f64 {
     }
     let simulated = match (&s.kinetostatic, &s.dynamic) {
         (Some(k), _) => (k.d.len() * k.gamma.len()) as f64 * (k.hold + 1.0),
-        (_, Some(d)) => d.phases as f64 * d.multibody_duration.unwrap_or(d.duration),
+        // In steps of the default dt: a run at 0.25 ms costs four times one at 1 ms.
+        (_, Some(d)) => {
+            let steps = crate::multibody::Settings::default().dt / d.dt;
+            d.phases as f64 * d.multibody_duration.unwrap_or(d.duration) * steps
+        }
         _ => 0.0,
     };
     let probes = s.envelope.as_ref().map_or(1, |e| e.most_probes());
