@@ -123,7 +123,7 @@ def main():
     # The mechanism's names, as every `sim --samples` file carries them.
     names = json.load(open(args.rapier[0].split("=", 1)[1]))["names"]
     extras = urdf_extras(text, names)
-    rest = json.load(open(args.rest))[0]
+    rest = json.load(open(args.rest))["items"][0]
     ls = abs(extras["hubs"][1] - extras["hubs"][0])
     rows = []
     drive = None

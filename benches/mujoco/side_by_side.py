@@ -108,7 +108,7 @@ def main():
     args = p.parse_args()
 
     text = open(args.urdf).read()
-    rest = json.load(open(args.rest))[0]
+    rest = json.load(open(args.rest))["items"][0]
     drive = json.load(open(args.rapier_samples))
     extras = urdf_extras(text, drive["names"])
     if drive["law"]["kind"] != "thesis":

@@ -45,7 +45,7 @@ def main():
     p.add_argument("--markdown", required=True)
     args = p.parse_args()
     text = open(args.urdf).read()
-    rest = json.load(open(args.rest))[0]
+    rest = json.load(open(args.rest))["items"][0]
     drive = json.load(open(args.rapier))
     t0 = drive["drive_start"] + WINDOW_AFTER_DRIVE
     lines = [

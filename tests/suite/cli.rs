@@ -229,8 +229,9 @@ fn kinetostatic_prints_the_solutions_as_json() {
     let (ok, stdout, stderr) =
         monodrive(&["kinetostatic", "--d", "-0.3", "--gamma", "0.5", "--json"]);
     assert!(ok, "{stderr}");
-    let rows: serde_json::Value = serde_json::from_str(&stdout).unwrap();
-    let rows = rows.as_array().unwrap();
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(json["schema_version"], 1);
+    let rows = json["items"].as_array().unwrap();
     let models: Vec<&str> = rows.iter().map(|r| r["model"].as_str().unwrap()).collect();
     assert_eq!(models, ["exact", "two_feet", "as_printed", "derived"]);
     for r in rows {
@@ -537,4 +538,35 @@ fn sim_writes_its_samples_for_the_side_by_side_bench() {
         "the carriage held d"
     );
     std::fs::remove_file(&path).unwrap();
+}
+
+#[test]
+fn every_json_output_is_an_object_with_its_schema_version() {
+    // Every command prints its --json through one writer; `calibrate --json`
+    // (20 s of multibody) shares it and is left out here.
+    let dir = std::env::temp_dir().join(format!("monodrive-json-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let log = dir.join("sim.mcap");
+    let log = log.to_str().unwrap();
+    let commands: [&[&str]; 5] = [
+        &["sim", "--duration", "0.2", "--json", "--log", log],
+        &["kinetostatic", "--d", "0.1", "--json"],
+        &["urdf", "check", "robot/monodrive.urdf", "--json"],
+        &[
+            "plan",
+            "--to",
+            "1,1,0",
+            "--calibration",
+            "tests/data/calibration.toml",
+            "--json",
+        ],
+        &["inspect", log, "--json"],
+    ];
+    for args in commands {
+        let (ok, stdout, stderr) = monodrive(args);
+        assert!(ok, "{args:?}: {stderr}");
+        let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+        assert_eq!(json["schema_version"], 1, "{args:?}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }

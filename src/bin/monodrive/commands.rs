@@ -95,6 +95,22 @@ pub(crate) fn params(args: &RobotArgs) -> Result<Params, Error> {
 pub(crate) fn print_json(value: &impl serde::Serialize) {
     println!(
         "{}",
-        serde_json::to_string_pretty(value).expect("serialisable")
+        serde_json::to_string_pretty(&versioned(value)).expect("serialisable")
     );
+}
+
+/// The version of every `--json` output's layout (docs/json-outputs.md),
+/// raised whenever a field is renamed, removed or changes its meaning.
+pub(crate) const JSON_SCHEMA_VERSION: u32 = 1;
+
+/// `value` as an object with [`JSON_SCHEMA_VERSION`] in `schema_version`; a
+/// value that is not an object (a list of solutions) goes under `items`.
+fn versioned(value: &impl serde::Serialize) -> serde_json::Value {
+    let value = serde_json::to_value(value).expect("serialisable");
+    let mut object = match value {
+        serde_json::Value::Object(map) => map,
+        other => serde_json::Map::from_iter([("items".to_string(), other)]),
+    };
+    object.insert("schema_version".into(), JSON_SCHEMA_VERSION.into());
+    serde_json::Value::Object(object)
 }
