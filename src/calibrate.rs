@@ -13,6 +13,8 @@
 //! (the motor ramp's start, spread over one foot pitch) is fitted on its own,
 //! and the spread of the phases' fits is the uncertainty.
 
+pub mod cache;
+
 use crate::control::{AlphaProfile, THESIS_DRIVE};
 use crate::error::Error;
 use crate::metrics::{whole_cycles, Spread};

@@ -570,3 +570,53 @@ fn every_json_output_is_an_object_with_its_schema_version() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `plan --to 2,1,0 --json` with the calibration cache in `cache`.
+fn plan_cached(cache: &std::path::Path) -> (String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_monodrive"))
+        .args(["plan", "--to", "2,1,0", "--json"])
+        .env("MONODRIVE_CACHE", cache)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{stderr}");
+    (String::from_utf8_lossy(&out.stdout).into_owned(), stderr)
+}
+
+#[test]
+fn a_second_plan_reads_its_calibration_from_the_cache_and_a_damaged_entry_is_refitted() {
+    let cache = std::env::temp_dir().join(format!("monodrive-cache-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&cache);
+    let (first, said) = plan_cached(&cache);
+    assert!(said.contains("fitted, and cached"), "{said}");
+    let (second, said) = plan_cached(&cache);
+    assert!(said.contains("used the cached calibration"), "{said}");
+    assert_eq!(
+        first, second,
+        "the cached fit plans the same path, to the bit"
+    );
+    // An edited entry (its c1 changed) fails its checksum and is refitted.
+    let entry = std::fs::read_dir(&cache)
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let text = std::fs::read_to_string(&entry).unwrap();
+    let mut value: serde_json::Value = serde_json::from_str(&text).unwrap();
+    value["c1"] = serde_json::json!(value["c1"].as_u64().unwrap() + 1);
+    std::fs::write(&entry, value.to_string()).unwrap();
+    let (third, said) = plan_cached(&cache);
+    assert!(
+        said.contains("checksum does not match") && said.contains("fitted anew"),
+        "{said}"
+    );
+    assert_eq!(first, third);
+    let (_, said) = plan_cached(&cache);
+    assert!(
+        said.contains("used the cached calibration"),
+        "rewritten whole: {said}"
+    );
+    std::fs::remove_dir_all(&cache).unwrap();
+}

@@ -20,10 +20,7 @@ pub(crate) fn run(a: &PlanArgs) -> Result<(), Error> {
     if variant == Variant::Calibrated {
         let fitted = match &a.calibration {
             Some(file) => calibrate::read(file)?,
-            None => {
-                eprintln!("calibrating the radii on the multibody at the thesis' motor speed (~20 s; --calibration FILE.toml skips it)");
-                calibrate::cached(&robot, THESIS_ALPHA_RATE)?
-            }
+            None => fitted_radii(&robot)?,
         };
         robot.description.calibrated = Some(fitted);
     }
@@ -76,4 +73,24 @@ pub(crate) fn run(a: &PlanArgs) -> Result<(), Error> {
         }
     }
     Ok(())
+}
+
+/// The radii fitted on the multibody at the thesis' motor speed, from the
+/// calibration cache ([`calibrate::cache`]) when it holds this robot's.
+fn fitted_radii(robot: &Robot) -> Result<monodrive::robot::Linear, Error> {
+    use calibrate::cache::{default_dir, on_disk, Source};
+    let Some(dir) = default_dir() else {
+        eprintln!("calibrating the radii on the multibody at the thesis' motor speed (~20 s; --calibration FILE.toml skips it; no cache directory: set MONODRIVE_CACHE)");
+        return calibrate::cached(robot, THESIS_ALPHA_RATE);
+    };
+    eprintln!("the radii fitted on the multibody at the thesis' motor speed: from the cache in {} if it has them, else fitted now (~20 s; --calibration FILE.toml skips it)", dir.display());
+    let (linear, source) = on_disk(robot, THESIS_ALPHA_RATE, &dir)?;
+    match source {
+        Source::Cached(path) => eprintln!("used the cached calibration {}", path.display()),
+        Source::Fitted(Some(why)) => {
+            eprintln!("fitted anew: the cache entry could not be used ({why})")
+        }
+        Source::Fitted(None) => eprintln!("fitted, and cached for the next plan"),
+    }
+    Ok(linear)
 }
