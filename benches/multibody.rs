@@ -4,9 +4,9 @@
 //! `benches/mujoco/run.sh`.
 //!
 //! First it prints where a step's time goes, phase by phase of Rapier's
-//! pipeline (its own counters: the dev build turns on Rapier's `profiler`
-//! feature), and what the harness spends around the pipeline, so each
-//! patch shows what it moved.
+//! pipeline (its own counters, with `--features profiler`: Rapier's timers
+//! cost about 5 % of a step, so they are off otherwise), and what the
+//! harness spends around the pipeline, so each patch shows what it moved.
 #![allow(missing_docs)] // criterion_group! generates an undocumented function
 
 use criterion::measurement::WallTime;
@@ -158,7 +158,7 @@ fn breakdown(_: &mut Criterion) {
     );
     row("the whole step", wall);
     if phases[0] == 0.0 {
-        println!("(Rapier's profiler feature is off in this build: only the whole step is timed)");
+        println!("(Rapier's timers are off in this build: `cargo bench --bench multibody --features profiler` times each phase)");
     }
 }
 

@@ -128,7 +128,7 @@ impl RimlessWheel {
     /// the new contact, computed from the hub's velocity as vectors. Stops
     /// early if a vault falls back.
     pub fn integrate(&self, start: f64, steps: usize, dt: f64) -> Vec<Step> {
-        self.run(start, steps, dt, |_, _| {})
+        self.run(start, steps, f64::INFINITY, dt, |_, _| {})
     }
 
     /// [`Self::integrate`]'s wheel angle φ(t) every `dt` of each vault, with
@@ -136,7 +136,9 @@ impl RimlessWheel {
     /// would give it.
     pub fn trajectory(&self, start: f64, steps: usize, dt: f64) -> Vec<(f64, f64)> {
         let mut samples = vec![(0.0, 0.0)];
-        self.run(start, steps, dt, |t, phi| samples.push((t, phi)));
+        self.run(start, steps, f64::INFINITY, dt, |t, phi| {
+            samples.push((t, phi))
+        });
         samples
     }
 
@@ -147,7 +149,7 @@ impl RimlessWheel {
     /// ends there.
     pub fn states(&self, start: f64, duration: f64, every: f64) -> Vec<State> {
         let mut fine = vec![(0.0, 0.0)];
-        self.run_until(start, duration, RK4_DT.min(every), |t, phi| {
+        self.run(start, usize::MAX, duration, RK4_DT.min(every), |t, phi| {
             fine.push((t, phi))
         });
         let count = (duration / every).floor() as usize;
@@ -188,23 +190,9 @@ impl RimlessWheel {
         }
     }
 
-    /// [`Self::integrate`], passing `record` each RK4 step's (t, φ) since the first landing.
-    fn run(&self, start: f64, steps: usize, dt: f64, record: impl FnMut(f64, f64)) -> Vec<Step> {
-        self.run_for(start, steps, f64::INFINITY, dt, record)
-    }
-
-    /// [`Self::run`] until `until` has passed.
-    fn run_until(
-        &self,
-        start: f64,
-        until: f64,
-        dt: f64,
-        record: impl FnMut(f64, f64),
-    ) -> Vec<Step> {
-        self.run_for(start, usize::MAX, until, dt, record)
-    }
-
-    fn run_for(
+    /// [`Self::integrate`] for at most `steps` steps and until `until` has
+    /// passed, passing `record` each RK4 step's (t, φ) since the first landing.
+    fn run(
         &self,
         start: f64,
         steps: usize,

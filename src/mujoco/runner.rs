@@ -140,24 +140,20 @@ impl MuJoCo {
             .map_err(|e| self.error(format!("unreadable reply: {e}")))
     }
 
-    /// The request `engine.py` reads: the URDF, settings, rest pose, the
-    /// servos' gains and their controls at every step
-    /// ([`ServoGains::position_control`]).
+    /// The request `engine.py` reads: the URDF, rest pose, the servos' gains
+    /// and their controls at every step ([`ServoGains::position_control`]),
+    /// and of `settings` what MuJoCo takes (gravity on the slope, the start
+    /// rate, the carriage servo; it keeps its own step, [`DT`]).
     fn request(
         &self,
         robot: &Robot,
         inputs: &Inputs,
-        world: &Settings,
+        settings: &Settings,
         duration: f64,
         every: f64,
     ) -> Result<Vec<u8>, Error> {
         let description = &robot.description;
         let rest = rest_pose(description, robot.g)?;
-        let settings = Settings {
-            slope: world.slope,
-            start_rate: world.start_rate,
-            ..Settings::default()
-        };
         let pendulum = description.pendulum(robot.g);
         let steps = (duration / DT).round() as usize;
         if steps > MAX_STEPS {
@@ -183,7 +179,7 @@ impl MuJoCo {
             "g": robot.g,
             "gravity": settings.gravity(robot.g).to_array(),
             "start_rate": settings.start_rate,
-            "servos": crate::multibody::servo_gains(description, inputs.law, &settings, robot.g),
+            "servos": crate::multibody::servo_gains(description, inputs.law, settings, robot.g),
             "friction": FRICTION,
             "rest": { "r1": rest.r1, "q1": rest.q1 },
             "names": crate::robot::names::as_json(description.feet),

@@ -3,37 +3,30 @@
 //! axis and turning freely, and stiff springs, its landings keep η of the
 //! rate and it settles on the rigid wheel's steady gait.
 
-use monodrive::control::{AlphaProfile, CarriagePlan, Inputs, MotorLaw};
-use monodrive::multibody::{MultibodySim, Settings};
+use monodrive::control::MotorLaw;
+use monodrive::multibody::Settings;
 use monodrive::params::Params;
 use monodrive::rimless::{landings, RimlessWheel, Step, LANDING_GAP, LANDING_WINDOW};
 use monodrive::robot::Robot;
+use monodrive::run::{simulate, SimRequest};
 
-/// The landings of the robot's walk down `slope` from 3 rad/s over `duration`
-/// at time step `dt`, sampled every millisecond, and its mean speed over the
-/// second half.
+/// The landings of the robot's walk down `slope` from 3 rad/s, motor off,
+/// over `duration` at time step `dt`, sampled every millisecond, and its
+/// mean speed over the second half.
 fn walk(robot: &Robot, slope: f64, dt: f64, duration: f64) -> (Vec<Step>, f64) {
-    let inputs = Inputs {
-        alpha: AlphaProfile::Constant { value: 0.0 },
+    let request = SimRequest {
+        duration,
+        alpha_rate: 0.0,
         law: MotorLaw::Free,
-        carriage: CarriagePlan::hold(0.0, robot.description.d_dot),
+        settings: Settings {
+            slope,
+            start_rate: 3.0,
+            ..Settings::with_steps(dt, 2, None)
+        },
+        sample_every: (1e-3 / dt).round() as usize,
+        ..SimRequest::default()
     };
-    let settings = Settings {
-        slope,
-        start_rate: 3.0,
-        ..Settings::with_steps(dt, 2, None)
-    };
-    let mut sim = MultibodySim::from_loaded(
-        robot.load().unwrap(),
-        robot.description.clone(),
-        settings,
-        robot.g,
-        inputs,
-    )
-    .unwrap();
-    let mut samples = Vec::new();
-    let stride = (1e-3 / dt).round() as usize;
-    sim.run(duration, stride, |_, s| samples.push(*s)).unwrap();
+    let samples = simulate(robot, &request).unwrap().samples;
     let (half, end) = (&samples[samples.len() / 2], samples.last().unwrap());
     let speed = (end.x - half.x) / (end.t - half.t);
     let phi: Vec<(f64, f64)> = samples.iter().map(|s| (s.t, s.phi)).collect();
