@@ -158,6 +158,10 @@ impl Scenario {
                 &format!("0 (level ground) with a claim on {r}: the reduced models know no slope"),
             );
         }
+        let dense = self
+            .dynamic
+            .as_ref()
+            .is_some_and(|d| d.log_rate >= MIN_LANDING_LOG_RATE);
         for (m, &v) in &c.tolerances {
             if m.is_static() != kinetostatic || (thesis != (*m == Metric::ThesisRangeMax)) {
                 let expected = if thesis {
@@ -175,10 +179,6 @@ impl Scenario {
                     "a finite bound ≥ 0",
                 );
             }
-            let dense = self
-                .dynamic
-                .as_ref()
-                .is_some_and(|d| d.log_rate >= MIN_LANDING_LOG_RATE);
             if m.reads_landings() && !dense {
                 return bad(
                     "dynamic.log_rate",
