@@ -31,6 +31,8 @@ pub struct CheckReport {
     pub springs: Vec<Spring>,
     /// What was read but not simulated.
     pub ignored: Vec<String>,
+    /// What the loader inferred or repaired ([`LoadedRobot::notes`]).
+    pub notes: Vec<String>,
 }
 
 /// One line of the link tree.
@@ -80,6 +82,7 @@ impl CheckReport {
             couplings: robot.couplings.clone(),
             springs: robot.springs.clone(),
             ignored: robot.ignored.clone(),
+            notes: robot.notes.clone(),
         }
     }
 }
@@ -151,6 +154,10 @@ impl fmt::Display for CheckReport {
         writeln!(f, "ignored: {}", self.ignored.len())?;
         for i in &self.ignored {
             writeln!(f, "  {i}")?;
+        }
+        writeln!(f, "notes: {}", self.notes.len())?;
+        for n in &self.notes {
+            writeln!(f, "  {n}")?;
         }
         Ok(())
     }

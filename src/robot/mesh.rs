@@ -7,7 +7,7 @@
 use super::LoadOptions;
 use rapier3d_f64::math::Vector;
 use rapier3d_f64::prelude::SharedShape;
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
 /// The largest mesh file read \[bytes\] (for collisions, and embedded in a
@@ -56,6 +56,9 @@ pub(super) struct MeshSource<'a> {
     options: &'a LoadOptions,
     /// Shapes already made, by resolved file and scale.
     made: HashMap<(PathBuf, [u64; 3]), SharedShape>,
+    /// Packages found beside the URDF, not in a package directory
+    /// ([`MeshSource::find_in_packages`]), with that directory.
+    beside: std::cell::RefCell<BTreeMap<String, PathBuf>>,
 }
 
 impl<'a> MeshSource<'a> {
@@ -64,7 +67,20 @@ impl<'a> MeshSource<'a> {
         Self {
             options,
             made: HashMap::new(),
+            beside: Default::default(),
         }
+    }
+
+    /// A note for each package found beside the URDF.
+    pub fn notes(&self) -> Vec<String> {
+        let beside = self.beside.borrow();
+        let note = |(package, dir): (&String, &PathBuf)| {
+            format!(
+                "package {package:?} found beside the URDF, in {} (no package directory names it; PyBullet's and MuJoCo's convention)",
+                dir.display()
+            )
+        };
+        beside.iter().map(note).collect()
     }
 
     /// The shape of `<mesh filename scale>`, in the mesh's own frame; the
@@ -132,6 +148,17 @@ impl<'a> MeshSource<'a> {
                 return Ok(dir.join(package).join(inner));
             }
         }
+        // PyBullet and MuJoCo's importer resolve package://NAME/… against the
+        // URDF's own folder (bullet3's panda.urdf: package://meshes/…).
+        if let Some(dir) = self.options.urdf_dir.as_deref() {
+            if dir.join(package).is_dir() {
+                let beside = dir.join(package);
+                self.beside
+                    .borrow_mut()
+                    .insert(package.into(), beside.clone());
+                return Ok(beside.join(inner));
+            }
+        }
         let searched = if packages.is_empty() {
             "no package directories are set".to_string()
         } else {
@@ -139,7 +166,7 @@ impl<'a> MeshSource<'a> {
             format!("searched {}", dirs.join(", "))
         };
         Err(format!(
-            "mesh {filename:?}: package {package:?} not found ({searched}); expected --package-path DIR, with DIR/{package}/ in it, or ROS_PACKAGE_PATH / AMENT_PREFIX_PATH naming it"
+            "mesh {filename:?}: package {package:?} not found ({searched}, nor beside the URDF); expected --package-path DIR, with DIR/{package}/ in it, or ROS_PACKAGE_PATH / AMENT_PREFIX_PATH naming it"
         ))
     }
 }

@@ -13,6 +13,12 @@ impl Scenario {
     /// The travel of the robot's carriage: its URDF's `carriage_slide` limit
     /// when it names one (whose `[robot]` may then set only `g`), else `[robot]`'s.
     fn carriage_travel(&self, file: &str) -> Result<f64, CheckError> {
+        if self.urdf.is_none() && self.balance_inertia {
+            return bad(
+                "balance_inertia",
+                "a `urdf` beside it: the generated robot's inertias are exact",
+            );
+        }
         if self.urdf.is_none() {
             return Ok(self.robot.carriage_travel);
         }

@@ -81,6 +81,7 @@ impl Scenario {
         let options = LoadOptions {
             package_path: package_path_from_env(),
             allow_large: self.allow_large,
+            balance_inertia: self.balance_inertia,
             ..LoadOptions::default()
         };
         Robot::from_file(&path, options, self.robot.g)

@@ -51,6 +51,10 @@ pub struct Scenario {
     /// (10,000) 100-fold, for a scenario meant to be that large.
     #[serde(default)]
     pub allow_large: bool,
+    /// Repair the `urdf`'s inertias that break the triangle inequality
+    /// ([`crate::robot::LoadOptions::balance_inertia`]).
+    #[serde(default)]
+    pub balance_inertia: bool,
 }
 
 /// Static equilibria: the multibody holds each (d, γ) in turn — the carriage

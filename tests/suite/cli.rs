@@ -31,10 +31,21 @@ fn urdf_prints_the_committed_robot() {
 #[test]
 fn urdf_check_finds_package_meshes_on_the_command_line_or_in_the_environment() {
     let panda = "tests/data/others/panda.urdf";
-    let (ok, _, stderr) = monodrive(&["urdf", "check", panda]);
+    // Away from its package, the URDF's meshes are not found.
+    let away = std::env::temp_dir().join(format!("monodrive-away-{}", std::process::id()));
+    std::fs::create_dir_all(&away).unwrap();
+    std::fs::copy(panda, away.join("panda.urdf")).unwrap();
+    let (ok, _, stderr) = monodrive(&["urdf", "check", away.join("panda.urdf").to_str().unwrap()]);
+    std::fs::remove_dir_all(&away).unwrap();
     assert!(
         !ok && stderr.contains("package \"example-robot-data\" not found"),
         "{stderr}"
+    );
+    // Beside it (tests/data/others/example-robot-data/), found with a note.
+    let (ok, beside, _) = monodrive(&["urdf", "check", panda]);
+    assert!(
+        ok && beside.contains("package \"example-robot-data\" found beside the URDF"),
+        "{beside}"
     );
     let mut flag = Command::new(env!("CARGO_BIN_EXE_monodrive"));
     flag.args([
@@ -61,6 +72,11 @@ fn urdf_check_finds_package_meshes_on_the_command_line_or_in_the_environment() {
         let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         assert_eq!(report["shapes"]["convex hull"], 9);
         assert_eq!(report["shapes"]["box"], 8);
+        assert_eq!(
+            report["notes"],
+            serde_json::json!([]),
+            "found in a package directory"
+        );
     }
 }
 

@@ -276,3 +276,67 @@ fn meshes_that_cannot_be_found_or_read_are_errors_that_name_them() {
     let e = load_error(&relative, "<text>", &defaults);
     assert!(e.contains("relative"), "{e}");
 }
+
+#[test]
+fn bullet3s_panda_finds_its_package_beside_the_urdf_with_no_flags() {
+    // package://meshes/collision/link0.obj, with franka_panda/meshes/ beside
+    // the URDF and no package directory set: PyBullet's convention.
+    let file = data("others/bullet3/franka_panda/panda.urdf");
+    let panda = load_urdf_file(&file, &LoadOptions::default()).unwrap();
+    assert_eq!(panda.notes.len(), 1, "{:?}", panda.notes);
+    assert!(
+        panda.notes[0].contains("package \"meshes\" found beside the URDF"),
+        "{:?}",
+        panda.notes
+    );
+    let urdf = std::fs::read_to_string(&file).unwrap();
+    let urdf_mass: f64 = urdf
+        .split("<mass value=\"")
+        .skip(1)
+        .map(|s| s.split('"').next().unwrap().parse::<f64>().unwrap())
+        .sum();
+    let mass: f64 = panda.links.iter().map(|l| l.mass).sum();
+    assert!((mass - urdf_mass).abs() < 1e-9, "{mass} vs {urdf_mass}");
+    // link0's hull spans exactly its OBJ's vertices (the root floats at the
+    // world origin before it is placed).
+    let link0 = panda.links[panda.link("panda_link0").unwrap()].body;
+    let collider = panda
+        .world
+        .colliders
+        .iter()
+        .find(|(_, c)| c.parent() == Some(link0))
+        .unwrap()
+        .1;
+    let aabb = collider.compute_aabb();
+    let obj = std::fs::read_to_string(data(
+        "others/bullet3/franka_panda/meshes/collision/link0.obj",
+    ))
+    .unwrap();
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for line in obj.lines().filter(|l| l.starts_with("v ")) {
+        let v: Vec<f64> = line[2..]
+            .split_whitespace()
+            .map(|x| x.parse().unwrap())
+            .collect();
+        for a in 0..3 {
+            (lo[a], hi[a]) = (lo[a].min(v[a]), hi[a].max(v[a]));
+        }
+    }
+    for a in 0..3 {
+        assert!((aabb.mins[a] - lo[a]).abs() < 1e-6, "axis {a}");
+        assert!((aabb.maxs[a] - hi[a]).abs() < 1e-6, "axis {a}");
+    }
+    // A package neither in a package directory nor beside the URDF stays an error.
+    let e = load_error(
+        &urdf.replace("package://meshes/", "package://absent/"),
+        "panda.urdf",
+        &LoadOptions {
+            urdf_dir: file.parent().map(Path::to_path_buf),
+            ..LoadOptions::default()
+        },
+    );
+    assert!(
+        e.contains("package \"absent\" not found") && e.contains("nor beside the URDF"),
+        "{e}"
+    );
+}

@@ -456,3 +456,71 @@ fn a_massless_or_world_root_is_a_fixed_base() {
         "period {period} against {expected}"
     );
 }
+
+/// The principal moments of `link`'s body as Rapier holds them, smallest first.
+fn principal_moments(robot: &monodrive::robot::LoadedRobot, link: &str) -> [f64; 3] {
+    let body = &robot.world.bodies[robot.links[robot.link(link).unwrap()].body];
+    let i = body.mass_properties().local_mprops.principal_inertia();
+    let mut m = [i.x, i.y, i.z];
+    m.sort_by(f64::total_cmp);
+    m
+}
+
+#[test]
+fn inertias_that_break_the_triangle_inequality_load_balanced_with_the_flag() {
+    let xarm = data("others/bullet3/xarm6_link2_link3.urdf");
+    let e = load_urdf_file(&xarm, &LoadOptions::default())
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("\"link2\"") && e.contains("--balance-inertia"),
+        "the error names the link and the flag: {e}"
+    );
+    let balanced = LoadOptions {
+        balance_inertia: true,
+        ..LoadOptions::default()
+    };
+    let robot = load_urdf_file(&xarm, &balanced).unwrap();
+    // bullet3's numbers: link2 misses a + b ≥ c by 0.74 %, link3 by 15.6 %.
+    for (link, original, scale) in [
+        ("link2", [3.057919e-3, 2.364357e-2, 2.689966e-2], 1.007421),
+        ("link3", [2.023067e-3, 4.299743e-3, 7.306200e-3], 1.155531),
+    ] {
+        let [a, b, c] = principal_moments(&robot, link);
+        let close = |x: f64, y: f64, tol: f64| (x - y).abs() <= tol * y.abs();
+        assert!(close(a + b, c, 1e-9), "{link}: a + b = c: {a} + {b} vs {c}");
+        assert!(close(c, original[2], 1e-6), "{link}: c kept: {c}");
+        assert!(close(a / original[0], scale, 1e-5), "{link}: a {a}");
+        assert!(close(b / original[1], scale, 1e-5), "{link}: b {b}");
+        assert!(
+            robot
+                .notes
+                .iter()
+                .any(|n| n.contains(&format!("{link:?}: inertia balanced"))),
+            "a note for {link}: {:?}",
+            robot.notes
+        );
+    }
+    // bullet3's TwoJointRobot, unchanged: its two arms miss by 0.8 %.
+    let two = load_urdf_file(
+        &data("others/bullet3/TwoJointRobot_w_fixedJoints.urdf"),
+        &balanced,
+    )
+    .unwrap();
+    assert_eq!(two.notes.len(), 2, "{:?}", two.notes);
+    // A physical inertia is left exactly as it was.
+    let p = Params::default();
+    let plain = load_urdf_str(&generate_urdf(&p), "<g>", &LoadOptions::default()).unwrap();
+    let repaired = load_urdf_str(&generate_urdf(&p), "<g>", &balanced).unwrap();
+    assert!(repaired.notes.is_empty(), "{:?}", repaired.notes);
+    for link in &plain.links {
+        let moments = principal_moments(&plain, &link.name);
+        assert_eq!(
+            moments,
+            principal_moments(&repaired, &link.name),
+            "{}",
+            link.name
+        );
+    }
+}

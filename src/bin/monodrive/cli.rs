@@ -307,9 +307,15 @@ pub(crate) struct LoadArgs {
     pub(crate) meshes: MeshArgs,
 }
 
-/// Whether a URDF's root link floats.
+/// Whether a URDF's root link floats, and whether its inertias are repaired.
 #[derive(Args)]
 pub(crate) struct BaseArgs {
+    /// Repair an inertia whose principal moments a ≤ b ≤ c break the triangle
+    /// inequality a + b ≥ c (CAD exports often miss by under 1 %): the two
+    /// smaller are scaled up to a + b = c, about the same axes, and a note
+    /// says what changed. MuJoCo's `balanceinertia`, opt-in as there.
+    #[arg(long)]
+    pub(crate) balance_inertia: bool,
     /// Attach the root link to the world. By default it is fixed when it is
     /// named `world` or has no mass (the ROS and PyBullet convention), and
     /// floats otherwise.

@@ -462,7 +462,7 @@ fn check_inertial(link: &urdf_rs::Link) -> Result<(), String> {
         moments.sort_by(f64::total_cmp);
         if moments[0] + moments[1] < moments[2] * (1.0 - 1e-9) {
             return Err(format!(
-                "<inertia ixx={} ixy={} ixz={} iyy={} iyz={} izz={}>: principal moments {:.6e}, {:.6e}, {:.6e} break the triangle inequality (a + b ≥ c); expected a rigid body's inertia",
+                "<inertia ixx={} ixy={} ixz={} iyy={} iyz={} izz={}>: principal moments {:.6e}, {:.6e}, {:.6e} break the triangle inequality (a + b ≥ c); expected a rigid body's inertia (--balance-inertia, or balance_inertia = true in a scenario, scales the two smaller up to a + b = c)",
                 t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz, moments[0], moments[1], moments[2]
             ));
         }

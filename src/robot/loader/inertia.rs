@@ -97,3 +97,41 @@ pub(super) fn principal_mass_properties(
 pub(super) fn urdf_pose(origin: &urdf_rs::Pose) -> Pose {
     Pose::from_parts(Vector::from_array(origin.xyz.0), rpy_rotation(origin.rpy.0))
 }
+
+/// `--balance-inertia` (MuJoCo's `balanceinertia`, the repair chosen
+/// differently): each link whose principal moments a ≤ b ≤ c break the
+/// triangle inequality a + b ≥ c gets its two smaller moments scaled up by
+/// c / (a + b), about the same principal axes, so that a + b = c. MuJoCo sets
+/// all three to their mean, which for bullet3's xarm6 link2 multiplies the
+/// smallest moment by 6; this is the smallest proportional change that makes
+/// the body rigid (0.7 % there). Returns one note per link changed.
+pub(super) fn balance_inertias(robot: &mut urdf_rs::Robot) -> Vec<String> {
+    let mut notes = Vec::new();
+    for link in &mut robot.links {
+        let t = &mut link.inertial.inertia;
+        let tensor = nalgebra::Matrix3::from_fn(|r, c| inertia_rows(t)[r][c]);
+        let eigen = tensor.symmetric_eigen();
+        let mut order = [0, 1, 2];
+        order.sort_by(|&i, &j| eigen.eigenvalues[i].total_cmp(&eigen.eigenvalues[j]));
+        let [a, b, c] = order.map(|i| eigen.eigenvalues[i]);
+        let physical = [a, b, c].iter().all(|x| x.is_finite()) && a > 0.0;
+        if link.inertial.mass.value <= 0.0 || !physical || a + b >= c {
+            continue;
+        }
+        let scale = c / (a + b);
+        let mut moments = eigen.eigenvalues;
+        moments[order[0]] *= scale;
+        moments[order[1]] *= scale;
+        let v = eigen.eigenvectors;
+        let m = v * nalgebra::Matrix3::from_diagonal(&moments) * v.transpose();
+        (t.ixx, t.iyy, t.izz) = (m[(0, 0)], m[(1, 1)], m[(2, 2)]);
+        (t.ixy, t.ixz, t.iyz) = (m[(0, 1)], m[(0, 2)], m[(1, 2)]);
+        notes.push(format!(
+            "link {:?}: inertia balanced (--balance-inertia): principal moments {a:.6e}, {b:.6e}, {c:.6e} → {:.6e}, {:.6e}, {c:.6e} (the two smaller × {scale:.6})",
+            link.name,
+            a * scale,
+            b * scale
+        ));
+    }
+    notes
+}

@@ -2,7 +2,7 @@
 //! couplings, springs, damping and friction, in that order.
 
 use super::checks::{check_masses, check_references, cluster_mass, Tree};
-use super::inertia::{link_inertial, principal_mass_properties, urdf_pose};
+use super::inertia::{balance_inertias, link_inertial, principal_mass_properties, urdf_pose};
 use super::loaded::{
     Base, Coupling, JointKind, LoadOptions, LoadedJoint, LoadedLink, LoadedRobot, Spring,
 };
@@ -29,13 +29,20 @@ pub fn load_urdf_file(path: &Path, options: &LoadOptions) -> Result<LoadedRobot,
 pub fn load_urdf_str(text: &str, file: &str, options: &LoadOptions) -> Result<LoadedRobot, Error> {
     let xml = UrdfXml::parse(text, file, options.allow_large)?;
     xml.check_limits()?;
-    let robot = urdf_rs::read_from_string(text).map_err(|e| Error::Urdf {
+    let mut robot = urdf_rs::read_from_string(text).map_err(|e| Error::Urdf {
         file: file.to_string(),
         line: None,
         element: "robot".into(),
         message: format!("not a valid URDF: {e}"),
     })?;
-    build(&robot, &xml, options, &mut MeshSource::new(options))
+    let balanced = match options.balance_inertia {
+        true => balance_inertias(&mut robot),
+        false => Vec::new(),
+    };
+    let mut meshes = MeshSource::new(options);
+    let mut loaded = build(&robot, &xml, options, &mut meshes)?;
+    loaded.notes = meshes.notes().into_iter().chain(balanced).collect();
+    Ok(loaded)
 }
 
 /// Builds the multibody in phases: the checks, the bodies, the joints, then DoF
@@ -69,6 +76,7 @@ fn build(
         couplings: Vec::new(),
         springs: Vec::new(),
         ignored,
+        notes: Vec::new(),
         root,
         name: robot.name.clone(),
     };

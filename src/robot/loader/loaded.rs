@@ -38,6 +38,10 @@ pub struct LoadOptions {
     /// The directory relative mesh filenames are resolved from
     /// ([`load_urdf_file`] sets it to the file's).
     pub urdf_dir: Option<PathBuf>,
+    /// Repair an inertia that breaks the triangle inequality
+    /// (`--balance-inertia`, `balance_inertia = true`; MuJoCo's
+    /// `balanceinertia`), with a note of what changed.
+    pub balance_inertia: bool,
 }
 
 impl Default for LoadOptions {
@@ -49,6 +53,7 @@ impl Default for LoadOptions {
             package_path: Vec::new(),
             mesh_collision: MeshCollision::ConvexHull,
             urdf_dir: None,
+            balance_inertia: false,
         }
     }
 }
@@ -180,6 +185,9 @@ pub struct LoadedRobot {
     pub springs: Vec<Spring>,
     /// What the loader read but does not simulate.
     pub ignored: Vec<String>,
+    /// What the loader inferred or repaired: meshes found beside the URDF,
+    /// balanced inertias.
+    pub notes: Vec<String>,
     /// Index of the root link.
     pub root: usize,
     /// The robot's URDF name.

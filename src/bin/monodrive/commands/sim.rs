@@ -1,6 +1,6 @@
 //! `monodrive sim`: one multibody run on a ramped motor and a held carriage.
 
-use super::urdf::{base, mesh_options};
+use super::urdf::body_options;
 use super::{params, print_json};
 use crate::cli::{Law, SimArgs};
 use monodrive::control::MotorLaw;
@@ -18,8 +18,7 @@ pub(crate) fn run(a: &SimArgs) -> Result<(), Error> {
         Some(path) => {
             let options = LoadOptions {
                 allow_large: a.allow_large,
-                base: base(&a.base),
-                ..mesh_options(&a.meshes)
+                ..body_options(&a.base, &a.meshes)
             };
             match Robot::from_file(path, options.clone(), Params::default().g) {
                 Err(Error::NotMonodrive { message, .. }) => {
@@ -90,6 +89,9 @@ fn passive(a: &SimArgs, path: &Path, mut options: LoadOptions, why: &str) -> Res
     let file = path.display().to_string();
     options.urdf_dir = path.parent().map(Path::to_path_buf);
     let loaded = load_urdf_str(&urdf, &file, &options)?;
+    for note in &loaded.notes {
+        eprintln!("note: {note}");
+    }
     println!("{file} is not a monodrive robot ({why}): it runs passively");
     let g = Params::default().g;
     let run = simulate_passive(

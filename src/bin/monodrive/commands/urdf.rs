@@ -29,13 +29,22 @@ pub(crate) fn run(check: Option<UrdfCommand>, robot: &RobotArgs) -> Result<(), E
 fn load_options(a: &LoadArgs) -> LoadOptions {
     LoadOptions {
         allow_large: a.allow_large,
-        base: base(&a.base),
-        ..mesh_options(&a.meshes)
+        ..body_options(&a.base, &a.meshes)
+    }
+}
+
+/// The loader's options from `--fixed-base`/`--floating-base`,
+/// `--balance-inertia` and the mesh flags.
+pub(crate) fn body_options(b: &BaseArgs, meshes: &MeshArgs) -> LoadOptions {
+    LoadOptions {
+        base: base(b),
+        balance_inertia: b.balance_inertia,
+        ..mesh_options(meshes)
     }
 }
 
 /// `--fixed-base` / `--floating-base`.
-pub(crate) fn base(a: &BaseArgs) -> Base {
+fn base(a: &BaseArgs) -> Base {
     match (a.fixed_base, a.floating_base) {
         (true, _) => Base::Fixed,
         (_, true) => Base::Floating,
