@@ -19,12 +19,16 @@
 //!
 //! Metadata records `scenario`, `parameters`, `verdicts`; attachments: the URDF and the scenario file.
 
+mod channels;
 pub mod framing;
 pub mod inspect;
 pub mod links;
+pub mod live;
 pub mod scene;
 mod topics;
 mod write;
 
 pub use topics::{error_topic, ghost_frame, state_topic, Errors, RobotDescription, EPOCH_NS};
-pub use write::{log_writer, write_job, write_passive, write_recording, write_sim, Recording};
+pub use write::{
+    job_recording, log_writer, write_job, write_passive, write_recording, write_sim, Recording,
+};

@@ -8,7 +8,7 @@ use crate::state::State;
 pub const EPOCH_NS: u64 = 1_767_225_600_000_000_000;
 
 /// The URDF text, as `std_msgs/String`-shaped viewers expect (`data`).
-#[derive(foxglove::Encode)]
+#[derive(Clone, foxglove::Encode)]
 pub struct RobotDescription {
     /// The URDF.
     pub data: String,

@@ -3,17 +3,17 @@
 //! attachments) to one MCAP file, atomically. A validation job's log and a
 //! `monodrive sim` run's are both recordings.
 
-use super::{error_topic, scene, state_topic, Errors, RobotDescription, EPOCH_NS};
+use super::channels::{log_recording, Channels};
+use super::EPOCH_NS;
 use crate::error::Error;
 use crate::multibody::Settings;
 use crate::robot::{Description, LoadOptions, Robot};
 use crate::run::{Outcome, Trajectory};
 use crate::run::{PassiveRun, SimRequest, SimRun};
 use crate::scenario::RunId;
-use crate::state::State;
 use crate::validate::JobOutput;
-use foxglove::messages::{log::Level, FrameTransforms, Log, SceneEntity, SceneUpdate};
-use foxglove::{Channel, Context, McapAttachment, McapCompression, McapWriteOptions};
+use foxglove::messages::log::Level;
+use foxglove::{Context, McapAttachment, McapCompression, McapWriteOptions};
 use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -55,9 +55,16 @@ pub fn log_writer(
 /// log or the complete new one); nothing for a job that made no robot (its
 /// report says why).
 pub fn write_job(path: &Path, out: &JobOutput) -> Result<(), Error> {
-    let Some(robot) = &out.robot else {
-        return Ok(());
-    };
+    match job_recording(out) {
+        Some(recording) => write_recording(path, &recording),
+        None => Ok(()),
+    }
+}
+
+/// A validation job's recording: its runs, what ran with what, the
+/// verdicts, its scenario file attached; None for a job that made no robot.
+pub fn job_recording(out: &JobOutput) -> Option<Recording<'_>> {
+    let robot = out.robot.as_ref()?;
     let s = &out.job.scenario;
     let runs: Vec<String> = out.trajectories.iter().map(|t| t.run.name()).collect();
     let (closing, verdicts) = verdict_lines(out);
@@ -81,7 +88,7 @@ pub fn write_job(path: &Path, out: &JobOutput) -> Result<(), Error> {
         .file_name()
         .and_then(|f| f.to_str())
         .unwrap_or("scenario.toml");
-    let recording = Recording {
+    Some(Recording {
         urdf: &robot.urdf,
         options: &robot.options,
         description: Some(&robot.description),
@@ -103,8 +110,7 @@ pub fn write_job(path: &Path, out: &JobOutput) -> Result<(), Error> {
             "application/toml",
             out.job.source.as_bytes(),
         )],
-    };
-    write_recording(path, &recording)
+    })
 }
 
 /// Writes a `monodrive sim` run's log to `path`: the multibody's frames and
@@ -116,41 +122,63 @@ pub fn write_sim(
     request: &SimRequest,
     run: &SimRun,
 ) -> Result<(), Error> {
-    let trajectory = Trajectory {
+    let trajectory = [Trajectory {
         run: RunId::Multibody,
         samples: run.samples.clone(),
         links: run.links.clone(),
         outcome: Outcome::Finished,
         wall_seconds: 0.0,
-    };
-    let law = serde_json::to_string(&request.law).unwrap_or_default();
-    let drive = format!(
-        "sim of {}: carriage held at d = {} m, α_d = {}·(t − {:.3} s) rad, motor law {law}, dt = {} s",
-        robot.file, request.d, request.alpha_rate, run.drive_start, request.settings.dt
-    );
+    }];
     let summary = run.to_string();
+    let recording = sim_recording(robot, request, &trajectory, Some(run.drive_start));
+    write_recording(
+        path,
+        &Recording {
+            closing: closing(&summary),
+            ..recording
+        },
+    )
+}
+
+/// A `monodrive sim` run's recording, without its closing lines:
+/// `trajectories` (the multibody's), the request at the start (the drive's
+/// start when known) and as the `sim` metadata.
+pub(super) fn sim_recording<'a>(
+    robot: &'a Robot,
+    request: &SimRequest,
+    trajectories: &'a [Trajectory],
+    drive_start: Option<f64>,
+) -> Recording<'a> {
+    let law = serde_json::to_string(&request.law).unwrap_or_default();
+    let start = drive_start.map_or("t_drive".into(), |t| format!("{t:.3} s"));
+    let drive = format!(
+        "sim of {}: carriage held at d = {} m, α_d = {}·(t − {start}) rad, motor law {law}, dt = {} s",
+        robot.file, request.d, request.alpha_rate, request.settings.dt
+    );
     let metadata = with_version([
         ("urdf", robot.file.clone()),
         ("d", request.d.to_string()),
         ("alpha_rate", request.alpha_rate.to_string()),
-        ("drive_start", run.drive_start.to_string()),
+        (
+            "drive_start",
+            drive_start.map_or(String::new(), |t| t.to_string()),
+        ),
         ("duration", request.duration.to_string()),
         ("law", law),
         ("dt", request.settings.dt.to_string()),
         ("g", robot.g.to_string()),
     ]);
-    let recording = Recording {
+    Recording {
         urdf: &robot.urdf,
         options: &robot.options,
         description: Some(&robot.description),
-        trajectories: std::slice::from_ref(&trajectory),
+        trajectories,
         slope: request.settings.slope,
         preamble: vec![drive],
-        closing: closing(&summary),
+        closing: Vec::new(),
         metadata: vec![("sim", metadata)],
         attachments: Vec::new(),
-    };
-    write_recording(path, &recording)
+    }
 }
 
 /// Writes a passive run of any URDF (`urdf`, loaded from `file` with
@@ -196,7 +224,7 @@ pub fn write_passive(
 }
 
 /// A run summary's lines, each an info line for the end of the log.
-fn closing(summary: &str) -> Vec<(Level, String)> {
+pub(super) fn closing(summary: &str) -> Vec<(Level, String)> {
     summary
         .lines()
         .map(|l| (Level::Info, l.to_string()))
@@ -258,11 +286,6 @@ fn error_chain(e: &dyn std::error::Error) -> String {
     text
 }
 
-/// Log time of simulated time `t` \[ns\].
-fn at(t: f64) -> u64 {
-    EPOCH_NS + (t * 1e9).round() as u64
-}
-
 /// Writes `recording` to `path` (replacing it atomically: a reader sees the
 /// old file or the complete new one).
 pub fn write_recording(path: &Path, recording: &Recording) -> Result<(), Error> {
@@ -281,63 +304,8 @@ pub fn write_recording(path: &Path, recording: &Recording) -> Result<(), Error> 
         .mcap_writer_with_options(options)
         .create(file)
         .map_err(fox)?;
-    let channels = Channels::new(&ctx, recording.trajectories);
-    channels.description.log_with_time(
-        &RobotDescription {
-            data: recording.urdf.to_string(),
-        },
-        at(0.0),
-    );
-    for line in &recording.preamble {
-        channels.log(0.0, Level::Info, line.clone());
-    }
-    let (links, notes) = super::links::link_entities(
-        recording.urdf,
-        recording.options,
-        scene::stamp(EPOCH_NS, 0.0),
-    )?;
-    for note in notes {
-        channels.log(0.0, Level::Warning, note);
-    }
-    // The static entities once, at the start, each kind on its own topic: a
-    // viewer that seeks shows every topic's last message before the playhead.
-    let update = |entities: Vec<SceneEntity>| SceneUpdate {
-        deletions: Vec::new(),
-        entities,
-    };
-    let statics = update(world_statics(recording.trajectories));
-    channels.paths.log_with_time(&statics, at(0.0));
-    if recording
-        .trajectories
-        .iter()
-        .any(|t| t.run == RunId::Multibody)
-    {
-        channels.mb_scene.log_with_time(&update(links), at(0.0));
-    }
-    write_samples(&channels, recording);
-    let end = recording
-        .trajectories
-        .iter()
-        .filter_map(|t| {
-            t.samples
-                .last()
-                .map(|s| s.t)
-                .or(t.links.times.last().copied())
-        })
-        .fold(0.0, f64::max);
-    for t in recording.trajectories {
-        if let Outcome::Diverged {
-            time: when,
-            message,
-        } = &t.outcome
-        {
-            let line = format!("{} DIVERGED at t = {when:.3} s: {message}", t.run.name());
-            channels.log(*when, Level::Error, line);
-        }
-    }
-    for (level, line) in &recording.closing {
-        channels.log(end, *level, line.clone());
-    }
+    let channels = Channels::new(&ctx, recording.trajectories, None);
+    log_recording(&channels, recording, &mut |_| {})?;
     for (name, record) in &recording.metadata {
         mcap.write_metadata(name, record.clone()).map_err(fox)?;
     }
@@ -359,189 +327,4 @@ pub fn write_recording(path: &Path, recording: &Recording) -> Result<(), Error> 
     mcap.close()
         .map_err(fox)?
         .commit_with(super::framing::sort_summary)
-}
-
-/// The ground under every path (centred on them, at least 0.5 m beyond
-/// them, at most 50 m half-width) and each run's path.
-fn world_statics(trajectories: &[Trajectory]) -> Vec<SceneEntity> {
-    let time = scene::stamp(EPOCH_NS, 0.0);
-    let (mut lo, mut hi) = (
-        (f64::INFINITY, f64::INFINITY),
-        (f64::NEG_INFINITY, f64::NEG_INFINITY),
-    );
-    for s in trajectories.iter().flat_map(|t| &t.samples) {
-        lo = (lo.0.min(s.x), lo.1.min(s.y));
-        hi = (hi.0.max(s.x), hi.1.max(s.y));
-    }
-    let (centre, half) = if lo.0.is_finite() {
-        (
-            ((lo.0 + hi.0) / 2.0, (lo.1 + hi.1) / 2.0),
-            ((hi.0 - lo.0).max(hi.1 - lo.1) / 2.0 + 0.5).min(50.0),
-        )
-    } else {
-        ((0.0, 0.0), 1.0)
-    };
-    let mut statics = vec![scene::ground(centre, half, time)];
-    for tr in trajectories {
-        statics.push(scene::path(&tr.run.name(), &tr.samples, time));
-    }
-    statics
-}
-
-/// A log's channels.
-struct Channels {
-    description: Channel<RobotDescription>,
-    logs: Channel<Log>,
-    world_scene: Channel<SceneUpdate>,
-    /// The ground and the paths, on their own topic: a viewer that seeks
-    /// shows each topic's last message, which on `/scene` is a ghost.
-    paths: Channel<SceneUpdate>,
-    mb_tf: Channel<FrameTransforms>,
-    mb_scene: Channel<SceneUpdate>,
-    reduced_tf: Channel<FrameTransforms>,
-    /// Per trajectory.
-    states: Vec<Channel<State>>,
-    /// Per trajectory: a reduced run's errors, when there is a multibody to compare with.
-    errors: Vec<Option<Channel<Errors>>>,
-}
-
-impl Channels {
-    fn new(ctx: &std::sync::Arc<Context>, trajectories: &[Trajectory]) -> Self {
-        let has_multibody = trajectories.iter().any(|t| t.run == RunId::Multibody);
-        Self {
-            description: ctx.channel_builder("/robot_description").build(),
-            logs: ctx.channel_builder("/log").build(),
-            world_scene: ctx.channel_builder("/scene").build(),
-            paths: ctx.channel_builder("/paths").build(),
-            mb_tf: ctx.channel_builder("/multibody/tf").build(),
-            mb_scene: ctx.channel_builder("/multibody/scene").build(),
-            reduced_tf: ctx.channel_builder("/reduced/tf").build(),
-            states: trajectories
-                .iter()
-                .map(|t| ctx.channel_builder(state_topic(t.run)).build())
-                .collect(),
-            errors: trajectories
-                .iter()
-                .map(|t| {
-                    (t.run != RunId::Multibody && has_multibody)
-                        .then(|| ctx.channel_builder(error_topic(t.run)).build())
-                })
-                .collect(),
-        }
-    }
-
-    /// A `/log` line at simulated time `t`.
-    fn log(&self, t: f64, level: Level, message: String) {
-        self.logs.log_with_time(
-            &Log {
-                timestamp: Some(scene::stamp(EPOCH_NS, t)),
-                level: level as i32,
-                message,
-                name: "monodrive".into(),
-                ..Log::default()
-            },
-            at(t),
-        )
-    }
-}
-
-/// Every sample of every run, in time order: states, errors against the
-/// multibody, the multibody's link frames and the reduced runs' ghosts.
-fn write_samples(channels: &Channels, recording: &Recording) {
-    let trajectories = recording.trajectories;
-    let multibody = trajectories.iter().find(|t| t.run == RunId::Multibody);
-    let reduced: Vec<&Trajectory> = trajectories
-        .iter()
-        .filter(|t| t.run != RunId::Multibody)
-        .collect();
-    let samples = trajectories
-        .iter()
-        .map(|t| t.samples.len().max(t.links.poses.len()))
-        .max()
-        .unwrap_or(0);
-    for k in 0..samples {
-        for (i, tr) in trajectories.iter().enumerate() {
-            let Some(s) = tr.samples.get(k) else { continue };
-            channels.states[i].log_with_time(s, at(s.t));
-            if let (Some(channel), Some(reference)) = (
-                &channels.errors[i],
-                multibody.and_then(|m| m.samples.get(k)),
-            ) {
-                if (reference.t - s.t).abs() < 1e-6 {
-                    channel.log_with_time(&Errors::new(s, reference), at(s.t));
-                }
-            }
-        }
-        if let Some(m) = multibody {
-            write_link_frames(&channels.mb_tf, m, k, recording.slope);
-        }
-        if let Some(description) = recording.description {
-            write_ghosts(channels, description, &reduced, k);
-        }
-    }
-}
-
-/// The multibody's link frames at its sample `k`: world → root, parent → child,
-/// world → [`scene::FOOTPRINT`] (on a slope [`scene::LEVEL`] → world and
-/// level → footprint, so a view that follows the footprint stays level with
-/// gravity and shows the ground inclined).
-fn write_link_frames(channel: &Channel<FrameTransforms>, m: &Trajectory, k: usize, slope: f64) {
-    let (Some(&t), Some(poses)) = (m.links.times.get(k), m.links.poses.get(k)) else {
-        return;
-    };
-    let stamp = scene::stamp(EPOCH_NS, t);
-    let footprint = scene::footprint(m.samples.get(k), &poses[0]);
-    let footprint = if slope == 0.0 {
-        scene::transform(stamp, scene::WORLD, scene::FOOTPRINT, &footprint)
-    } else {
-        let level = scene::on_level(&footprint, slope);
-        scene::transform(stamp, scene::LEVEL, scene::FOOTPRINT, &level)
-    };
-    let transforms = m
-        .links
-        .links
-        .iter()
-        .zip(poses)
-        .map(|((name, parent), pose)| match parent {
-            None => scene::transform(stamp, scene::WORLD, name, pose),
-            Some(p) => scene::transform(
-                stamp,
-                &m.links.links[*p].0,
-                name,
-                &scene::relative(&poses[*p], pose),
-            ),
-        })
-        .chain(std::iter::once(footprint))
-        .chain((slope != 0.0).then(|| scene::level(stamp, slope)))
-        .collect();
-    channel.log_with_time(&FrameTransforms { transforms }, at(t));
-}
-
-/// The reduced runs' frames and ghosts at their sample `k`.
-fn write_ghosts(channels: &Channels, d: &Description, reduced: &[&Trajectory], k: usize) {
-    let present: Vec<(&Trajectory, &State)> = reduced
-        .iter()
-        .filter_map(|t| t.samples.get(k).map(|s| (*t, s)))
-        .collect();
-    let Some(&(_, first)) = present.first() else {
-        return;
-    };
-    let stamp = scene::stamp(EPOCH_NS, first.t);
-    let frame = |t: &Trajectory| super::ghost_frame(t.run);
-    let transforms = present
-        .iter()
-        .map(|(t, s)| scene::transform(stamp, scene::WORLD, &frame(t), &scene::ghost_pose(s)))
-        .collect();
-    channels
-        .reduced_tf
-        .log_with_time(&FrameTransforms { transforms }, at(first.t));
-    let entities = present
-        .iter()
-        .map(|(t, s)| scene::ghost(&t.run.name(), &frame(t), s, d.ls, d.lp, stamp))
-        .collect();
-    let update = SceneUpdate {
-        deletions: Vec::new(),
-        entities,
-    };
-    channels.world_scene.log_with_time(&update, at(first.t));
 }

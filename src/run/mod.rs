@@ -16,6 +16,6 @@ mod trajectory;
 
 pub use dynamic::run_dynamic;
 pub use passive::{simulate_passive, PassiveRun};
-pub use sim::{simulate, SimRequest, SimRun};
+pub use sim::{simulate, simulate_observed, SimRequest, SimRun};
 pub use statics::{run_static_multibody, solve_static, StaticPoint};
 pub use trajectory::{Outcome, Trajectory};

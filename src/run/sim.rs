@@ -188,6 +188,16 @@ impl std::fmt::Display for SimRun {
 /// Runs `robot` as `request` asks (its `allow_large` lifts the step cap; the
 /// URDF's own caps are the robot's load options).
 pub fn simulate(robot: &Robot, request: &SimRequest) -> Result<SimRun, Error> {
+    simulate_observed(robot, request, |_, _| {})
+}
+
+/// As [`simulate`], calling `observe` with each sample and the link track
+/// that ends with it, as the run goes (`sim --live` streams them).
+pub fn simulate_observed(
+    robot: &Robot,
+    request: &SimRequest,
+    mut observe: impl FnMut(&State, &LinkTrack),
+) -> Result<SimRun, Error> {
     let description = &robot.description;
     request.validate(description)?;
     let carriage = CarriagePlan::hold(request.d, description.d_dot);
@@ -216,6 +226,7 @@ pub fn simulate(robot: &Robot, request: &SimRequest) -> Result<SimRun, Error> {
         |sim, s| {
             samples.push(*s);
             links.record(s.t, sim.robot());
+            observe(s, &links);
         },
     )?;
     let summary = summarise(&samples, drive_start, description, robot.g);

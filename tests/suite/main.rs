@@ -11,6 +11,7 @@ mod control;
 mod dynamics;
 mod indicators;
 mod kinetostatics;
+mod live;
 mod meshes;
 mod mujoco;
 mod multibody_energy;

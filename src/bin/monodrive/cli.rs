@@ -199,6 +199,61 @@ pub(crate) struct OutputArgs {
     pub(crate) no_logs: bool,
     #[command(flatten)]
     pub(crate) baseline: BaselineArgs,
+    #[command(flatten)]
+    pub(crate) live: LiveArgs,
+}
+
+/// Serving a run live to Foxglove.
+#[derive(Args)]
+pub(crate) struct LiveArgs {
+    /// Serve the run live over the Foxglove WebSocket protocol at ADDR
+    /// (HOST:PORT; 127.0.0.1:8765 when only --live is given): the same topics
+    /// as the logs, on simulated time. In Foxglove: Open connection → Foxglove
+    /// WebSocket → ws://ADDR.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8765", value_parser = live_addr)]
+    pub(crate) live: Option<std::net::SocketAddr>,
+    /// Simulated seconds per wall second while live, or `max` (as fast as it
+    /// runs). Default: 1 for `sim`, max for `validate` (each job streamed as it finishes).
+    #[arg(long, value_name = "R", requires = "live", value_parser = live_rate)]
+    pub(crate) live_rate: Option<f64>,
+}
+
+impl LiveArgs {
+    /// The live server's options, `default_rate` when `--live-rate` is not
+    /// given (None: as fast as it runs); None without `--live`.
+    pub(crate) fn options(
+        &self,
+        default_rate: Option<f64>,
+    ) -> Option<monodrive::recording::live::LiveOptions> {
+        let rate = self
+            .live_rate
+            .map_or(default_rate, |r| r.is_finite().then_some(r));
+        self.live
+            .map(|addr| monodrive::recording::live::LiveOptions { addr, rate })
+    }
+}
+
+/// `--live ADDR`: HOST:PORT, the host a name or an address.
+fn live_addr(s: &str) -> Result<std::net::SocketAddr, String> {
+    use std::net::ToSocketAddrs;
+    let expected = "expected HOST:PORT, e.g. 127.0.0.1:8765 or localhost:0 (any free port)";
+    let mut addrs = s
+        .to_socket_addrs()
+        .map_err(|e| format!("`{s}`: {e}; {expected}"))?;
+    addrs
+        .next()
+        .ok_or_else(|| format!("`{s}` names no address; {expected}"))
+}
+
+/// `--live-rate R`: a finite R > 0, or `max` (infinite).
+fn live_rate(s: &str) -> Result<f64, String> {
+    if s == "max" {
+        return Ok(f64::INFINITY);
+    }
+    match s.parse::<f64>() {
+        Ok(r) if r.is_finite() && r > 0.0 => Ok(r),
+        _ => Err(format!("`{s}`: expected a finite rate > 0, or max")),
+    }
 }
 
 #[derive(Args)]
@@ -443,4 +498,6 @@ pub(crate) struct SimArgs {
     /// geometry, its state, the summary), for Foxglove.
     #[arg(long, value_name = "FILE.mcap")]
     pub(crate) log: Option<PathBuf>,
+    #[command(flatten)]
+    pub(crate) live: LiveArgs,
 }

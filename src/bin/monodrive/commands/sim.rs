@@ -6,6 +6,7 @@ use crate::cli::{Law, SimArgs};
 use monodrive::control::MotorLaw;
 use monodrive::multibody::Settings;
 use monodrive::params::Params;
+use monodrive::recording::live;
 use monodrive::robot::{load_urdf_str, LoadOptions, Robot};
 use monodrive::run::{simulate, simulate_passive, SimRequest};
 use monodrive::Error;
@@ -43,7 +44,15 @@ pub(crate) fn run(a: &SimArgs) -> Result<(), Error> {
         ..SimRequest::default()
     };
     request.settings = settings(a);
-    let run = simulate(&robot, &request)?;
+    let live = a
+        .live
+        .options(Some(1.0))
+        .map(|o| live::start(&o))
+        .transpose()?;
+    let run = match &live {
+        Some(live) => live::simulate_live(live, &robot, &request)?,
+        None => simulate(&robot, &request)?,
+    };
     if let Some(path) = &a.samples {
         let json = run.samples_json(&robot, &request).to_string();
         monodrive::output::write_atomically(path, json.as_bytes())?;
@@ -55,6 +64,9 @@ pub(crate) fn run(a: &SimArgs) -> Result<(), Error> {
         print_json(&run.summary);
     } else {
         print!("{run}");
+    }
+    if let Some(live) = live {
+        eprintln!("{}", live.stop());
     }
     Ok(())
 }
@@ -71,6 +83,15 @@ fn settings(a: &SimArgs) -> Settings {
 /// Runs a URDF that is not a monodrive robot (`why`) passively, logs it if
 /// asked, and prints what happened.
 fn passive(a: &SimArgs, path: &Path, mut options: LoadOptions, why: &str) -> Result<(), Error> {
+    if a.live.live.is_some() {
+        return Err(Error::Argument {
+            flag: "--live",
+            value: path.display().to_string(),
+            message: format!(
+                "streams a monodrive robot's run, and this URDF runs passively ({why})"
+            ),
+        });
+    }
     if a.samples.is_some() || a.json {
         return Err(Error::Argument {
             flag: "--urdf",

@@ -3,11 +3,12 @@
 use super::Outcome;
 use crate::cli::{BaselineArgs, MergeArgs, OutputArgs};
 use monodrive::output::{OutputLock, Staging};
+use monodrive::recording::live;
 use monodrive::validate::shard::{self, JobKey, Shard, ShardResult};
 use monodrive::validate::{self, JobRecord};
 use monodrive::{scenario, Error};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use std::sync::Arc;
 
 /// Runs `jobs` (with `shard`, only its share) with `--out` locked, prints the
@@ -34,7 +35,27 @@ pub(crate) fn run(
         .as_deref()
         .map(monodrive::recording::log_writer)
         .transpose()?;
-    let after_each = writer.as_ref().map(|w| w as validate::AfterJob);
+    let live = output
+        .live
+        .options(None)
+        .map(|o| live::start(&o))
+        .transpose()?;
+    let streamed = AtomicU32::new(0);
+    let total = u32::try_from(selected.len()).unwrap_or(u32::MAX);
+    let after = |out: &validate::JobOutput| -> Result<(), Error> {
+        if let Some(write) = &writer {
+            write(out)?;
+        }
+        match (&live, monodrive::recording::job_recording(out)) {
+            (Some(live), Some(recording)) => {
+                let done = streamed.fetch_add(1, Ordering::Relaxed);
+                let job = out.report.name.clone();
+                live.stream(&recording, live::LiveStatus { job, done, total })
+            }
+            _ => Ok(()),
+        }
+    };
+    let after_each = (writer.is_some() || live.is_some()).then_some(&after as validate::AfterJob);
     let finished =
         validate::validate_until(&selected, output.jobs, !output.quiet, after_each, &stop)?;
     let not_run: Vec<String> = selected
@@ -43,6 +64,9 @@ pub(crate) fn run(
         .filter(|(_, o)| o.is_none())
         .map(|(j, _)| j.name.clone())
         .collect();
+    if let Some(live) = live {
+        eprintln!("{}", live.stop());
+    }
     let (indices, outputs): (Vec<usize>, Vec<validate::JobOutput>) = mine
         .into_iter()
         .zip(finished)
