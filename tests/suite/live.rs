@@ -13,13 +13,18 @@ use std::time::{Duration, Instant};
 use tungstenite::client::IntoClientRequest;
 use tungstenite::{Message, WebSocket};
 
-/// Starts `monodrive sim --live 127.0.0.1:0 ARGS…` and returns it with the
+/// Starts `monodrive sim ARGS… --live 127.0.0.1:0` and returns it with the
 /// port it serves on (read from its stderr's `live: serving on …` line) and
 /// the rest of its stderr, once it exits.
 fn start_live_sim(args: &[&str]) -> (Child, u16, std::thread::JoinHandle<String>) {
+    start_live(&[&["sim"], args].concat())
+}
+
+/// Starts `monodrive ARGS… --live 127.0.0.1:0`, as [`start_live_sim`].
+fn start_live(args: &[&str]) -> (Child, u16, std::thread::JoinHandle<String>) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_monodrive"))
-        .args(["sim", "--live", "127.0.0.1:0"])
         .args(args)
+        .args(["--live", "127.0.0.1:0"])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -59,10 +64,9 @@ fn connect(stream: TcpStream, port: u16) -> WebSocket<TcpStream> {
     let mut request = format!("ws://127.0.0.1:{port}")
         .into_client_request()
         .unwrap();
-    request.headers_mut().insert(
-        "Sec-WebSocket-Protocol",
-        "foxglove.sdk.v1".parse().unwrap(),
-    );
+    request
+        .headers_mut()
+        .insert("Sec-WebSocket-Protocol", "foxglove.sdk.v1".parse().unwrap());
     let (socket, response) = tungstenite::client(request, stream).unwrap();
     assert_eq!(
         response.headers()["Sec-WebSocket-Protocol"],
@@ -116,6 +120,8 @@ fn subscribe_all(
 /// What a client heard until the server closed.
 #[derive(Default)]
 struct Heard {
+    /// The jobs `/live/status` named, in order.
+    jobs: Vec<String>,
     /// Decoded messages per topic.
     decoded: BTreeMap<String, u64>,
     /// Server time broadcasts \[ns\], in order.
@@ -148,6 +154,11 @@ fn listen(socket: &mut WebSocket<TcpStream>) -> Heard {
                     let c = &channels[&id];
                     let decoded = decode(&c.schema, &c.encoding, &bytes[13..]);
                     assert!(decoded.is_ok(), "{}: {decoded:?}", c.topic);
+                    if c.topic == "/live/status" {
+                        let status = decoded.unwrap().unwrap();
+                        let job = status.get_field_by_name("job").unwrap();
+                        heard.jobs.push(job.as_str().unwrap().to_string());
+                    }
                     *heard.decoded.entry(c.topic.clone()).or_default() += 1;
                     heard.first.entry(c.topic.clone()).or_insert(time);
                 }
@@ -251,4 +262,115 @@ fn a_stalled_client_does_not_slow_a_paced_run() {
         wall > 0.9 * paced && wall < 1.05 * paced + 0.5,
         "wall {wall:.2} s against a paced {paced:.2} s"
     );
+}
+
+/// `monodrive ARGS…`: exit code and stderr.
+fn monodrive(args: &[&str]) -> (Option<i32>, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_monodrive"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+#[test]
+fn bad_live_arguments_and_a_taken_port_are_errors_that_name_the_flag() {
+    let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = taken.local_addr().unwrap().to_string();
+    let (code, stderr) = monodrive(&["sim", "--duration", "0.1", "--live", &addr]);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(
+        stderr.contains("--live")
+            && stderr.contains(&addr)
+            && stderr.contains("cannot serve there"),
+        "{stderr}"
+    );
+    for (args, says) in [
+        (
+            vec!["--live", "no-such-host.invalid:1"],
+            "expected HOST:PORT",
+        ),
+        (vec!["--live", "127.0.0.1"], "expected HOST:PORT"),
+        (
+            vec!["--live", "127.0.0.1:0", "--live-rate", "0"],
+            "expected a finite rate > 0, or max",
+        ),
+        (
+            vec!["--live", "127.0.0.1:0", "--live-rate", "inf"],
+            "expected a finite rate > 0, or max",
+        ),
+        (vec!["--live-rate", "2"], "--live"),
+    ] {
+        let mut all = vec!["sim", "--duration", "0.1"];
+        all.extend(&args);
+        let (code, stderr) = monodrive(&all);
+        assert_eq!(code, Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(says), "{args:?}: {stderr}");
+    }
+}
+
+#[test]
+fn clients_speaking_garbage_change_nothing_in_the_run() {
+    let (mut child, port, stderr) = start_live_sim(&["--duration", "1", "--json"]);
+    let addr = SocketAddr::from(([127, 0, 0, 1], port));
+    // Not HTTP at all, then a WebSocket client sending nonsense and a bad subscription.
+    let mut raw = TcpStream::connect(addr).unwrap();
+    let _ = std::io::Write::write_all(&mut raw, b"\x00\xffnot a websocket handshake\r\n\r\n");
+    let mut socket = connect(TcpStream::connect(addr).unwrap(), port);
+    for junk in [
+        Message::text("{not json"),
+        Message::text(r#"{"op":"subscribe","subscriptions":[{"id":1,"channelId":999999}]}"#),
+        Message::binary(vec![0xff; 64]),
+    ] {
+        socket.send(junk).unwrap();
+    }
+    assert!(child.wait().unwrap().success());
+    let stderr = stderr.join().unwrap();
+    assert!(
+        stderr.contains("samples (t = "),
+        "the run ended normally: {stderr}"
+    );
+}
+
+#[test]
+fn validate_live_streams_each_job_with_its_name_on_the_status_topic() {
+    let out = std::env::temp_dir().join(format!("monodrive-live-out-{}", std::process::id()));
+    let (mut child, port, stderr) = start_live(&[
+        "validate",
+        "--quiet",
+        "--jobs",
+        "1",
+        "--scenarios",
+        "tests/data/scenarios/good/small.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "--live-rate",
+        "2",
+    ]);
+    let stream = TcpStream::connect(SocketAddr::from(([127, 0, 0, 1], port))).unwrap();
+    let mut socket = connect(stream, port);
+    let heard = listen(&mut socket);
+    let status = child.wait().unwrap();
+    let stderr = stderr.join().unwrap();
+    assert!(status.success(), "{stderr}");
+    let logs: Vec<_> = std::fs::read_dir(out.join("logs")).unwrap().collect();
+    std::fs::remove_dir_all(&out).unwrap();
+    assert!(!heard.jobs.is_empty(), "no status heard");
+    assert_eq!(
+        heard.jobs.len(),
+        logs.len(),
+        "one status per logged job: {:?}",
+        heard.jobs
+    );
+    for topic in ["/multibody/state", "/multibody/tf", "/paths", "/log"] {
+        assert!(
+            heard.decoded.contains_key(topic),
+            "{topic}: {:?}",
+            heard.decoded.keys()
+        );
+    }
 }
