@@ -10,6 +10,7 @@ mod dynamic_job;
 pub mod envelope;
 pub mod findings;
 pub mod format;
+mod html;
 mod job;
 pub mod ledger;
 pub mod plots;

@@ -1,6 +1,6 @@
 //! The validation report: a summary table for the terminal, `report.json`
-//! (every number) and `report.md` (findings first, then each scenario with
-//! its plots).
+//! (every number), `report.md` (findings first, then each scenario with
+//! its plots) and the same as one page, `report.html` ([`super::html`]).
 
 use super::findings::{self, Findings};
 use super::format::{number, value};
@@ -84,8 +84,8 @@ pub fn draw(dir: &Path, outputs: &[JobOutput], logged: bool) -> Result<Vec<JobRe
         .collect()
 }
 
-/// Writes the validity maps' plots, then `dir/report.json` and `dir/report.md`
-/// last; returns the [`Manifest`] of the run's files: these, the jobs' plots
+/// Writes the validity maps' plots, then `dir/report.json`, `dir/report.md`
+/// and `dir/report.html` last; returns the [`Manifest`] of the run's files: these, the jobs' plots
 /// and the logs of the jobs `logged`. An interrupted run's report says
 /// INTERRUPTED and lists `not_run`, the jobs that never started.
 pub fn write(
@@ -131,13 +131,17 @@ pub fn write(
     };
     let text = serde_json::to_string_pretty(&json).expect("reports serialise");
     write_atomically(&dir.join("report.json"), text.as_bytes())?;
-    let mut md = markdown(records, &findings, wall_seconds);
-    if !not_run.is_empty() {
-        md = interrupted_banner(not_run) + &md;
-    }
+    let banner = match not_run.is_empty() {
+        true => String::new(),
+        false => interrupted_banner(not_run),
+    };
+    let md = banner.clone() + &markdown(records, &findings, wall_seconds);
     write_atomically(&dir.join("report.md"), md.as_bytes())?;
+    let html = super::html::page(records, &findings, wall_seconds, &banner, &plot_dir)?;
+    write_atomically(&dir.join("report.html"), html.as_bytes())?;
     manifest.add("report.json");
     manifest.add("report.md");
+    manifest.add("report.html");
     Ok(manifest)
 }
 
@@ -151,6 +155,40 @@ fn interrupted_banner(not_run: &[String]) -> String {
 }
 
 fn markdown(outputs: &[JobRecord], findings: &Findings, wall: f64) -> String {
+    let mut md = header(outputs, wall);
+    md.push_str(&findings::markdown(findings));
+    let _ = writeln!(md, "## Verdicts\n");
+    let _ = writeln!(
+        md,
+        "| scenario | model | against | verdict | metrics beyond bound |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|");
+    for row in verdict_rows(outputs) {
+        let link = format!("[{}](#{})", row.scenario, anchor(&row.scenario));
+        let _ = match &row.error {
+            Some(e) => writeln!(md, "| {link} | – | – | ERROR | {e} |"),
+            None if row.expected => writeln!(
+                md,
+                "| {link} | {} | {} | {} | {} |",
+                row.model, row.against, row.reading, row.beyond
+            ),
+            None => writeln!(
+                md,
+                "| {link} | {} | {} | **{}** ⚠ | {} |",
+                row.model, row.against, row.reading, row.beyond
+            ),
+        };
+    }
+    let _ = writeln!(md, "\n## Scenarios\n");
+    for o in outputs {
+        let _ = writeln!(md, "### {}\n", o.report.name);
+        scenario_body(&mut md, o);
+    }
+    md
+}
+
+/// The report's title and the count that matters.
+pub(super) fn header(outputs: &[JobRecord], wall: f64) -> String {
     let mut md = String::new();
     let tally = super::tally(outputs);
     let _ = writeln!(md, "# monodrive validation report\n");
@@ -166,45 +204,66 @@ fn markdown(outputs: &[JobRecord], findings: &Findings, wall: f64) -> String {
         md,
         "Each claim says which verdict it expects: PASS where a model should agree within its tolerances, FAIL where it is known not to (the thesis' printed formulas failing is a finding, not a bug). So the number that flags a problem is the count of verdicts not as expected.\n"
     );
-    md.push_str(&findings::markdown(findings));
-    let _ = writeln!(md, "## Verdicts\n");
-    let _ = writeln!(
-        md,
-        "| scenario | model | against | verdict | metrics beyond bound |"
-    );
-    let _ = writeln!(md, "|---|---|---|---|---|");
-    for o in outputs {
-        if let Some(e) = &o.report.error {
-            let _ = writeln!(md, "| {} | – | – | – | ERROR | {e} |", o.report.name);
-        }
-        for j in &o.report.judgements {
-            let beyond = j.beyond(value);
-            let reading = if j.verdict.is_expected(j.expected) {
-                j.reading()
-            } else {
-                format!("**{}** ⚠", j.reading())
-            };
-            let _ = writeln!(
-                md,
-                "| [{}](#{}) | {} | {} | {reading} | {} |",
-                o.report.name,
-                anchor(&o.report.name),
-                j.model,
-                j.at.as_ref()
-                    .map_or(j.against.clone(), |at| format!("{} (at {at})", j.against)),
-                beyond.join("; ")
-            );
-        }
-    }
-    let _ = writeln!(md, "\n## Scenarios\n");
-    for o in outputs {
-        scenario_section(&mut md, o);
-    }
     md
 }
 
+/// One row of the verdict table: a claim's verdict, or a job's error.
+pub(super) struct VerdictRow {
+    /// The scenario run.
+    pub(super) scenario: String,
+    pub(super) model: String,
+    /// What it is judged against (and where, for an envelope probe).
+    pub(super) against: String,
+    /// `PASS`, `FAIL`, `INCONCLUSIVE` or `ERROR`.
+    pub(super) verdict: &'static str,
+    /// The verdict as read ("as expected (PASS)", …).
+    pub(super) reading: String,
+    /// Whether the verdict is the one the claim expects.
+    pub(super) expected: bool,
+    /// The metrics beyond their bounds.
+    pub(super) beyond: String,
+    /// The job's error, when it failed to run.
+    pub(super) error: Option<String>,
+}
+
+/// Every claim's row, and a row for each job that failed, in run order.
+pub(super) fn verdict_rows(outputs: &[JobRecord]) -> Vec<VerdictRow> {
+    let mut rows = Vec::new();
+    for o in outputs {
+        let scenario = o.report.name.clone();
+        if let Some(e) = &o.report.error {
+            rows.push(VerdictRow {
+                scenario: scenario.clone(),
+                model: "–".into(),
+                against: "–".into(),
+                verdict: "ERROR",
+                reading: "ERROR".into(),
+                expected: false,
+                beyond: String::new(),
+                error: Some(e.clone()),
+            });
+        }
+        for j in &o.report.judgements {
+            rows.push(VerdictRow {
+                scenario: scenario.clone(),
+                model: j.model.clone(),
+                against: j
+                    .at
+                    .as_ref()
+                    .map_or(j.against.clone(), |at| format!("{} (at {at})", j.against)),
+                verdict: j.verdict.as_str(),
+                reading: j.reading(),
+                expected: j.verdict.is_expected(j.expected),
+                beyond: j.beyond(value).join("; "),
+                error: None,
+            });
+        }
+    }
+    rows
+}
+
 /// The anchor GitHub gives a heading.
-fn anchor(name: &str) -> String {
+pub(super) fn anchor(name: &str) -> String {
     name.chars()
         .filter_map(|c| match c {
             'a'..='z' | '0'..='9' | '-' | '_' => Some(c),
@@ -215,9 +274,10 @@ fn anchor(name: &str) -> String {
         .collect()
 }
 
-fn scenario_section(md: &mut String, o: &JobRecord) {
+/// A scenario run's section below its heading: what it is, its runs, its
+/// claims, its tables and its plots.
+pub(super) fn scenario_body(md: &mut String, o: &JobRecord) {
     let r = &o.report;
-    let _ = writeln!(md, "### {}\n", r.name);
     let _ = writeln!(md, "{} (`{}`)\n", r.thesis, r.file);
     if !r.note.is_empty() {
         let _ = writeln!(md, "{}\n", r.note);

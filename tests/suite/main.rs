@@ -21,6 +21,7 @@ mod passive;
 mod planning;
 mod recording;
 mod reduced_coordinates;
+mod report_html;
 mod rimless;
 mod rolling;
 mod shards;

@@ -130,11 +130,9 @@ fn three_shards_merged_give_the_report_of_one_run() {
         .iter()
         .all(|m| m["cells"].as_array().unwrap().len() == 2));
     assert_eq!(files(&one), files(&merged));
-    // Plots and logs alike, to the byte.
-    for f in files(&one)
-        .iter()
-        .filter(|f| !f.ends_with(".json") && !f.ends_with(".md"))
-    {
+    // Plots and logs alike, to the byte (the reports carry wall times).
+    let report = |f: &str| [".json", ".md", ".html"].iter().any(|e| f.ends_with(e));
+    for f in files(&one).iter().filter(|f| !report(f)) {
         let read = |d: &Path| std::fs::read(d.join(f)).unwrap();
         assert!(read(&one) == read(&merged), "{f} differs");
     }
