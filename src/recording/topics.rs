@@ -56,6 +56,7 @@ pub fn state_topic(run: RunId) -> String {
         RunId::Tracking(None) => "/multibody/tracking/state".into(),
         RunId::MuJoCo => "/mujoco/state".into(),
         RunId::Rimless => "/rimless/state".into(),
+        RunId::Tipping => "/tipping/state".into(),
         other => format!("/reduced/{}/state", other.name()),
     }
 }
@@ -64,7 +65,7 @@ pub fn state_topic(run: RunId) -> String {
 /// second engine's.
 pub fn ghost_frame(run: RunId) -> String {
     match run {
-        RunId::MuJoCo | RunId::Rimless => run.name(),
+        RunId::MuJoCo | RunId::Rimless | RunId::Tipping => run.name(),
         other => format!("reduced/{}", other.name()),
     }
 }

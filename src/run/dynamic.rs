@@ -186,7 +186,9 @@ pub fn run_dynamic(
             progress(1.0);
             (samples, LinkTrack::default(), Outcome::Finished)
         }
-        RunId::Static(_) => unreachable!("static models do not run trajectories"),
+        RunId::Static(_) | RunId::Tipping => {
+            unreachable!("static models and the tipping law run no trajectories")
+        }
     };
     Ok(Trajectory {
         run: id,

@@ -90,6 +90,10 @@ pub const CATALOG: &[(&str, &str)] = &[
         "scenarios/rimless.toml",
         include_str!("../../scenarios/rimless.toml"),
     ),
+    (
+        "scenarios/tipping.toml",
+        include_str!("../../scenarios/tipping.toml"),
+    ),
 ];
 
 /// The jobs of every embedded scenario whose name (or `name[case]`, or

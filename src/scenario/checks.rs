@@ -131,6 +131,45 @@ impl Scenario {
         Ok(())
     }
 
+    /// A claim against `tipping`: a multibody engine's run on a held
+    /// carriage, judged on `tip_gamma_relative` alone (and that metric on no
+    /// other claim).
+    fn check_tipping_claim(
+        &self,
+        field: &dyn Fn(&str) -> String,
+        c: &Comparison,
+    ) -> Result<(), CheckError> {
+        let tipping = c.against == super::run_id::TIPPING;
+        let only = c.tolerances.keys().all(|m| *m == Metric::TipGammaRelative);
+        let any = c.tolerances.contains_key(&Metric::TipGammaRelative);
+        if tipping && !only {
+            return bad(
+                &field("tolerances"),
+                "tip_gamma_relative only, against `tipping`",
+            );
+        }
+        if !tipping && any {
+            return bad(&field("against"), "tipping, for tip_gamma_relative");
+        }
+        if tipping && !(c.model == RunId::Multibody.name() || c.model == super::run_id::MUJOCO) {
+            return bad(
+                &field("model"),
+                "multibody or mujoco against `tipping`: the law reads the run's measured stance",
+            );
+        }
+        let held = self
+            .dynamic
+            .as_ref()
+            .is_some_and(|d| matches!(d.carriage, CarriageSpec::Hold { .. }));
+        if tipping && !held {
+            return bad(
+                "dynamic.carriage.kind",
+                "\"hold\" for a claim against `tipping`: its law reads where the carriage stands",
+            );
+        }
+        Ok(())
+    }
+
     /// Claim `i` (`[[compare]]` number i + 1): run names that exist for the
     /// scenario's kind, tolerances of its kind's metrics.
     fn check_claim(&self, i: usize, c: &Comparison, kinetostatic: bool) -> Result<(), CheckError> {
@@ -138,7 +177,7 @@ impl Scenario {
         let names = if kinetostatic {
             "multibody, exact, two_feet, as_printed, derived, or thesis"
         } else {
-            "multibody, multibody/V, V, V/perfect, multibody/tracking, V/tracking, mujoco or rimless, with V one of as_printed, derived, calibrated"
+            "multibody, multibody/V, V, V/perfect, multibody/tracking, V/tracking, mujoco, rimless or tipping, with V one of as_printed, derived, calibrated"
         };
         let thesis = kinetostatic && c.model == THESIS;
         if !thesis && RunId::parse(&c.model, kinetostatic).is_none() {
@@ -153,6 +192,7 @@ impl Scenario {
         if c.tolerances.is_empty() {
             return bad(&field("tolerances"), "at least one metric bound");
         }
+        self.check_tipping_claim(&field, c)?;
         let sloped = self.dynamic.as_ref().is_some_and(|d| d.slope != 0.0);
         let reduced = [&c.model, &c.against]
             .into_iter()
@@ -175,7 +215,7 @@ impl Scenario {
                 } else if kinetostatic {
                     "a kinetostatic metric (r1_max, r2_max, height_max, beta_max, load_relative_max)".to_string()
                 } else {
-                    "a trajectory metric (position_*, heading_*, speed_relative, landing_ratio_relative, landing_rate_relative, goal_miss, goal_heading, phi_rms, gamma_rms, r1_rms, r2_rms, path_length_relative, turning_radius_relative)".to_string()
+                    "a trajectory metric (position_*, heading_*, speed_relative, landing_ratio_relative, landing_rate_relative, tip_gamma_relative, goal_miss, goal_heading, phi_rms, gamma_rms, r1_rms, r2_rms, path_length_relative, turning_radius_relative)".to_string()
                 };
                 return bad(&field(&format!("tolerances.{}", m.name())), &expected);
             }

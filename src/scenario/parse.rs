@@ -291,6 +291,7 @@ impl Scenario {
             .claims()
             .iter()
             .flat_map(|c| std::iter::once(c.model).chain(c.against))
+            .filter(|r| *r != RunId::Tipping)
             .collect();
         runs.sort();
         runs.dedup();

@@ -10,6 +10,9 @@ pub const MUJOCO: &str = "mujoco";
 /// The rigid rimless wheel's run name ([`crate::rimless`]).
 pub const RIMLESS: &str = "rimless";
 
+/// The quasi-static tipping law's name ([`crate::tipping`]).
+pub const TIPPING: &str = "tipping";
+
 /// A run in a scenario: the multibody, a reduced variant (with `/perfect`,
 /// the same variant on perfect carriage steps), or a kinetostatic solution.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -37,6 +40,10 @@ pub enum RunId {
     /// The rigid rimless wheel of the robot on the scenario's slope, from its
     /// start rate ([`crate::rimless`]): the closed forms' own trajectory.
     Rimless,
+    /// The quasi-static tipping law on the statics of the judged run's own
+    /// stance as it tips ([`crate::tipping`]): no trajectory of its own, so
+    /// a claim against it is judged on `tip_gamma_relative` only.
+    Tipping,
 }
 
 impl RunId {
@@ -64,6 +71,7 @@ impl RunId {
             RunId::Static(m) => m.as_str().into(),
             RunId::MuJoCo => MUJOCO.into(),
             RunId::Rimless => RIMLESS.into(),
+            RunId::Tipping => TIPPING.into(),
         }
     }
 
@@ -78,6 +86,9 @@ impl RunId {
         }
         if s == RIMLESS && !kinetostatic {
             return Some(RunId::Rimless);
+        }
+        if s == TIPPING && !kinetostatic {
+            return Some(RunId::Tipping);
         }
         if kinetostatic {
             return StaticModel::ALL
@@ -180,6 +191,7 @@ impl RunId {
             RunId::Static(StaticModel::Derived) => Self::DERIVED.colour(),
             RunId::MuJoCo => [0x6a, 0x3d, 0x9a],
             RunId::Rimless => [0x17, 0xbe, 0xcf],
+            RunId::Tipping => GREY,
         }
     }
 }

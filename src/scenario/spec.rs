@@ -357,6 +357,11 @@ pub enum Metric {
     /// The mean ω⁻, the rate just before a landing, over the second half of
     /// the run, relative to the reference's \[-\].
     LandingRateRelative,
+    /// Against `tipping`: |γ_tip − γ_law| / γ_law, the pendulum angle at the
+    /// run's first tip onto its next feet ([`crate::tipping::first_tip`])
+    /// against the quasi-static law on the stance it stood on then
+    /// ([`crate::tipping::tipping_gamma`]) \[-\].
+    TipGammaRelative,
     /// Distance between the two runs' end points, each at its own end: where
     /// a plan's commands finish, or a tracker is done (the goal miss) \[m\].
     GoalMiss,

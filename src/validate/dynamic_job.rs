@@ -1,7 +1,7 @@
 //! A dynamic scenario's job: every model run over the job's start phases,
 //! each run's report, and the claims judged over the ensemble.
 
-use super::compare::{diverged, trajectory_metrics, Judgement, RunFigures};
+use super::compare::{diverged, tipping_metrics, trajectory_metrics, Judgement, RunFigures};
 use super::{ledger, Curves, JobReport, RunReport};
 use crate::error::Error;
 use crate::motion::Pose;
@@ -109,7 +109,13 @@ pub(super) fn run_dynamic_job(
         let (mut metrics, mut any_diverged) = (Vec::new(), false);
         for member in &members {
             let by_id = |id: RunId| member.iter().find(|t| t.run == id).expect("every run ran");
-            let (a, b) = (by_id(claim.model), by_id(against));
+            let a = by_id(claim.model);
+            if against == RunId::Tipping {
+                metrics.push(tipping_metrics(a, &robot.description, spec, turn_from));
+                any_diverged |= diverged(a);
+                continue;
+            }
+            let b = by_id(against);
             metrics.push(trajectory_metrics(a, b, turn_from, feet));
             any_diverged |= diverged(a) || diverged(b);
         }

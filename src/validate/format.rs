@@ -56,6 +56,7 @@ pub fn value(metric: Metric, x: f64) -> String {
         | Metric::SpeedRelative
         | Metric::LandingRatioRelative
         | Metric::LandingRateRelative
+        | Metric::TipGammaRelative
         | Metric::PositionFinalRelative
         | Metric::PathLengthRelative
         | Metric::TurningRadiusRelative

@@ -76,7 +76,9 @@ pub(super) fn calibrated_if_needed(mut robot: Robot, job: &Job) -> Result<Robot,
         }
         // The tracker plans on, and inverts, calibrated's steering.
         RunId::Tracking(_) => true,
-        RunId::Multibody | RunId::Static(_) | RunId::MuJoCo | RunId::Rimless => false,
+        RunId::Multibody | RunId::Static(_) | RunId::MuJoCo | RunId::Rimless | RunId::Tipping => {
+            false
+        }
     });
     if needs {
         let rate = match job.scenario.dynamic.as_ref().map(|d| &d.alpha) {

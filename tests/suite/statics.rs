@@ -198,3 +198,31 @@ fn a_slowly_swung_pendulum_tips_the_robot_where_its_weight_leaves_the_front_feet
         previous = tip.gamma;
     }
 }
+
+#[test]
+fn the_catalogs_tipping_claim_judges_the_measured_tip_against_the_law() {
+    // scenarios/tipping.toml's d = 0.3 cell, where the slanted front line
+    // puts the law furthest from the level stance's: the claim reads the
+    // first tip of the run and the law on its stance (0.39 % here).
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/tipping.toml"),
+    )
+    .unwrap();
+    let jobs = monodrive::scenario::Scenario::parse(&text, "tipping.toml").unwrap();
+    let job = jobs.iter().find(|j| j.name == "tipping[d-0.3]").unwrap();
+    let out = monodrive::validate::run_job(job, &|_| {});
+    let judgement = &out.report.judgements[0];
+    let relative = judgement.metrics[&monodrive::scenario::Metric::TipGammaRelative];
+    assert!(relative < 0.01, "{relative}");
+    assert_eq!(judgement.verdict.as_str(), "PASS");
+    // The law must see the carriage: with it taken as centred, it is off by over 10 %.
+    let (robot, tip) = tipping_run(0.3);
+    let wrong =
+        monodrive::tipping::tipping_gamma(&robot.description, 0.0, (tip.q1, tip.q2), tip.phi)
+            .unwrap();
+    assert!(
+        (tip.gamma / wrong - 1.0).abs() > 0.1,
+        "{} vs {wrong}",
+        tip.gamma
+    );
+}
