@@ -25,7 +25,7 @@ pub use envelope::{EnvelopeSpec, Scale, Search};
 pub use job::{file_stem, Claim, Job};
 pub use parse::Options;
 pub(crate) use parse::MAX_SCENARIO_BYTES;
-pub use run_id::{run_colour, RunId, MUJOCO};
+pub use run_id::{run_colour, RunId, MUJOCO, RIMLESS, TIPPING};
 pub use spec::{
     CarriageSpec, Comparison, DynamicSpec, Expected, Metric, Quantity, ReducedKind, Scenario,
     StaticSpec, ThesisRange, THESIS,

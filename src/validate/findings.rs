@@ -159,6 +159,8 @@ pub struct Findings {
     pub boundaries: Vec<super::envelope::BoundaryFinding>,
     /// The assumption ledger.
     pub ledger: super::ledger::LedgerFinding,
+    /// Both engines against the closed forms (the rimless wheel, tipping).
+    pub closed_forms: Vec<super::closed_forms::ClosedFormFinding>,
 }
 
 /// The judgement of `model` against the multibody.
@@ -242,6 +244,7 @@ pub fn findings(outputs: &[JobRecord]) -> Findings {
         maps: maps(outputs),
         ledger: super::ledger::finding(outputs, edge_ledger(&boundaries)),
         boundaries,
+        closed_forms: super::closed_forms::closed_forms(outputs),
     }
 }
 
@@ -506,6 +509,7 @@ pub fn markdown(f: &Findings) -> String {
     }
     plans_markdown(&mut md, &f.plans);
     engines_markdown(&mut md, &f.engines);
+    super::closed_forms::markdown(&mut md, &f.closed_forms);
     parameters_markdown(&mut md, &f.parameters);
     for m in &f.maps {
         map_markdown(&mut md, m);

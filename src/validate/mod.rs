@@ -4,6 +4,7 @@
 
 pub mod baseline;
 pub mod bisect;
+pub mod closed_forms;
 pub mod compare;
 pub mod contour;
 mod dynamic_job;

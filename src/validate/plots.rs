@@ -1063,6 +1063,77 @@ pub fn boundary_plot(dir: &Path, b: &super::envelope::BoundaryFinding) -> Result
     Ok(file)
 }
 
+/// Both engines against the closed forms ([`super::closed_forms`]): per
+/// metric Rapier's and MuJoCo's value \[%\] on a log axis, each row's bound
+/// marked; returns the file name.
+pub fn closed_form_chart(
+    dir: &Path,
+    rows: &[super::closed_forms::ClosedFormFinding],
+) -> Result<String, Error> {
+    let file = super::closed_forms::CLOSED_FORM_CHART;
+    crate::output::write_through(&dir.join(file), |temp| draw_closed_forms(temp, rows))?;
+    Ok(file.into())
+}
+
+fn draw_closed_forms(
+    path: &Path,
+    rows: &[super::closed_forms::ClosedFormFinding],
+) -> Result<(), Error> {
+    let err = plot_error(path);
+    let e = |x: DrawingAreaErrorKind<_>| err(x.to_string());
+    let n = rows.len();
+    let root = SVGBackend::new(path, (1000, 90 + 30 * n as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(e)?;
+    // Percent, on a log axis from 0.01 % to above the largest value or bound.
+    let floor = 0.01;
+    let values = rows
+        .iter()
+        .flat_map(|r| [r.rapier, r.bound].into_iter().chain(r.mujoco));
+    let top = values.filter(|v| v.is_finite()).fold(0.01f64, f64::max) * 100.0 * 2.0;
+    let labels: Vec<String> = rows.iter().map(|r| r.label()).collect();
+    let names: Vec<&str> = labels.iter().map(String::as_str).collect();
+    let label = bar_label(&names);
+    let mut c = ChartBuilder::on(&root)
+        .caption(
+            "against the closed forms: Rapier (orange) and MuJoCo (purple), each row's bound a black tick",
+            ("sans-serif", 15),
+        )
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(420)
+        .build_cartesian_2d((floor..top).log_scale(), -0.5..n as f64 - 0.5)
+        .map_err(e)?;
+    c.configure_mesh()
+        .x_desc("error [%], log scale")
+        .y_labels(2 * n + 1)
+        .y_label_formatter(&label)
+        .disable_y_mesh()
+        .draw()
+        .map_err(e)?;
+    let bar = |y: f64, v: f64, fill: RGBColor| {
+        let end = (100.0 * v).clamp(floor, top);
+        Rectangle::new([(floor, y), (end, y + 0.3)], fill.filled())
+    };
+    let finite = |v: f64| v.is_finite().then_some(v);
+    let rapier = rows.iter().enumerate().filter_map(|(k, r)| {
+        finite(r.rapier).map(|v| bar(k as f64 - 0.32, v, colour(RunId::Multibody)))
+    });
+    c.draw_series(rapier).map_err(e)?;
+    let mujoco = rows.iter().enumerate().filter_map(|(k, r)| {
+        r.mujoco
+            .and_then(finite)
+            .map(|v| bar(k as f64 + 0.02, v, colour(RunId::MuJoCo)))
+    });
+    c.draw_series(mujoco).map_err(e)?;
+    let ticks = rows.iter().enumerate().map(|(k, r)| {
+        let x = 100.0 * r.bound;
+        let y = k as f64;
+        PathElement::new(vec![(x, y - 0.42), (x, y + 0.42)], BLACK.stroke_width(2))
+    });
+    c.draw_series(ticks).map_err(e)?;
+    root.present().map_err(e)
+}
+
 #[cfg(test)]
 mod test {
     #[test]

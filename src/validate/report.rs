@@ -120,6 +120,10 @@ pub fn write(
         let chart = plots::turning_chart(&plot_dir, &findings.turn_ratios)?;
         manifest.add(Path::new("plots").join(chart));
     }
+    if !findings.closed_forms.is_empty() {
+        let chart = plots::closed_form_chart(&plot_dir, &findings.closed_forms)?;
+        manifest.add(Path::new("plots").join(chart));
+    }
     let json = ReportJson {
         schema_version: REPORT_SCHEMA_VERSION,
         version: env!("CARGO_PKG_VERSION"),

@@ -3,6 +3,7 @@
 //! server advertises and decodes every message with its advertised schema;
 //! the topics it hears are the log's; a stalled client does not slow the run.
 
+use super::shards::monodrive;
 use base64::Engine as _;
 use monodrive::recording::inspect::{decode, summarise};
 use std::collections::{BTreeMap, BTreeSet};
@@ -264,24 +265,11 @@ fn a_stalled_client_does_not_slow_a_paced_run() {
     );
 }
 
-/// `monodrive ARGS…`: exit code and stderr.
-fn monodrive(args: &[&str]) -> (Option<i32>, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_monodrive"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
-
 #[test]
 fn bad_live_arguments_and_a_taken_port_are_errors_that_name_the_flag() {
     let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
     let addr = taken.local_addr().unwrap().to_string();
-    let (code, stderr) = monodrive(&["sim", "--duration", "0.1", "--live", &addr]);
+    let (code, _, stderr) = monodrive(&["sim", "--duration", "0.1", "--live", &addr]);
     assert_eq!(code, Some(1), "{stderr}");
     assert!(
         stderr.contains("--live")
@@ -307,7 +295,7 @@ fn bad_live_arguments_and_a_taken_port_are_errors_that_name_the_flag() {
     ] {
         let mut all = vec!["sim", "--duration", "0.1"];
         all.extend(&args);
-        let (code, stderr) = monodrive(&all);
+        let (code, _, stderr) = monodrive(&all);
         assert_eq!(code, Some(2), "{args:?}: {stderr}");
         assert!(stderr.contains(says), "{args:?}: {stderr}");
     }

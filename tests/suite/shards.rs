@@ -12,7 +12,8 @@ use std::process::Command;
 /// shard holds some and each map spans shards.
 const SCENARIOS: &str = "tests/data/scenarios/good/grid3.toml";
 
-fn monodrive(args: &[&str]) -> (Option<i32>, String, String) {
+/// `monodrive ARGS…`: exit code, stdout and stderr.
+pub(super) fn monodrive(args: &[&str]) -> (Option<i32>, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_monodrive"))
         .args(args)
         .current_dir(env!("CARGO_MANIFEST_DIR"))

@@ -215,6 +215,14 @@ fn the_catalogs_tipping_claim_judges_the_measured_tip_against_the_law() {
     let relative = judgement.metrics[&monodrive::scenario::Metric::TipGammaRelative];
     assert!(relative < 0.01, "{relative}");
     assert_eq!(judgement.verdict.as_str(), "PASS");
+    // The findings' closed-form table carries the same number and bound.
+    let rows = monodrive::validate::closed_forms::closed_forms(&[out.record()]);
+    assert_eq!(rows.len(), 1);
+    assert_eq!(
+        (rows[0].against.as_str(), rows[0].rapier),
+        ("tipping", relative)
+    );
+    assert_eq!((rows[0].bound, rows[0].mujoco), (0.01, None));
     // The law must see the carriage: with it taken as centred, it is off by over 10 %.
     let (robot, tip) = tipping_run(0.3);
     let wrong =
