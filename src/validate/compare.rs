@@ -374,20 +374,15 @@ pub fn trajectory_metrics(
 }
 
 /// `a`'s first tip onto its next feet after `from` against the quasi-static
-/// tipping law on the stance it stood on then, its carriage held where
-/// `spec` holds it ([`Metric::TipGammaRelative`]; NaN when it never tips).
+/// tipping law on the stance it stood on then: its springs, its roll and
+/// where its carriage was ([`Metric::TipGammaRelative`]; NaN when it never tips).
 pub fn tipping_metrics(
     a: &Trajectory,
     d: &crate::robot::Description,
-    spec: &crate::scenario::DynamicSpec,
     from: f64,
 ) -> BTreeMap<Metric, f64> {
-    let carriage = match spec.carriage {
-        crate::scenario::CarriageSpec::Hold { d, .. } => d,
-        _ => f64::NAN,
-    };
     let relative = crate::tipping::first_tip(&a.samples, d.feet, from).and_then(|tip| {
-        let law = crate::tipping::tipping_gamma(d, carriage, (tip.q1, tip.q2), tip.phi)?;
+        let law = crate::tipping::tipping_gamma(d, tip.d, (tip.q1, tip.q2), tip.phi)?;
         Some((tip.gamma - law).abs() / law)
     });
     BTreeMap::from([(Metric::TipGammaRelative, relative.unwrap_or(f64::NAN))])

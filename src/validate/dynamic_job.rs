@@ -111,7 +111,7 @@ pub(super) fn run_dynamic_job(
             let by_id = |id: RunId| member.iter().find(|t| t.run == id).expect("every run ran");
             let a = by_id(claim.model);
             if against == RunId::Tipping {
-                metrics.push(tipping_metrics(a, &robot.description, spec, turn_from));
+                metrics.push(tipping_metrics(a, &robot.description, turn_from));
                 any_diverged |= diverged(a);
                 continue;
             }

@@ -203,7 +203,7 @@ fn a_slowly_swung_pendulum_tips_the_robot_where_its_weight_leaves_the_front_feet
 fn the_catalogs_tipping_claim_judges_the_measured_tip_against_the_law() {
     // scenarios/tipping.toml's d = 0.3 cell, where the slanted front line
     // puts the law furthest from the level stance's: the claim reads the
-    // first tip of the run and the law on its stance (0.39 % here).
+    // first tip of the run and the law on its stance (0.50 % here).
     let text = std::fs::read_to_string(
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/tipping.toml"),
     )

@@ -626,7 +626,12 @@ fn the_sweeps_parse_into_their_grids() {
         6,
         "sweeps/rimless-softening.toml: one case per k"
     );
-    assert_eq!(jobs.len(), 4 * 7 * 6 + 6, "no other grid sweeps");
+    assert_eq!(
+        from("tipping-speed.toml"),
+        6 * 2,
+        "sweeps/tipping-speed.toml: alpha_rate × d"
+    );
+    assert_eq!(jobs.len(), 4 * 7 * 6 + 6 + 6 * 2, "no other grid sweeps");
     // The envelope files: speed over three carriage positions (a [grid] of
     // envelopes), then the carriage's speed, feet, friction, k, M2 and lp,
     // one envelope each.
