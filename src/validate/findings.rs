@@ -459,31 +459,7 @@ pub fn markdown(f: &Findings) -> String {
     let mut md = String::new();
     let _ = writeln!(md, "## Findings\n");
     super::ledger::markdown(&mut md, &f.ledger);
-    let (closer, of) = f.derived_closer;
-    let _ = writeln!(
-        md,
-        "The multibody supports **`derived`**: its error is the smaller of the two variants' in {closer} of {of} comparisons, by a median factor of {:.1} (as_printed / derived).\n",
-        f.median_ratio
-    );
-    let header = [
-        "scenario",
-        "metric (against the multibody)",
-        "derived",
-        "as_printed",
-        "verdicts (derived, as_printed)",
-    ];
-    let rows = f.variants.iter().map(|r| {
-        let verdicts = format!("{}, {}", r.verdicts.0.as_str(), r.verdicts.1.as_str());
-        let (derived, printed) = (value(r.metric, r.derived), value(r.metric, r.as_printed));
-        vec![
-            r.scenario.clone(),
-            r.metric.name(),
-            derived,
-            printed,
-            verdicts,
-        ]
-    });
-    table(&mut md, &header, rows);
+    variants_markdown(&mut md, f);
     if !f.turn_ratios.is_empty() {
         let less = f.turn_ratios.iter().filter(|r| r.1 < 1.0).count();
         let list: Vec<String> = f
@@ -522,6 +498,39 @@ fn median(mut v: Vec<f64>) -> f64 {
     v.retain(|x| x.is_finite());
     v.sort_by(f64::total_cmp);
     v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+/// Which reduced variant the multibody supports, with the rows it rests on;
+/// nothing when no scenario judged both against the multibody.
+fn variants_markdown(md: &mut String, f: &Findings) {
+    let (closer, of) = f.derived_closer;
+    if of == 0 {
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "The multibody supports **`derived`**: its error is the smaller of the two variants' in {closer} of {of} comparisons, by a median factor of {:.1} (as_printed / derived).\n",
+        f.median_ratio
+    );
+    let header = [
+        "scenario",
+        "metric (against the multibody)",
+        "derived",
+        "as_printed",
+        "verdicts (derived, as_printed)",
+    ];
+    let rows = f.variants.iter().map(|r| {
+        let verdicts = format!("{}, {}", r.verdicts.0.as_str(), r.verdicts.1.as_str());
+        let (derived, printed) = (value(r.metric, r.derived), value(r.metric, r.as_printed));
+        vec![
+            r.scenario.clone(),
+            r.metric.name(),
+            derived,
+            printed,
+            verdicts,
+        ]
+    });
+    table(md, &header, rows);
 }
 
 fn engines_markdown(md: &mut String, rows: &[EngineFinding]) {
