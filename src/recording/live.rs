@@ -53,8 +53,6 @@ pub struct Live {
     retained: Arc<Retained>,
     status: Arc<Channel<LiveStatus>>,
     rate: Option<f64>,
-    /// One recording streams at a time (jobs finish on several threads).
-    streaming: Mutex<()>,
     samples: AtomicU64,
     /// The first and last simulated time streamed \[s\].
     span: Mutex<Option<(f64, f64)>>,
@@ -121,7 +119,6 @@ impl Live {
             server,
             retained,
             rate: options.rate,
-            streaming: Mutex::new(()),
             samples: AtomicU64::new(0),
             span: Mutex::new(None),
             listener,
@@ -131,23 +128,6 @@ impl Live {
     /// The port it serves on.
     pub fn port(&self) -> u16 {
         self.server.port()
-    }
-
-    /// Streams a finished run's `recording` (a validation job's), paced,
-    /// after saying on `/live/status` which job it is.
-    pub fn stream(&self, recording: &Recording, status: LiveStatus) -> Result<(), Error> {
-        let _one = self.streaming.lock().unwrap_or_else(|e| e.into_inner());
-        self.say(status);
-        let channels = Channels::new(
-            &self.ctx,
-            recording.trajectories,
-            Some(self.retained.clone()),
-        );
-        let mut pacer = Pacer::new(self.rate);
-        log_recording(&channels, recording, &mut |t| {
-            pacer.wait(t);
-            self.streamed(t);
-        })
     }
 
     /// `status` on `/live/status`, kept for a client that joins later.
@@ -166,14 +146,10 @@ impl Live {
     }
 
     /// Starts streaming a multibody run sample by sample ([`LiveRun::sample`]):
-    /// the robot, its links and what runs (`recording`, with a multibody
-    /// trajectory that has no samples yet) at once.
-    pub fn run(&self, recording: &Recording) -> Result<LiveRun<'_>, Error> {
-        self.say(LiveStatus {
-            job: "sim".into(),
-            done: 0,
-            total: 1,
-        });
+    /// `status` on `/live/status`, then the robot, its links and what runs
+    /// (`recording`, with a multibody trajectory that has no samples yet) at once.
+    pub fn run(&self, recording: &Recording, status: LiveStatus) -> Result<LiveRun<'_>, Error> {
+        self.say(status);
         let channels = Channels::new(
             &self.ctx,
             recording.trajectories,
@@ -308,8 +284,101 @@ pub fn simulate_live(
         outcome: Outcome::Finished,
         wall_seconds: 0.0,
     }];
-    let mut stream = live.run(&super::write::sim_recording(robot, request, &stub, None))?;
+    let status = LiveStatus {
+        job: "sim".into(),
+        done: 0,
+        total: 1,
+    };
+    let mut stream = live.run(
+        &super::write::sim_recording(robot, request, &stub, None),
+        status,
+    )?;
     let run = crate::run::simulate_observed(robot, request, |s, links| stream.sample(s, links))?;
     stream.finish(&super::write::closing(&run.to_string()), &Outcome::Finished);
     Ok(run)
+}
+
+/// `validate --live`: the job now running, streamed as it runs. The first
+/// job whose multibody sends a sample while none is streamed takes the
+/// stream until it finishes; the others run unwatched, and `/live/status`
+/// names the job streamed and the sweep's progress.
+pub struct LiveJobs<'a> {
+    live: &'a Live,
+    /// The job streamed, and its stream.
+    slot: Mutex<Option<(String, LiveRun<'a>)>>,
+    /// Jobs finished so far, of `total`.
+    done: AtomicU64,
+    total: u32,
+}
+
+impl<'a> LiveJobs<'a> {
+    /// Nothing streamed yet of a run of `total` jobs, on `live`.
+    pub fn new(live: &'a Live, total: usize) -> Self {
+        Self {
+            live,
+            slot: Mutex::new(None),
+            done: AtomicU64::new(0),
+            total: u32::try_from(total).unwrap_or(u32::MAX),
+        }
+    }
+
+    /// The stream of `job` as it starts: its robot, its links, what it runs.
+    fn begin(&self, job: &crate::scenario::Job) -> Option<LiveRun<'a>> {
+        let robot = job.scenario.robot(&job.file).ok()?;
+        let stub = [Trajectory {
+            run: RunId::Multibody,
+            samples: Vec::new(),
+            links: LinkTrack::default(),
+            outcome: Outcome::Finished,
+            wall_seconds: 0.0,
+        }];
+        let recording = Recording {
+            urdf: &robot.urdf,
+            options: &robot.options,
+            description: Some(&robot.description),
+            trajectories: &stub,
+            slope: job.scenario.dynamic.as_ref().map_or(0.0, |d| d.slope),
+            preamble: vec![format!("{}: {}", job.name, job.scenario.thesis)],
+            closing: Vec::new(),
+            metadata: Vec::new(),
+            attachments: Vec::new(),
+        };
+        let status = LiveStatus {
+            job: job.name.clone(),
+            done: self.done.load(Ordering::Relaxed) as u32,
+            total: self.total,
+        };
+        self.live.run(&recording, status).ok()
+    }
+}
+
+impl crate::validate::Watch for LiveJobs<'_> {
+    fn sample(&self, job: &crate::scenario::Job, s: &State, links: &LinkTrack) {
+        // Never wait here: another job's worker may hold the slot while it paces.
+        let Ok(mut slot) = self.slot.try_lock() else {
+            return;
+        };
+        if slot.is_none() {
+            *slot = self.begin(job).map(|run| (job.name.clone(), run));
+        }
+        if let Some((_, run)) = slot.as_mut().filter(|(name, _)| *name == job.name) {
+            run.sample(s, links);
+        }
+    }
+
+    fn finished(&self, job: &crate::scenario::Job, done: usize, total: usize) {
+        self.done.store(done as u64, Ordering::Relaxed);
+        let mut slot = self.slot.lock().unwrap_or_else(|e| e.into_inner());
+        if slot.as_ref().is_some_and(|(name, _)| *name == job.name) {
+            if let Some((_, run)) = slot.take() {
+                run.finish(
+                    &[(
+                        Level::Info,
+                        format!("{} finished ({done} of {total})", job.name),
+                    )],
+                    &Outcome::Finished,
+                );
+            }
+        }
+    }
 }

@@ -5,6 +5,7 @@
 use super::mujoco::run_mujoco;
 use super::multibody::{run_multibody, MultibodyRun};
 use super::trajectory::{place, place_link, Outcome, Trajectory};
+use super::Progress;
 use crate::control::{CarriagePlan, Inputs};
 use crate::error::Error;
 use crate::motion::Pose;
@@ -91,7 +92,7 @@ pub fn run_dynamic(
     robot: &Robot,
     spec: &DynamicSpec,
     id: RunId,
-    progress: &(dyn Fn(f64) + Sync),
+    progress: &dyn Progress,
 ) -> Result<Trajectory, Error> {
     let clock = Instant::now();
     // Each reduced variant executes commands with its own planar model; the
@@ -156,7 +157,7 @@ pub fn run_dynamic(
                 ReducedKind::Full => run(&Dynamic::new(d, robot.g, variant)?, &drive),
                 ReducedKind::Planar => run(&Planar::new(d, robot.g, variant)?, &drive),
             };
-            progress(1.0);
+            progress.done(1.0);
             match result {
                 Ok(out) => (out.samples, LinkTrack::default(), Outcome::Finished),
                 Err(e) => (
@@ -174,7 +175,7 @@ pub fn run_dynamic(
         }
         RunId::MuJoCo => {
             let (samples, outcome) = run_mujoco(robot, spec, &inputs, duration, every);
-            progress(1.0);
+            progress.done(1.0);
             (samples, LinkTrack::default(), outcome)
         }
         RunId::Rimless => {
@@ -183,7 +184,7 @@ pub fn run_dynamic(
             for s in &mut samples {
                 place(s, spec.start);
             }
-            progress(1.0);
+            progress.done(1.0);
             (samples, LinkTrack::default(), Outcome::Finished)
         }
         RunId::Static(_) | RunId::Tipping => {

@@ -10,12 +10,14 @@ mod dynamic;
 mod mujoco;
 mod multibody;
 mod passive;
+mod progress;
 mod sim;
 mod statics;
 mod trajectory;
 
 pub use dynamic::run_dynamic;
 pub use passive::{simulate_passive, PassiveRun};
+pub use progress::Progress;
 pub use sim::{simulate, simulate_observed, SimRequest, SimRun};
 pub use statics::{run_static_multibody, solve_static, StaticPoint};
 pub use trajectory::{Outcome, Trajectory};

@@ -2,6 +2,7 @@
 //! its links' poses and how it ended.
 
 use super::trajectory::Outcome;
+use super::Progress;
 use crate::control::{Inputs, Push};
 use crate::error::Error;
 use crate::multibody::LinkTrack;
@@ -30,7 +31,7 @@ pub(super) fn run_multibody(
     robot: &Robot,
     settings: Settings,
     run: MultibodyRun,
-    progress: &(dyn Fn(f64) + Sync),
+    progress: &dyn Progress,
 ) -> Result<(Vec<State>, LinkTrack, Outcome), Error> {
     let MultibodyRun {
         inputs,
@@ -54,13 +55,14 @@ pub(super) fn run_multibody(
     let run = sim.run(duration, stride, |sim, s| {
         samples.push(*s);
         links.record(s.t, sim.robot());
+        progress.sample(s, &links);
         if samples.len() % 100 == 0 {
-            progress(s.t / duration);
+            progress.done(s.t / duration);
         }
     });
     let outcome = match run {
         Ok(()) => {
-            progress(1.0);
+            progress.done(1.0);
             Outcome::Finished
         }
         Err(Error::Diverged { time, message }) => Outcome::Diverged { time, message },

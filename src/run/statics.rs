@@ -3,6 +3,7 @@
 
 use super::multibody::{run_multibody, MultibodyRun};
 use super::trajectory::Trajectory;
+use super::Progress;
 use crate::control::{AlphaProfile, CarriagePlan, Inputs};
 use crate::error::Error;
 use crate::reduced::kinetostatic::{self, Model as StaticModel};
@@ -91,7 +92,7 @@ pub fn solve_static(
 pub fn run_static_multibody(
     robot: &Robot,
     spec: &StaticSpec,
-    progress: &(dyn Fn(f64) + Sync),
+    progress: &dyn Progress,
 ) -> Result<(Vec<StaticPoint>, Trajectory), Error> {
     let clock = Instant::now();
     let d_dot = robot.description.d_dot;

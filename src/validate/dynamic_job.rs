@@ -7,6 +7,7 @@ use crate::error::Error;
 use crate::motion::Pose;
 use crate::multibody::{EnergyAudit, Indicators};
 use crate::robot::Robot;
+use crate::run::Progress;
 use crate::run::{self as runs, Outcome, Trajectory};
 use crate::scenario::{Claim, RunId};
 use crate::state::State;
@@ -74,7 +75,7 @@ pub(super) fn run_dynamic_job(
     claims: &[Claim],
     ids: &[RunId],
     report: &mut JobReport,
-    progress: &(dyn Fn(f64) + Sync),
+    progress: &dyn Progress,
 ) -> Result<JobRuns, Error> {
     // Every (phase, run) in parallel; phase 0 is the scenario as written.
     let feet = robot.description.feet;
@@ -87,13 +88,17 @@ pub(super) fn run_dynamic_job(
     let report_part = |i: usize, f: f64| {
         let mut done = done.lock().unwrap_or_else(|e| e.into_inner());
         done[i] = f;
-        progress(done.iter().sum::<f64>() / done.len() as f64);
+        progress.done(done.iter().sum::<f64>() / done.len() as f64);
     };
     let ran: Vec<(usize, Trajectory)> = jobs
         .par_iter()
         .enumerate()
         .map(|(i, &(k, id))| {
-            let part = |f: f64| report_part(i, f);
+            let part = Part {
+                i,
+                report: &report_part,
+                watched: (k == 0 && id == RunId::Multibody).then_some(progress),
+            };
             Ok((
                 k,
                 runs::run_dynamic(robot, &spec.phase(k, feet), id, &part)?,
@@ -161,4 +166,25 @@ pub(super) fn run_dynamic_job(
         report.runs.push(run_report(t, figures, indicators));
     }
     Ok((trajectories, Curves::default(), ensemble))
+}
+
+/// One run's share of its job's progress: its fraction done reported as run
+/// `i`'s, and its samples passed on when it is the `watched` one (the
+/// multibody of the first start phase).
+struct Part<'a> {
+    i: usize,
+    report: &'a (dyn Fn(usize, f64) + Sync),
+    watched: Option<&'a dyn Progress>,
+}
+
+impl Progress for Part<'_> {
+    fn done(&self, fraction: f64) {
+        (self.report)(self.i, fraction);
+    }
+
+    fn sample(&self, s: &State, links: &crate::multibody::LinkTrack) {
+        if let Some(job) = self.watched {
+            job.sample(s, links);
+        }
+    }
 }

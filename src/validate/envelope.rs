@@ -9,6 +9,7 @@ use super::dynamic_job::{run_dynamic_job, JobRuns};
 use super::JobReport;
 use crate::error::Error;
 use crate::multibody::{Indicators, Mechanism};
+use crate::run::Progress;
 use crate::scenario::{Expected, Job, RunId};
 use serde::{Deserialize, Serialize};
 
@@ -141,7 +142,7 @@ fn crossings(boundary: &Boundary, probes: &[ProbeReport]) -> Vec<Crossing> {
 pub(super) fn run_envelope_job(
     job: &Job,
     report: &mut JobReport,
-    progress: &(dyn Fn(f64) + Sync),
+    progress: &dyn Progress,
 ) -> Result<JobRuns, Error> {
     let spec = job.scenario.envelope.clone().expect("an envelope job");
     let mut ran: Vec<(f64, JobRuns, JobReport)> = Vec::new();
@@ -155,7 +156,7 @@ pub(super) fn run_envelope_job(
                 return Ok(p.judgement.verdict);
             }
             let done = probes.len() as f64 / most;
-            let part = |f: f64| progress(done + f / most);
+            let part = |f: f64| progress.done(done + f / most);
             let (probe, runs, at) = run_probe(job, &spec.axis, x, report, &part)?;
             let verdict = probe.judgement.verdict;
             probes.push(probe);
@@ -197,7 +198,7 @@ fn run_probe(
     axis: &str,
     x: f64,
     report: &JobReport,
-    progress: &(dyn Fn(f64) + Sync),
+    progress: &dyn Progress,
 ) -> Result<(ProbeReport, JobRuns, JobReport), Error> {
     let bad = |message: String| Error::Toml {
         file: job.file.clone(),

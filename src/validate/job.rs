@@ -7,12 +7,19 @@ use super::{envelope, Curves, JobOutput, JobReport, Kind, RangeCheck};
 use crate::error::Error;
 use crate::reduced::kinetostatic::Model as StaticModel;
 use crate::robot::Robot;
+use crate::run::Progress;
 use crate::run::{self as runs, StaticPoint, Trajectory};
 use crate::scenario::{Claim, Job, Metric, RunId, StaticSpec};
 use std::collections::BTreeMap;
 
 /// Runs one job; `progress` receives the fraction of its multibody run done.
 pub fn run_job(job: &Job, progress: &(dyn Fn(f64) + Sync)) -> JobOutput {
+    run_job_watched(job, &progress)
+}
+
+/// As [`run_job`], `progress` also given the multibody's samples as they
+/// come (of the first start phase: `validate --live` streams them).
+pub fn run_job_watched(job: &Job, progress: &dyn Progress) -> JobOutput {
     let s = &job.scenario;
     let mut report = JobReport {
         name: job.name.clone(),
@@ -103,7 +110,7 @@ pub(super) fn run_static_job(
     claims: &[Claim],
     ids: &[RunId],
     report: &mut JobReport,
-    progress: &(dyn Fn(f64) + Sync),
+    progress: &dyn Progress,
 ) -> Result<(Vec<Trajectory>, Curves), Error> {
     let mut trajectories = Vec::new();
     let mut points: BTreeMap<RunId, Vec<StaticPoint>> = BTreeMap::new();

@@ -22,7 +22,7 @@ pub mod speed_accuracy;
 mod suite;
 mod tally;
 
-pub use job::run_job;
+pub use job::{run_job, run_job_watched};
 pub use record::{records, Curves, JobOutput, JobRecord, JobReport, Kind, RangeCheck, RunReport};
-pub use suite::{all_as_expected, estimated_cost, validate, validate_until, AfterJob};
+pub use suite::{all_as_expected, estimated_cost, validate, validate_until, AfterJob, Watch};
 pub use tally::{tally, Tally};

@@ -1,15 +1,47 @@
 //! Every job of a run, in parallel ([`rayon`]) and costliest first, each
 //! handed on as it finishes.
 
-use super::{run_job, JobOutput, JobRecord};
+use super::{run_job_watched, JobOutput, JobRecord};
 use crate::error::Error;
+use crate::multibody::LinkTrack;
+use crate::run::Progress;
 use crate::scenario::Job;
+use crate::state::State;
 use rayon::prelude::*;
 
 /// What runs on each job's output as soon as the job is done, on its worker
 /// thread (the binary writes the job's MCAP log,
 /// [`crate::recording::log_writer`]); an error becomes the job's error.
 pub type AfterJob<'a> = &'a (dyn Fn(&JobOutput) -> Result<(), Error> + Sync);
+
+/// What watches the jobs as they run (`validate --live`,
+/// [`crate::recording::live::LiveJobs`]), on their worker threads.
+pub trait Watch: Sync {
+    /// Job `job`'s multibody sample `s` (of its first start phase), `links`
+    /// ending with it.
+    fn sample(&self, job: &Job, s: &State, links: &LinkTrack);
+    /// Job `job` has finished, `done` of `total` jobs now.
+    fn finished(&self, job: &Job, done: usize, total: usize);
+}
+
+/// A job's progress: its bar, and its samples to the watch.
+struct JobProgress<'a> {
+    job: &'a Job,
+    bar: &'a indicatif::ProgressBar,
+    watch: Option<&'a dyn Watch>,
+}
+
+impl Progress for JobProgress<'_> {
+    fn done(&self, fraction: f64) {
+        self.bar.set_position((fraction * 1000.0) as u64);
+    }
+
+    fn sample(&self, s: &State, links: &LinkTrack) {
+        if let Some(watch) = self.watch {
+            watch.sample(self.job, s, links);
+        }
+    }
+}
 
 /// Runs `jobs` on `threads` worker threads (0: one per core), showing
 /// progress bars when `progress` is set, and calls `after_each` on each job's
@@ -22,11 +54,12 @@ pub fn validate(
     after_each: Option<AfterJob>,
 ) -> Result<Vec<JobOutput>, Error> {
     let never = std::sync::atomic::AtomicBool::new(false);
-    let outputs = validate_until(jobs, threads, progress, after_each, &never)?;
+    let outputs = validate_until(jobs, threads, progress, after_each, None, &never)?;
     Ok(outputs.into_iter().flatten().collect())
 }
 
-/// As [`validate`], but once `stop` is set no further job starts: the running
+/// As [`validate`], with `watch` given each job's multibody samples as they
+/// come and told when each job finishes; once `stop` is set no further job starts: the running
 /// ones finish (and run `after_each`), and each job that never started is
 /// `None`. An I/O error from `after_each` (a log that cannot be written) is
 /// the run's error; any other is its job's.
@@ -35,6 +68,7 @@ pub fn validate_until(
     threads: usize,
     progress: bool,
     after_each: Option<AfterJob>,
+    watch: Option<&dyn Watch>,
     stop: &std::sync::atomic::AtomicBool,
 ) -> Result<Vec<Option<JobOutput>>, Error> {
     use std::sync::atomic::Ordering;
@@ -92,7 +126,14 @@ pub fn validate_until(
                 bar.set_style(style.clone());
                 bar.set_prefix("running");
                 bar.set_message(job.name.clone());
-                let mut out = run_job(job, &|f| bar.set_position((f * 1000.0) as u64));
+                let mut out = run_job_watched(
+                    job,
+                    &JobProgress {
+                        job,
+                        bar: &bar,
+                        watch,
+                    },
+                );
                 match after_each.map(|f| f(&out)) {
                     Some(Err(e @ Error::Io { .. })) => {
                         failed.lock().expect("no panic holds it").get_or_insert(e);
@@ -105,6 +146,9 @@ pub fn validate_until(
                 bar.finish_and_clear();
                 bars.remove(&bar);
                 overall.inc(1);
+                if let Some(watch) = watch {
+                    watch.finished(job, overall.position() as usize, jobs.len());
+                }
                 (i, Some(out))
             })
             .collect::<Vec<_>>()

@@ -325,7 +325,7 @@ fn clients_speaking_garbage_change_nothing_in_the_run() {
 }
 
 #[test]
-fn validate_live_streams_each_job_with_its_name_on_the_status_topic() {
+fn validate_live_streams_the_job_now_running_with_its_name_on_the_status_topic() {
     let out = std::env::temp_dir().join(format!("monodrive-live-out-{}", std::process::id()));
     let (mut child, port, stderr) = start_live(&[
         "validate",
@@ -354,11 +354,26 @@ fn validate_live_streams_each_job_with_its_name_on_the_status_topic() {
         "one status per logged job: {:?}",
         heard.jobs
     );
-    for topic in ["/multibody/state", "/multibody/tf", "/paths", "/log"] {
+    for topic in [
+        "/multibody/scene",
+        "/multibody/state",
+        "/multibody/tf",
+        "/paths",
+        "/log",
+    ] {
         assert!(
             heard.decoded.contains_key(topic),
             "{topic}: {:?}",
             heard.decoded.keys()
         );
     }
+    // Streamed as it ran, paced at 2×: the job's whole 1.5 s of multibody,
+    // at its 100 samples/s.
+    let span = streamed_span(&stderr);
+    assert!((span - 1.5).abs() < 0.02, "{span} s streamed: {stderr}");
+    assert!(
+        heard.decoded["/multibody/state"] > 50,
+        "{:?}",
+        heard.decoded
+    );
 }

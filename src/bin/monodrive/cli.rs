@@ -213,7 +213,7 @@ pub(crate) struct LiveArgs {
     #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8765", value_parser = live_addr)]
     pub(crate) live: Option<std::net::SocketAddr>,
     /// Simulated seconds per wall second while live, or `max` (as fast as it
-    /// runs). Default: 1 for `sim`, max for `validate` (each job streamed as it finishes).
+    /// runs). Default: 1 for `sim`, max for `validate` (the job now running is streamed).
     #[arg(long, value_name = "R", requires = "live", value_parser = live_rate)]
     pub(crate) live_rate: Option<f64>,
 }

@@ -8,7 +8,7 @@ use monodrive::validate::shard::{self, JobKey, Shard, ShardResult};
 use monodrive::validate::{self, JobRecord};
 use monodrive::{scenario, Error};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 /// Runs `jobs` (with `shard`, only its share) with `--out` locked, prints the
@@ -40,30 +40,26 @@ pub(crate) fn run(
         .options(None)
         .map(|o| live::start(&o))
         .transpose()?;
-    let streamed = AtomicU32::new(0);
-    let total = u32::try_from(selected.len()).unwrap_or(u32::MAX);
-    let after = |out: &validate::JobOutput| -> Result<(), Error> {
-        if let Some(write) = &writer {
-            write(out)?;
-        }
-        match (&live, monodrive::recording::job_recording(out)) {
-            (Some(live), Some(recording)) => {
-                let done = streamed.fetch_add(1, Ordering::Relaxed);
-                let job = out.report.name.clone();
-                live.stream(&recording, live::LiveStatus { job, done, total })
-            }
-            _ => Ok(()),
-        }
-    };
-    let after_each = (writer.is_some() || live.is_some()).then_some(&after as validate::AfterJob);
-    let finished =
-        validate::validate_until(&selected, output.jobs, !output.quiet, after_each, &stop)?;
+    let watch = live
+        .as_ref()
+        .map(|l| live::LiveJobs::new(l, selected.len()));
+    let after_each = writer.as_ref().map(|w| w as validate::AfterJob);
+    let watching = watch.as_ref().map(|w| w as &dyn validate::Watch);
+    let finished = validate::validate_until(
+        &selected,
+        output.jobs,
+        !output.quiet,
+        after_each,
+        watching,
+        &stop,
+    )?;
     let not_run: Vec<String> = selected
         .iter()
         .zip(&finished)
         .filter(|(_, o)| o.is_none())
         .map(|(j, _)| j.name.clone())
         .collect();
+    drop(watch);
     if let Some(live) = live {
         eprintln!("{}", live.stop());
     }
