@@ -229,13 +229,7 @@ impl LiveRun<'_> {
 
     /// The ground under the path so far, and the path, on `/paths`.
     fn draw_path(&mut self) {
-        let so_far = [Trajectory {
-            run: RunId::Multibody,
-            samples: std::mem::take(&mut self.path),
-            links: LinkTrack::default(),
-            outcome: Outcome::Finished,
-            wall_seconds: 0.0,
-        }];
+        let so_far = [multibody(std::mem::take(&mut self.path))];
         let t = so_far[0].samples.last().map_or(0.0, |s| s.t);
         let mut entities = super::channels::world_statics(&so_far);
         for e in &mut entities {
@@ -244,6 +238,18 @@ impl LiveRun<'_> {
         self.channels.log_static_paths(update(entities), t);
         let [done] = so_far;
         self.path = done.samples;
+    }
+}
+
+/// The multibody's trajectory of `samples` (none yet, as a stream starts),
+/// for the statics and the path drawn from it.
+fn multibody(samples: Vec<State>) -> Trajectory {
+    Trajectory {
+        run: RunId::Multibody,
+        samples,
+        links: LinkTrack::default(),
+        outcome: Outcome::Finished,
+        wall_seconds: 0.0,
     }
 }
 
@@ -277,13 +283,7 @@ pub fn simulate_live(
     robot: &crate::robot::Robot,
     request: &crate::run::SimRequest,
 ) -> Result<crate::run::SimRun, Error> {
-    let stub = [Trajectory {
-        run: RunId::Multibody,
-        samples: Vec::new(),
-        links: LinkTrack::default(),
-        outcome: Outcome::Finished,
-        wall_seconds: 0.0,
-    }];
+    let stub = [multibody(Vec::new())];
     let status = LiveStatus {
         job: "sim".into(),
         done: 0,
@@ -325,13 +325,7 @@ impl<'a> LiveJobs<'a> {
     /// The stream of `job` as it starts: its robot, its links, what it runs.
     fn begin(&self, job: &crate::scenario::Job) -> Option<LiveRun<'a>> {
         let robot = job.scenario.robot(&job.file).ok()?;
-        let stub = [Trajectory {
-            run: RunId::Multibody,
-            samples: Vec::new(),
-            links: LinkTrack::default(),
-            outcome: Outcome::Finished,
-            wall_seconds: 0.0,
-        }];
+        let stub = [multibody(Vec::new())];
         let recording = Recording {
             urdf: &robot.urdf,
             options: &robot.options,
