@@ -88,6 +88,16 @@ impl RimlessWheel {
             .sqrt()
     }
 
+    /// Whether the steady gait leaves the ground before its next landing:
+    /// the stance spoke's push on the hub, m·(g·cos(θ + s) − θ̇²·l), is least
+    /// at the end of the vault, θ = π/N, and turns to a pull, which a foot on
+    /// the ground cannot give, when ω⁻²·l > g·cos(π/N + s). The closed forms
+    /// assume it pushes throughout.
+    pub fn steady_lifts_off(&self) -> bool {
+        let before = self.steady_before();
+        before * before * self.length > self.g * (self.half_pitch() + self.slope).cos()
+    }
+
     /// θ̇² at θ of a vault that left θ = −π/N at rate `after`, from energy:
     /// J·θ̇²/2 = J·ω⁺²/2 + m·g·l·(cos(s − π/N) − cos(θ + s)).
     fn rate_squared(&self, after: f64, theta: f64) -> f64 {

@@ -73,3 +73,27 @@ fn the_stiff_robot_lands_and_walks_as_the_rigid_rimless_wheel() {
         "speed {speed} against {expected_speed}"
     );
 }
+
+#[test]
+fn the_rimless_wheels_steady_gait_lifts_off_from_a_slope_of_0_176() {
+    // Where McGeer's closed forms stop holding for the stiff robot: past
+    // the slope where the steady ω⁻ makes the stance spoke pull. (The
+    // multibody, on springs, flies earlier: from 0.15 its wheels are off the
+    // ground 24 % of the time; docs/convergence.md.)
+    let mut robot_params = Params::default();
+    robot_params.k = 1.0e5;
+    robot_params.lp = 1.0e-6;
+    let robot = Robot::new(&robot_params).unwrap();
+    let wheel = |s: f64| RimlessWheel::of_robot(&robot.description, robot.g, s);
+    let (mut lo, mut hi) = (0.01, 0.5);
+    assert!(!wheel(lo).steady_lifts_off() && wheel(hi).steady_lifts_off());
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if wheel(mid).steady_lifts_off() {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    assert!((hi - 0.1762).abs() < 1e-3, "lifts off from {hi}");
+}
