@@ -80,10 +80,12 @@ fn the_rimless_wheels_steady_gait_lifts_off_from_a_slope_of_0_176() {
     // the slope where the steady ω⁻ makes the stance spoke pull. (The
     // multibody, on springs, flies earlier: from 0.15 its wheels are off the
     // ground 24 % of the time; docs/convergence.md.)
-    let mut robot_params = Params::default();
-    robot_params.k = 1.0e5;
-    robot_params.lp = 1.0e-6;
-    let robot = Robot::new(&robot_params).unwrap();
+    let stiff = Params {
+        k: 1.0e5,
+        lp: 1.0e-6,
+        ..Params::default()
+    };
+    let robot = Robot::new(&stiff).unwrap();
     let wheel = |s: f64| RimlessWheel::of_robot(&robot.description, robot.g, s);
     let (mut lo, mut hi) = (0.01, 0.5);
     assert!(!wheel(lo).steady_lifts_off() && wheel(hi).steady_lifts_off());
