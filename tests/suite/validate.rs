@@ -631,7 +631,16 @@ fn the_sweeps_parse_into_their_grids() {
         6 * 2,
         "sweeps/tipping-speed.toml: alpha_rate × d"
     );
-    assert_eq!(jobs.len(), 4 * 7 * 6 + 6 + 6 * 2, "no other grid sweeps");
+    assert_eq!(
+        from("rimless-steep.toml"),
+        5,
+        "sweeps/rimless-steep.toml: slope"
+    );
+    assert_eq!(
+        jobs.len(),
+        4 * 7 * 6 + 6 + 6 * 2 + 5,
+        "no other grid sweeps"
+    );
     // The envelope files: speed over three carriage positions (a [grid] of
     // envelopes), then the carriage's speed, feet, friction, k, M2 and lp,
     // one envelope each.
