@@ -10,11 +10,13 @@
 //! θ is the stance spoke's angle from the slope's normal, positive downhill;
 //! a step runs from θ = −π/N (just landed) to θ = +π/N (the next spoke lands).
 
+use crate::reduced::ode::{integrate, Flow, Stepping};
 use crate::robot::Description;
 use crate::state::State;
 
-/// The RK4 step of the wheel's runs \[s\]: the landings are bisected within it.
-const RK4_DT: f64 = 1e-4;
+/// The integration step of the wheel's runs \[s\]: each landing is found
+/// within one on the dense output.
+const VAULT_DT: f64 = 1e-4;
 
 /// A rigid rimless wheel on a slope.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -132,8 +134,8 @@ impl RimlessWheel {
         Some(2.0 * self.length * self.half_pitch().sin() / self.steady_step_time()?)
     }
 
-    /// The rigid wheel integrated directly (RK4 at `dt` over each vault, the
-    /// landing found by bisection), from ω⁺ = `start` just after a landing,
+    /// The rigid wheel integrated directly (fixed steps of `dt` over each
+    /// vault, the landing found on the dense output), from ω⁺ = `start` just after a landing,
     /// for `steps` steps; each landing conserves the angular momentum about
     /// the new contact, computed from the hub's velocity as vectors. Stops
     /// early if a vault falls back.
@@ -159,9 +161,13 @@ impl RimlessWheel {
     /// ends there.
     pub fn states(&self, start: f64, duration: f64, every: f64) -> Vec<State> {
         let mut fine = vec![(0.0, 0.0)];
-        self.run(start, usize::MAX, duration, RK4_DT.min(every), |t, phi| {
-            fine.push((t, phi))
-        });
+        self.run(
+            start,
+            usize::MAX,
+            duration,
+            VAULT_DT.min(every),
+            |t, phi| fine.push((t, phi)),
+        );
         let count = (duration / every).floor() as usize;
         let mut states = Vec::with_capacity(count + 1);
         let mut i = 0;
@@ -201,7 +207,7 @@ impl RimlessWheel {
     }
 
     /// [`Self::integrate`] for at most `steps` steps and until `until` has
-    /// passed, passing `record` each RK4 step's (t, φ) since the first landing.
+    /// passed, passing `record` each integration step's (t, φ) since the first landing.
     fn run(
         &self,
         start: f64,
@@ -236,45 +242,36 @@ impl RimlessWheel {
     }
 
     /// One vault from θ = −π/N at rate `after`: the rate on reaching +π/N
-    /// and the time it took; None if it falls back.
+    /// and the time it took; None if it falls back. Integrated in fixed steps
+    /// of `dt` by [`crate::reduced::ode`] (Dormand–Prince), the landing found
+    /// on its dense output; `record` gets (t, θ) at the end of each step.
     fn vault(&self, after: f64, dt: f64, mut record: impl FnMut(f64, f64)) -> Option<(f64, f64)> {
         let a = self.half_pitch();
         let k = self.mass * self.g * self.length / self.about_contact();
         let s = self.slope;
-        let accel = |theta: f64| k * (theta + s).sin();
-        let rk4 = |(th, w): (f64, f64), h: f64| {
-            let (k1t, k1w) = (w, accel(th));
-            let (k2t, k2w) = (w + 0.5 * h * k1w, accel(th + 0.5 * h * k1t));
-            let (k3t, k3w) = (w + 0.5 * h * k2w, accel(th + 0.5 * h * k2t));
-            let (k4t, k4w) = (w + h * k3w, accel(th + h * k3t));
-            (
-                th + h / 6.0 * (k1t + 2.0 * k2t + 2.0 * k3t + k4t),
-                w + h / 6.0 * (k1w + 2.0 * k2w + 2.0 * k3w + k4w),
-            )
-        };
-        let (mut state, mut t) = ((-a, after), 0.0);
-        loop {
-            let next = rk4(state, dt);
-            if next.1 <= 0.0 {
-                return None;
-            }
-            if next.0 >= a {
-                // Bisect the step for the landing.
-                let (mut lo, mut hi) = (0.0, dt);
-                for _ in 0..60 {
-                    let mid = 0.5 * (lo + hi);
-                    if rk4(state, mid).0 >= a {
-                        hi = mid;
-                    } else {
-                        lo = mid;
-                    }
+        let rhs = |_: f64, y: &[f64; 2]| [y[1], k * (y[0] + s).sin()];
+        let mut fell = false;
+        let end = integrate(
+            rhs,
+            0.0,
+            [-a, after],
+            f64::INFINITY,
+            Stepping::Fixed { h: dt },
+            |step| {
+                if let Some(t) = step.root(|_, y| y[0] - a) {
+                    return Flow::StopAt(t);
                 }
-                return Some((rk4(state, hi).1, t + hi));
-            }
-            state = next;
-            t += dt;
-            record(t, state.0);
-        }
+                let [theta, rate] = step.eval(step.t_end());
+                if rate <= 0.0 {
+                    fell = true;
+                    return Flow::StopAt(step.t_end());
+                }
+                record(step.t_end(), theta);
+                Flow::Continue
+            },
+        )
+        .ok()?;
+        (!fell && end.stopped).then_some((end.y[1], end.t))
     }
 
     /// ω⁺ from ω⁻ at a landing: H = I·ω + m·(r × v)_y about the new contact
