@@ -55,13 +55,8 @@ impl Retained {
 }
 
 /// Logs `recording` on `channels`: the robot, what ran, the static entities
-/// at t = 0, every sample (`pace` called with each sample's time before it is
-/// logged), divergences and the closing lines at the end.
-pub(super) fn log_recording(
-    channels: &Channels,
-    recording: &Recording,
-    pace: &mut dyn FnMut(f64),
-) -> Result<(), Error> {
+/// at t = 0, every sample, divergences and the closing lines at the end.
+pub(super) fn log_recording(channels: &Channels, recording: &Recording) -> Result<(), Error> {
     let description = RobotDescription {
         data: recording.urdf.to_string(),
     };
@@ -88,7 +83,7 @@ pub(super) fn log_recording(
     {
         channels.log_static(&channels.mb_scene, update(links), 0.0);
     }
-    write_samples(channels, recording, pace);
+    write_samples(channels, recording);
     let end = recording
         .trajectories
         .iter()
@@ -236,7 +231,7 @@ impl Channels {
 
 /// Every sample of every run, in time order: states, errors against the
 /// multibody, the multibody's link frames and the reduced runs' ghosts.
-fn write_samples(channels: &Channels, recording: &Recording, pace: &mut dyn FnMut(f64)) {
+fn write_samples(channels: &Channels, recording: &Recording) {
     let trajectories = recording.trajectories;
     let multibody = trajectories.iter().find(|t| t.run == RunId::Multibody);
     let reduced: Vec<&Trajectory> = trajectories
@@ -249,15 +244,6 @@ fn write_samples(channels: &Channels, recording: &Recording, pace: &mut dyn FnMu
         .max()
         .unwrap_or(0);
     for k in 0..samples {
-        let time = |t: &Trajectory| {
-            t.samples
-                .get(k)
-                .map(|s| s.t)
-                .or(t.links.times.get(k).copied())
-        };
-        if let Some(t) = trajectories.iter().find_map(time) {
-            pace(t);
-        }
         for (i, tr) in trajectories.iter().enumerate() {
             let Some(s) = tr.samples.get(k) else { continue };
             channels.states[i].log_with_time(s, at(s.t));

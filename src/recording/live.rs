@@ -40,7 +40,7 @@ pub struct LiveOptions {
 pub struct LiveStatus {
     /// The job (a scenario run's name, or `sim`).
     pub job: String,
-    /// Jobs streamed before this one.
+    /// Jobs finished when this one's stream began.
     pub done: u32,
     /// Jobs in the run.
     pub total: u32,
@@ -155,7 +155,7 @@ impl Live {
             recording.trajectories,
             Some(self.retained.clone()),
         );
-        log_recording(&channels, recording, &mut |_| {})?;
+        log_recording(&channels, recording)?;
         Ok(LiveRun {
             live: self,
             channels,
@@ -214,14 +214,11 @@ impl LiveRun<'_> {
         }
     }
 
-    /// Ends the stream: the whole path, and `closing` on `/log`.
-    pub fn finish(mut self, closing: &[(Level, String)], outcome: &Outcome) {
+    /// Ends the stream of a finished run: the whole path, and `closing` on
+    /// `/log` (a diverged run ends as an error, never reaching here).
+    pub fn finish(mut self, closing: &[(Level, String)]) {
         self.draw_path();
         let end = self.path.last().map_or(0.0, |s| s.t);
-        if let Outcome::Diverged { time, message } = outcome {
-            let line = format!("multibody DIVERGED at t = {time:.3} s: {message}");
-            self.channels.log(*time, Level::Error, line);
-        }
         for (level, line) in closing {
             self.channels.log(end, *level, line.clone());
         }
@@ -294,7 +291,7 @@ pub fn simulate_live(
         status,
     )?;
     let run = crate::run::simulate_observed(robot, request, |s, links| stream.sample(s, links))?;
-    stream.finish(&super::write::closing(&run.to_string()), &Outcome::Finished);
+    stream.finish(&super::write::closing(&run.to_string()));
     Ok(run)
 }
 
@@ -365,13 +362,8 @@ impl crate::validate::Watch for LiveJobs<'_> {
         let mut slot = self.slot.lock().unwrap_or_else(|e| e.into_inner());
         if slot.as_ref().is_some_and(|(name, _)| *name == job.name) {
             if let Some((_, run)) = slot.take() {
-                run.finish(
-                    &[(
-                        Level::Info,
-                        format!("{} finished ({done} of {total})", job.name),
-                    )],
-                    &Outcome::Finished,
-                );
+                let line = format!("{} finished ({done} of {total})", job.name);
+                run.finish(&[(Level::Info, line)]);
             }
         }
     }

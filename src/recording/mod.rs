@@ -29,6 +29,4 @@ mod topics;
 mod write;
 
 pub use topics::{error_topic, ghost_frame, state_topic, Errors, RobotDescription, EPOCH_NS};
-pub use write::{
-    job_recording, log_writer, write_job, write_passive, write_recording, write_sim, Recording,
-};
+pub use write::{log_writer, write_job, write_passive, write_recording, write_sim, Recording};

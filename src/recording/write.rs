@@ -63,7 +63,7 @@ pub fn write_job(path: &Path, out: &JobOutput) -> Result<(), Error> {
 
 /// A validation job's recording: its runs, what ran with what, the
 /// verdicts, its scenario file attached; None for a job that made no robot.
-pub fn job_recording(out: &JobOutput) -> Option<Recording<'_>> {
+fn job_recording(out: &JobOutput) -> Option<Recording<'_>> {
     let robot = out.robot.as_ref()?;
     let s = &out.job.scenario;
     let runs: Vec<String> = out.trajectories.iter().map(|t| t.run.name()).collect();
@@ -305,7 +305,7 @@ pub fn write_recording(path: &Path, recording: &Recording) -> Result<(), Error> 
         .create(file)
         .map_err(fox)?;
     let channels = Channels::new(&ctx, recording.trajectories, None);
-    log_recording(&channels, recording, &mut |_| {})?;
+    log_recording(&channels, recording)?;
     for (name, record) in &recording.metadata {
         mcap.write_metadata(name, record.clone()).map_err(fox)?;
     }
