@@ -11,7 +11,7 @@
 
 use criterion::measurement::WallTime;
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion, Throughput};
-use monodrive::control::{AlphaProfile, CarriagePlan, MotorLaw};
+use monodrive::control::{AlphaProfile, CarriagePlan, THESIS_ALPHA_RATE, THESIS_DRIVE};
 use monodrive::multibody::{Inputs, MultibodySim, Settings};
 use monodrive::params::Params;
 use monodrive::robot::generate_urdf;
@@ -30,14 +30,7 @@ fn bench_steps(
         ..Params::default()
     };
     let urdf = generate_urdf(&params);
-    let inputs = Inputs {
-        alpha: AlphaProfile::Ramp {
-            rate: 0.1,
-            start: 0.0,
-        },
-        law: MotorLaw::Thesis { w: 10.0 },
-        carriage: CarriagePlan::hold(0.0, params.d_dot),
-    };
+    let inputs = thesis_law(THESIS_ALPHA_RATE, 0.0, &params);
     group.bench_function(name, |b| {
         b.iter_batched(
             || {
@@ -87,14 +80,7 @@ fn steps(c: &mut Criterion) {
 fn breakdown(_: &mut Criterion) {
     let params = Params::default();
     let urdf = generate_urdf(&params);
-    let inputs = Inputs {
-        alpha: AlphaProfile::Ramp {
-            rate: 1.0,
-            start: 0.0,
-        },
-        law: MotorLaw::Thesis { w: 10.0 },
-        carriage: CarriagePlan::hold(0.3, params.d_dot),
-    };
+    let inputs = thesis_law(1.0, 0.3, &params);
     let mut sim =
         MultibodySim::new(&urdf, "<generated>", Settings::default(), params.g, inputs).unwrap();
     let steps = 4 * STEPS;
@@ -164,3 +150,12 @@ fn breakdown(_: &mut Criterion) {
 
 criterion_group!(benches, breakdown, steps);
 criterion_main!(benches);
+
+/// The thesis' motor law on α_d = `rate`·t, the carriage held at `d`.
+fn thesis_law(rate: f64, d: f64, params: &Params) -> Inputs {
+    Inputs {
+        alpha: AlphaProfile::Ramp { rate, start: 0.0 },
+        law: THESIS_DRIVE.law,
+        carriage: CarriagePlan::hold(d, params.d_dot),
+    }
+}
