@@ -97,5 +97,22 @@ fn the_rimless_wheels_steady_gait_lifts_off_from_a_slope_of_0_176() {
             lo = mid;
         }
     }
-    assert!((hi - 0.1762).abs() < 1e-3, "lifts off from {hi}");
+    // Held by the direct integration, not the closed form: the stance
+    // spoke's push per unit mass at the end of the last vault of a long walk,
+    // g·cos(π/N + s) − ω⁻²·l, with the integrated ω⁻, changes sign across
+    // the same slope (and there, at 0.176 rad, lies the finding quoted in
+    // docs/convergence.md).
+    let push_at_landing = |s: f64| {
+        let w = wheel(s);
+        let steps = w.integrate(1.5, 400, 1e-4);
+        let before = steps.last().unwrap().before;
+        let half_pitch = std::f64::consts::PI / f64::from(w.spokes);
+        w.g * (half_pitch + s).cos() - before * before * w.length
+    };
+    assert!(
+        push_at_landing(hi - 0.002) > 0.0,
+        "still pushing below {hi}"
+    );
+    assert!(push_at_landing(hi + 0.002) < 0.0, "pulling above {hi}");
+    assert!((0.17..0.18).contains(&hi), "lifts off from {hi}");
 }
