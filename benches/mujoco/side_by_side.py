@@ -121,6 +121,9 @@ def main():
         samples, steps, wall, t_drive = run(model, data, drive, extras, every)
         walls.append(wall)
     raw = [raw_rate(*build(text, extras, drive, rest, drive["names"]), steps) for _ in range(args.repeat)]
+    # The second engine's settings (`validate --engines rapier,mujoco`): friction as hard as Coulomb's.
+    hard_drive = {**drive, "friction": "hard"}
+    hard = [raw_rate(*build(text, extras, hard_drive, rest, drive["names"]), steps) for _ in range(args.repeat)]
     rapier_rate = [steps / s for s in args.rapier_seconds]
     mujoco_rate = [steps / w for w in walls]
 
@@ -131,8 +134,10 @@ def main():
     print(f"Rapier (monodrive sim)        steps/s {spread(rapier_rate)}")
     print(f"MuJoCo (Python control/step)  steps/s {spread(mujoco_rate)}")
     print(f"MuJoCo (mj_step alone)        steps/s {spread(raw)}")
+    print(f"MuJoCo (mj_step, hard friction) steps/s {spread(hard)}")
     print(f"ratio Rapier / MuJoCo           {statistics.median(rapier_rate) / statistics.median(mujoco_rate):.4f}"
-          f"  (against mj_step alone: {statistics.median(rapier_rate) / statistics.median(raw):.4f})")
+          f"  (against mj_step alone: {statistics.median(rapier_rate) / statistics.median(raw):.4f},"
+          f" with hard friction: {statistics.median(rapier_rate) / statistics.median(hard):.4f})")
     diff = compare(rapier, samples, t_drive)
     diff["diverged"] = not all(math.isfinite(s["x"]) for s in samples)
     print("trajectories (Rapier, MuJoCo):")
@@ -144,6 +149,7 @@ def main():
                 "rapier_steps_per_second": rapier_rate,
                 "mujoco_steps_per_second": mujoco_rate,
                 "mujoco_mj_step_per_second": raw,
+                "mujoco_mj_step_hard_friction_per_second": hard,
                 "difference": diff,
             },
             out,
