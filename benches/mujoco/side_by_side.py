@@ -73,6 +73,18 @@ def raw_rate(model, data, steps):
     return steps / (time.perf_counter() - clock)
 
 
+def driven_rate(model, data, drive, extras, steps, chunk=10):
+    """mj_step throughput on the drive itself: the controls set every `chunk` steps, so
+    that Python's share is a tenth of the control loop's and the robot walks (held
+    controls leave it standing, which hard friction's no-slip pass finds cheap)."""
+    control = controller(model, drive, extras)
+    clock = time.perf_counter()
+    for _ in range(steps // chunk):
+        control(data)
+        mujoco.mj_step(model, data, nstep=chunk)
+    return steps / (time.perf_counter() - clock)
+
+
 def compare(a, b, t_drive):
     """Differences of two sample lists at their common times."""
     pairs = [(p, q) for p, q in zip(a, b) if abs(p["t"] - q["t"]) < 1e-6]
@@ -121,9 +133,16 @@ def main():
         samples, steps, wall, t_drive = run(model, data, drive, extras, every)
         walls.append(wall)
     raw = [raw_rate(*build(text, extras, drive, rest, drive["names"]), steps) for _ in range(args.repeat)]
+    driven = [
+        driven_rate(*build(text, extras, drive, rest, drive["names"]), drive, extras, steps)
+        for _ in range(args.repeat)
+    ]
     # The second engine's settings (`validate --engines rapier,mujoco`): friction as hard as Coulomb's.
     hard_drive = {**drive, "friction": "hard"}
-    hard = [raw_rate(*build(text, extras, hard_drive, rest, drive["names"]), steps) for _ in range(args.repeat)]
+    hard = [
+        driven_rate(*build(text, extras, hard_drive, rest, drive["names"]), hard_drive, extras, steps)
+        for _ in range(args.repeat)
+    ]
     rapier_rate = [steps / s for s in args.rapier_seconds]
     mujoco_rate = [steps / w for w in walls]
 
@@ -134,10 +153,12 @@ def main():
     print(f"Rapier (monodrive sim)        steps/s {spread(rapier_rate)}")
     print(f"MuJoCo (Python control/step)  steps/s {spread(mujoco_rate)}")
     print(f"MuJoCo (mj_step alone)        steps/s {spread(raw)}")
-    print(f"MuJoCo (mj_step, hard friction) steps/s {spread(hard)}")
+    print(f"MuJoCo (mj_step, driven)      steps/s {spread(driven)}")
+    print(f"MuJoCo (mj_step, hard friction, driven) steps/s {spread(hard)}")
     print(f"ratio Rapier / MuJoCo           {statistics.median(rapier_rate) / statistics.median(mujoco_rate):.4f}"
           f"  (against mj_step alone: {statistics.median(rapier_rate) / statistics.median(raw):.4f},"
-          f" with hard friction: {statistics.median(rapier_rate) / statistics.median(hard):.4f})")
+          f" driven: {statistics.median(rapier_rate) / statistics.median(driven):.4f},"
+          f" driven with hard friction: {statistics.median(rapier_rate) / statistics.median(hard):.4f})")
     diff = compare(rapier, samples, t_drive)
     diff["diverged"] = not all(math.isfinite(s["x"]) for s in samples)
     print("trajectories (Rapier, MuJoCo):")
@@ -149,7 +170,8 @@ def main():
                 "rapier_steps_per_second": rapier_rate,
                 "mujoco_steps_per_second": mujoco_rate,
                 "mujoco_mj_step_per_second": raw,
-                "mujoco_mj_step_hard_friction_per_second": hard,
+                "mujoco_mj_step_driven_per_second": driven,
+                "mujoco_mj_step_hard_friction_driven_per_second": hard,
                 "difference": diff,
             },
             out,
