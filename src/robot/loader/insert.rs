@@ -164,7 +164,8 @@ fn insert_bodies(
                 .density(0.0)
                 .friction(friction)
                 .friction_combine_rule(CoefficientCombineRule::Min)
-                .restitution(0.0);
+                .restitution(0.0)
+                .collision_groups(ROBOT_COLLISION_GROUPS);
             world.insert_collider(collider, Some(body));
         }
         links.push(LoadedLink {
@@ -179,6 +180,16 @@ fn insert_bodies(
 
     (world, links)
 }
+
+/// A robot's links touch the world, never each other (Gazebo's `self_collide`
+/// default; the multibody's self-contacts are off too). As a collision group the
+/// broad phase drops their pairs before the narrow phase sees them: the 16 feet
+/// of a wheel overlap their hub and their neighbours.
+const ROBOT_COLLISION_GROUPS: InteractionGroups = InteractionGroups::new(
+    Group::GROUP_1,
+    Group::GROUP_1.complement(),
+    InteractionTestMode::And,
+);
 
 /// The multibody joints, parents before children.
 fn insert_joints(
