@@ -66,22 +66,18 @@ def run(model, data, drive, extras, sample_every):
     return samples, steps, wall, t_drive
 
 
-def raw_rate(model, data, steps):
-    """mj_step throughput alone, the controls held (no Python between steps)."""
+def mj_step_rate(model, data, steps, control=None, chunk=10):
+    """mj_step throughput: with `control` None the controls held (no Python between
+    steps); else on the drive itself, the controls set every `chunk` steps, so that
+    Python's share is a tenth of the control loop's and the robot walks (held controls
+    leave it standing, which hard friction's no-slip pass finds cheap)."""
     clock = time.perf_counter()
-    mujoco.mj_step(model, data, nstep=steps)
-    return steps / (time.perf_counter() - clock)
-
-
-def driven_rate(model, data, drive, extras, steps, chunk=10):
-    """mj_step throughput on the drive itself: the controls set every `chunk` steps, so
-    that Python's share is a tenth of the control loop's and the robot walks (held
-    controls leave it standing, which hard friction's no-slip pass finds cheap)."""
-    control = controller(model, drive, extras)
-    clock = time.perf_counter()
-    for _ in range(steps // chunk):
-        control(data)
-        mujoco.mj_step(model, data, nstep=chunk)
+    if control is None:
+        mujoco.mj_step(model, data, nstep=steps)
+    else:
+        for _ in range(steps // chunk):
+            control(data)
+            mujoco.mj_step(model, data, nstep=chunk)
     return steps / (time.perf_counter() - clock)
 
 
@@ -132,17 +128,20 @@ def main():
         every = round((rapier[1]["t"] - rapier[0]["t"]) / drive["dt"])
         samples, steps, wall, t_drive = run(model, data, drive, extras, every)
         walls.append(wall)
-    raw = [raw_rate(*build(text, extras, drive, rest, drive["names"]), steps) for _ in range(args.repeat)]
-    driven = [
-        driven_rate(*build(text, extras, drive, rest, drive["names"]), drive, extras, steps)
-        for _ in range(args.repeat)
-    ]
+
+    def rates(settings, driven):
+        """mj_step_rate of a fresh model per repeat, driven or with the controls held."""
+        out = []
+        for _ in range(args.repeat):
+            model, data = build(text, extras, settings, rest, drive["names"])
+            control = controller(model, settings, extras) if driven else None
+            out.append(mj_step_rate(model, data, steps, control))
+        return out
+
+    raw = rates(drive, driven=False)
+    driven = rates(drive, driven=True)
     # The second engine's settings (`validate --engines rapier,mujoco`): friction as hard as Coulomb's.
-    hard_drive = {**drive, "friction": "hard"}
-    hard = [
-        driven_rate(*build(text, extras, hard_drive, rest, drive["names"]), hard_drive, extras, steps)
-        for _ in range(args.repeat)
-    ]
+    hard = rates({**drive, "friction": "hard"}, driven=True)
     rapier_rate = [steps / s for s in args.rapier_seconds]
     mujoco_rate = [steps / w for w in walls]
 
