@@ -68,8 +68,20 @@ pub enum Source {
 /// `dir` between runs: read from its entry when that entry is sound and of
 /// this build, else fitted and written there atomically.
 pub fn on_disk(robot: &Robot, rate: f64, dir: &Path) -> Result<(Linear, Source), Error> {
+    kept_in(dir, &robot.urdf, rate, || cached(robot, rate))
+}
+
+/// [`on_disk`]'s policy for the fit `fit` of the robot described by `urdf` at
+/// motor speed `rate`: `fit` runs only when `dir` holds no sound entry of
+/// this build for them.
+fn kept_in(
+    dir: &Path,
+    urdf: &str,
+    rate: f64,
+    fit: impl FnOnce() -> Result<Linear, Error>,
+) -> Result<(Linear, Source), Error> {
     let build = build_id()?;
-    let urdf = crc32fast::hash(robot.urdf.as_bytes());
+    let urdf = crc32fast::hash(urdf.as_bytes());
     let path = dir.join(format!(
         "calibration-{urdf:08x}-{:016x}.json",
         rate.to_bits()
@@ -86,7 +98,7 @@ pub fn on_disk(robot: &Robot, rate: f64, dir: &Path) -> Result<(Linear, Source),
         Ok(None) => None,
         Err(why) => Some(why),
     };
-    let linear = cached(robot, rate)?;
+    let linear = fit()?;
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let entry = Entry::seal(urdf, rate.to_bits(), build, linear);
     let text = serde_json::to_string(&entry).expect("an entry serialises");
@@ -135,4 +147,114 @@ pub fn default_dir() -> Option<PathBuf> {
     var("XDG_CACHE_HOME")
         .map(|x| PathBuf::from(x).join("monodrive"))
         .or_else(|| var("HOME").map(|h| PathBuf::from(h).join(".cache").join("monodrive")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::cell::Cell;
+
+    /// `kept_in` in a fresh directory with a fit that counts its calls and
+    /// returns radii whose bits the cache must give back.
+    struct Probe {
+        dir: PathBuf,
+        fits: Cell<usize>,
+    }
+
+    const FITTED: Linear = Linear {
+        c1: 0.123_456_789_012_345_6,
+        c2: 0.087_654_321_098_765_4,
+    };
+
+    impl Probe {
+        fn new(name: &str) -> Self {
+            let dir = std::env::temp_dir().join(format!("monodrive-{name}-{}", std::process::id()));
+            let _ = std::fs::remove_dir_all(&dir);
+            Self {
+                dir,
+                fits: Cell::new(0),
+            }
+        }
+
+        fn ask(&self, rate: f64) -> Source {
+            let (linear, source) = kept_in(&self.dir, "<robot/>", rate, || {
+                self.fits.set(self.fits.get() + 1);
+                Ok(FITTED)
+            })
+            .unwrap();
+            assert_eq!(
+                (linear.c1.to_bits(), linear.c2.to_bits()),
+                (FITTED.c1.to_bits(), FITTED.c2.to_bits())
+            );
+            source
+        }
+
+        fn entry(&self) -> PathBuf {
+            let mut entries = std::fs::read_dir(&self.dir).unwrap();
+            let path = entries.next().unwrap().unwrap().path();
+            assert!(entries.next().is_none(), "one entry per (URDF, rate)");
+            path
+        }
+    }
+
+    impl Drop for Probe {
+        fn drop(&mut self) {
+            let _ = std::fs::remove_dir_all(&self.dir);
+        }
+    }
+
+    #[test]
+    fn a_sound_entry_is_read_back_to_the_bit_and_fits_nothing() {
+        let probe = Probe::new("cache-sound");
+        assert_eq!(probe.ask(0.1), Source::Fitted(None));
+        assert!(matches!(probe.ask(0.1), Source::Cached(_)));
+        assert_eq!(probe.fits.get(), 1);
+        // Another motor speed is another entry, fitted on its own.
+        assert_eq!(probe.ask(1.0), Source::Fitted(None));
+        assert_eq!(probe.fits.get(), 2);
+    }
+
+    #[test]
+    fn an_edited_entry_fails_its_checksum_and_is_refitted_and_rewritten_whole() {
+        let probe = Probe::new("cache-edited");
+        probe.ask(0.1);
+        let path = probe.entry();
+        let mut value: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        value["c1"] = serde_json::json!(value["c1"].as_u64().unwrap() + 1);
+        std::fs::write(&path, value.to_string()).unwrap();
+        match probe.ask(0.1) {
+            Source::Fitted(Some(why)) => assert!(why.contains("checksum does not match"), "{why}"),
+            other => panic!("expected a refit, got {other:?}"),
+        }
+        assert!(matches!(probe.ask(0.1), Source::Cached(_)));
+        assert_eq!(probe.fits.get(), 2);
+    }
+
+    #[test]
+    fn an_entry_of_another_build_or_not_an_entry_is_refitted_with_the_reason() {
+        let probe = Probe::new("cache-foreign");
+        probe.ask(0.1);
+        let path = probe.entry();
+        let entry: Entry = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let other = Entry::seal(entry.urdf, entry.rate, entry.build.wrapping_add(1), FITTED);
+        std::fs::write(&path, serde_json::to_string(&other).unwrap()).unwrap();
+        assert_eq!(
+            probe.ask(0.1),
+            Source::Fitted(Some("made by another build of monodrive".into()))
+        );
+        std::fs::write(&path, vec![b' '; MAX_ENTRY_BYTES as usize + 1]).unwrap();
+        match probe.ask(0.1) {
+            Source::Fitted(Some(why)) => {
+                assert!(why.contains(&path.display().to_string()), "{why}")
+            }
+            other => panic!("expected a refit, got {other:?}"),
+        }
+        std::fs::write(&path, "{\"c1\": 1}").unwrap();
+        match probe.ask(0.1) {
+            Source::Fitted(Some(why)) => assert!(why.contains("not a calibration entry"), "{why}"),
+            other => panic!("expected a refit, got {other:?}"),
+        }
+        assert_eq!(probe.fits.get(), 4);
+    }
 }

@@ -600,8 +600,11 @@ fn plan_cached(cache: &std::path::Path) -> (String, String) {
     (String::from_utf8_lossy(&out.stdout).into_owned(), stderr)
 }
 
+/// End to end through the binary: one fit, then the cache. What the cache
+/// does with a damaged, foreign or oversized entry is tested beside it
+/// (`calibrate::cache`), with a fit that costs nothing.
 #[test]
-fn a_second_plan_reads_its_calibration_from_the_cache_and_a_damaged_entry_is_refitted() {
+fn a_second_plan_reads_its_calibration_from_the_cache_and_plans_the_same_path() {
     let cache = std::env::temp_dir().join(format!("monodrive-cache-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&cache);
     let (first, said) = plan_cached(&cache);
@@ -611,28 +614,6 @@ fn a_second_plan_reads_its_calibration_from_the_cache_and_a_damaged_entry_is_ref
     assert_eq!(
         first, second,
         "the cached fit plans the same path, to the bit"
-    );
-    // An edited entry (its c1 changed) fails its checksum and is refitted.
-    let entry = std::fs::read_dir(&cache)
-        .unwrap()
-        .next()
-        .unwrap()
-        .unwrap()
-        .path();
-    let text = std::fs::read_to_string(&entry).unwrap();
-    let mut value: serde_json::Value = serde_json::from_str(&text).unwrap();
-    value["c1"] = serde_json::json!(value["c1"].as_u64().unwrap() + 1);
-    std::fs::write(&entry, value.to_string()).unwrap();
-    let (third, said) = plan_cached(&cache);
-    assert!(
-        said.contains("checksum does not match") && said.contains("fitted anew"),
-        "{said}"
-    );
-    assert_eq!(first, third);
-    let (_, said) = plan_cached(&cache);
-    assert!(
-        said.contains("used the cached calibration"),
-        "rewritten whole: {said}"
     );
     std::fs::remove_dir_all(&cache).unwrap();
 }
