@@ -68,11 +68,14 @@ fn the_fast_subset_matches_the_committed_baseline_and_a_perturbation_is_caught()
         "validity-feet[feet-8-d-0.3]".to_string(),
         "derived vs multibody".to_string(),
         "heading_change_relative".to_string(),
-        format!("{:e}", old * 1.1),
-        format!("{old:e}"),
+        format!("moved from {:e} to ", old * 1.1),
     ] {
         assert!(message.contains(&part), "{part:?} not in {message:?}");
     }
+    // The value it moved to is this run's, which matches the baseline within
+    // its tolerance (not necessarily to the bit).
+    let now: f64 = message.rsplit(" to ").next().unwrap().parse().unwrap();
+    assert!((now - old).abs() <= 1e-6 * old.abs(), "{message}");
     // A comparison the run no longer makes is reported too.
     let mut extra = baseline.clone();
     let comparisons = extra.scenarios.get_mut("fig-5.5").unwrap();
