@@ -225,20 +225,9 @@ impl Dynamic {
         let drift = a * Vec5::from_column_slice(qd);
         let mut force = -self.bias_with(&j2, q, qd) - self.gravity(q);
         force[ALPHA] += tau;
-        let mut k = SMatrix::<f64, 8, 8>::zeros();
-        k.fixed_view_mut::<5, 5>(0, 0).copy_from(&m);
-        k.fixed_view_mut::<3, 5>(5, 0).copy_from(&a);
-        k.fixed_view_mut::<5, 3>(0, 5).copy_from(&(-a.transpose()));
-        let mut rhs = SVector::<f64, 8>::zeros();
-        rhs.fixed_rows_mut::<5>(0).copy_from(&force);
-        for i in 0..3 {
-            rhs[5 + i] = -a_bias[i] - BAUMGARTE * drift[i];
-        }
-        let x = k.lu().solve(&rhs)?;
-        Some((
-            std::array::from_fn(|i| x[i]),
-            std::array::from_fn(|i| x[5 + i]),
-        ))
+        let c_rhs = -SVector::<f64, 3>::from(a_bias) - BAUMGARTE * drift;
+        let (qdd, lambda) = constrained_solve(&m, &a, &force, &c_rhs)?;
+        Some((qdd.into(), lambda.into()))
     }
 
     /// The motor torque at time t and state (q, q̇).
@@ -327,4 +316,21 @@ impl ReducedModel<N> for Dynamic {
         state.constraint_error = (a * Vec5::from_column_slice(qd)).amax();
         state
     }
+}
+
+/// Solves the constrained equations `M·q̈ − Aᵀ·λ = f`, `A·q̈ = c` by the Schur
+/// complement: with `Y = M⁻¹·Aᵀ` and `u = M⁻¹·f` (M symmetric positive
+/// definite, by Cholesky), `(A·Y)·λ = c − A·u` and `q̈ = u + Y·λ`. None when M
+/// or `A·M⁻¹·Aᵀ` is not positive definite (A of deficient rank).
+fn constrained_solve(
+    m: &Mat5,
+    a: &SMatrix<f64, 3, 5>,
+    f: &Vec5,
+    c: &SVector<f64, 3>,
+) -> Option<(Vec5, SVector<f64, 3>)> {
+    let m = m.cholesky()?;
+    let y = m.solve(&a.transpose());
+    let u = m.solve(f);
+    let lambda = (a * y).cholesky()?.solve(&(c - a * u));
+    Some((u + y * lambda, lambda))
 }

@@ -107,7 +107,9 @@ impl Planar {
         let bias = Vector2::new(b.m1 * rho.value * roll, 0.0) + b.m2 * j2.transpose() * a2;
         let torque = b.m2 * b.g * b.lp * sg;
         let force = Vector2::new(torque, tau - torque) - bias;
-        m.lu().solve(&force)
+        // M is 2×2: nalgebra inverts it in closed form (a pivoted LU's solve was
+        // a fifth of a plan's time, measured).
+        m.try_inverse().map(|inverse| inverse * force)
     }
 
     fn gamma(y: &[f64; N]) -> f64 {
