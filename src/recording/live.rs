@@ -26,6 +26,12 @@ use std::time::{Duration, Instant};
 /// The most messages queued for one client before its oldest are dropped.
 pub const BACKLOG: usize = 1024;
 
+/// How long a connected client is given to receive what is still queued for it
+/// when the server stops: the SDK's stop sends Close at once and drops the queue,
+/// which held the run's closing `/log` lines (its verdicts) when a loaded machine
+/// had not yet run the sender (seen in CI).
+const DRAIN: Duration = Duration::from_millis(200);
+
 /// Where and how fast a run is streamed.
 #[derive(Debug, Clone, Copy)]
 pub struct LiveOptions {
@@ -176,6 +182,9 @@ impl Live {
             .unwrap_or_else(|e| e.into_inner())
             .unwrap_or_default();
         let port = self.port();
+        if self.server.client_count() > 0 {
+            std::thread::sleep(DRAIN);
+        }
         self.server.stop().wait_blocking();
         format!(
             "live: {samples} samples (t = {:.3} … {:.3} s) streamed on port {port}, {clients} client(s) connected; a client more than {BACKLOG} messages behind loses its oldest (the SDK's outbox does not count them)",
