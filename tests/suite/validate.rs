@@ -404,8 +404,12 @@ fn the_default_solver_settings_agree_with_the_fine_reference_and_the_study_is_wr
     assert_eq!(row.outcome, Outcome::Finished);
     assert!((row.simulated_seconds - 1.5).abs() < 1e-9);
     // 1.5 s of α_d = 1·t with the carriage heading for 0.3 m: the default
-    // (1 ms × 2 substeps) stays within a millimetre and 2 mrad of 0.25 ms × 2
-    // (measured 0.75 mm, 0.7 mrad), the accuracy the README claims for it.
+    // (1 ms × 2 substeps) stays within a millimetre and 2 mrad of 0.25 ms × 2,
+    // the accuracy the README claims for it. Measured 0.98 mm and 1.0 mrad at
+    // Rapier patch 21 (0.75 mm when this test was written, many patches
+    // earlier): the position bound has 2 % to spare, so a change that moves
+    // the walk's error shows here first (`monodrive speed-accuracy --scenario
+    // tests/data/scenarios/good/small.toml` prints the row).
     let e = |m| row.errors[&m];
     assert!(e(Metric::PositionRms) < 1e-3, "{:?}", row.errors);
     assert!(e(Metric::HeadingRms) < 2e-3, "{:?}", row.errors);
