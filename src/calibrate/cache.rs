@@ -189,6 +189,14 @@ mod tests {
             source
         }
 
+        /// Asks at `rate` where the entry must be refused: the reason given.
+        fn refit_reason(&self, rate: f64) -> String {
+            match self.ask(rate) {
+                Source::Fitted(Some(why)) => why,
+                other => panic!("expected a refit with its reason, got {other:?}"),
+            }
+        }
+
         fn entry(&self) -> PathBuf {
             let mut entries = std::fs::read_dir(&self.dir).unwrap();
             let path = entries.next().unwrap().unwrap().path();
@@ -223,10 +231,8 @@ mod tests {
             serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
         value["c1"] = serde_json::json!(value["c1"].as_u64().unwrap() + 1);
         std::fs::write(&path, value.to_string()).unwrap();
-        match probe.ask(0.1) {
-            Source::Fitted(Some(why)) => assert!(why.contains("checksum does not match"), "{why}"),
-            other => panic!("expected a refit, got {other:?}"),
-        }
+        let why = probe.refit_reason(0.1);
+        assert!(why.contains("checksum does not match"), "{why}");
         assert!(matches!(probe.ask(0.1), Source::Cached(_)));
         assert_eq!(probe.fits.get(), 2);
     }
@@ -240,21 +246,15 @@ mod tests {
         let other = Entry::seal(entry.urdf, entry.rate, entry.build.wrapping_add(1), FITTED);
         std::fs::write(&path, serde_json::to_string(&other).unwrap()).unwrap();
         assert_eq!(
-            probe.ask(0.1),
-            Source::Fitted(Some("made by another build of monodrive".into()))
+            probe.refit_reason(0.1),
+            "made by another build of monodrive"
         );
         std::fs::write(&path, vec![b' '; MAX_ENTRY_BYTES as usize + 1]).unwrap();
-        match probe.ask(0.1) {
-            Source::Fitted(Some(why)) => {
-                assert!(why.contains(&path.display().to_string()), "{why}")
-            }
-            other => panic!("expected a refit, got {other:?}"),
-        }
+        let why = probe.refit_reason(0.1);
+        assert!(why.contains(&path.display().to_string()), "{why}");
         std::fs::write(&path, "{\"c1\": 1}").unwrap();
-        match probe.ask(0.1) {
-            Source::Fitted(Some(why)) => assert!(why.contains("not a calibration entry"), "{why}"),
-            other => panic!("expected a refit, got {other:?}"),
-        }
+        let why = probe.refit_reason(0.1);
+        assert!(why.contains("not a calibration entry"), "{why}");
         assert_eq!(probe.fits.get(), 4);
     }
 }
